@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(ella_memory VERSION 0.1.0 LANGUAGES CXX)
+
+# One module = one folder = one library target = one namespace (see DESIGN.md section 3).
+option(ELLA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ELLA_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+# Warnings apply to our own code only; generated protobuf code is compiled without -Werror noise.
+set(ELLA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+
+if(ELLA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)  # module mode: Debian's protobuf ships no CMake config
+find_package(gRPC CONFIG REQUIRED)
+find_package(RocksDB CONFIG REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(OpenCVLite REQUIRED)  # cmake/FindOpenCVLite.cmake: core, imgproc, imgcodecs only
+
+add_subdirectory(proto)
+add_subdirectory(memory_engine)
+add_subdirectory(server)
+add_subdirectory(client)
+add_subdirectory(tools)
+
+if(ELLA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,65 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include "absl/strings/string_view.h"
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "ella/engine/limits.h"
+#include "ella/engine/retrieval.h"
+#include "ella/engine/text_embedder.h"
+#include "ella/engine/types.h"
+
+namespace ella::engine {
+
+class AgentRegistry;
+class RocksStorage;
+struct AgentState;
+
+/// Spatiotemporal episodic memory (paper section 4.2): events stored per agent in RocksDB and
+/// ranked by the reference scorer. Every write is one WriteBatch: all of a request or nothing.
+class EpisodicStore {
+ public:
+  EpisodicStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits);
+  ~EpisodicStore();
+
+  /// Validates the whole batch, embeds what lacks embeddings, then stores it atomically.
+  /// Returns the assigned ids in input order.
+  absl::StatusOr<std::vector<uint64_t>> AddEvents(absl::string_view agent_id,
+                                                  std::vector<Event> events);
+
+  /// The full event (vectors and image included); NOT_FOUND if absent.
+  absl::StatusOr<Event> GetEvent(absl::string_view agent_id, uint64_t event_id) const;
+
+  struct ListPage {
+    std::vector<Event> events;        ///< in event id (creation) order
+    std::optional<uint64_t> resume_after;  ///< pass as `after_event_id` for the next page
+  };
+  /// Up to max_events events with id > after_event_id and created_at in `range`.
+  absl::StatusOr<ListPage> ListEvents(absl::string_view agent_id, const TimeRange& range,
+                                      uint64_t after_event_id, size_t max_events) const;
+
+  /// Deletes the ids that exist; returns how many did.
+  absl::StatusOr<uint64_t> DeleteEvents(absl::string_view agent_id,
+                                        std::span<const uint64_t> event_ids);
+
+  /// Ranks the agent's events with the reference scorer and, unless read_only, durably sets
+  /// last_accessed_at = query.time on the results.
+  absl::StatusOr<RetrievalResult> Retrieve(absl::string_view agent_id,
+                                           const RetrievalQuery& query);
+
+ private:
+  absl::StatusOr<std::shared_ptr<AgentState>> FindLive(absl::string_view agent_id) const;
+  absl::Status PrepareEvent(const AgentState& agent, Event& event, absl::string_view field) const;
+  absl::Status TouchResults(AgentState& agent, TimeMicros time, RetrievalResult& result);
+
+  RocksStorage* storage_;
+  const AgentRegistry* registry_;
+  const EngineLimits* limits_;
+};
+
+}  // namespace ella::engine

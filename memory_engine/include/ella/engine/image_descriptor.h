@@ -1,0 +1,31 @@
+#pragma once
+
+#include <cstdint>
+#include "absl/strings/string_view.h"
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace ella::engine {
+
+/// Name of the built-in image descriptor recorded in an agent's embedding spec.
+inline constexpr char kBuiltinImageModel[] = "ella-grid-image-v1";
+/// 4 x 4 grid cells x (16 HSV colour bins + 8 gradient orientation bins).
+inline constexpr uint32_t kGridImageDim = 384;
+
+struct ImageSize {
+  uint32_t width = 0;
+  uint32_t height = 0;
+};
+
+/// Reads the width and height from a PNG or JPEG header without decoding the pixels, so that
+/// oversized images are refused before any allocation. INVALID_ARGUMENT for any other format.
+absl::StatusOr<ImageSize> ProbeImage(absl::string_view encoded);
+
+/// Offline image embedding with no model file: decodes PNG/JPEG, resizes to 128 x 128 and, on a
+/// 4 x 4 grid, concatenates a normalised HSV colour histogram and a magnitude-weighted gradient
+/// orientation histogram per cell; the result is L2-normalised. INVALID_ARGUMENT when the bytes
+/// are not a decodable PNG/JPEG or exceed max_pixels.
+absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint64_t max_pixels);
+
+}  // namespace ella::engine

@@ -1,0 +1,25 @@
+#pragma once
+
+#include <mutex>
+
+#include "ella/engine/types.h"
+#include "ella/memory/storage/records.pb.h"
+
+namespace ella::engine {
+
+/// One agent as the engine holds it in memory. Readers take no lock: they read RocksDB
+/// snapshots. Writers (id allocation, counts, last-access updates, deletion) hold `mu`, so an
+/// agent's writes are serialised and never race its deletion.
+struct AgentState {
+  uint32_t internal_id = 0;  ///< immutable key prefix
+  EmbeddingSpec embedding;   ///< immutable after creation
+
+  std::mutex mu;
+  ella::memory::storage::AgentRecord record;  ///< guarded by mu; as committed to RocksDB
+  bool deleted = false;                       ///< guarded by mu
+};
+
+/// Reports an agent in the public form.
+AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record);
+
+}  // namespace ella::engine

@@ -1,0 +1,464 @@
+#include "ella/engine/episodic_store.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <set>
+
+#include "absl/strings/str_cat.h"
+#include "agent_state.h"
+#include "ella/engine/agent_registry.h"
+#include "ella/engine/image_descriptor.h"
+#include "event_reader.h"
+#include "key_codec.h"
+#include "record_codec.h"
+#include "rocks_storage.h"
+#include "validation.h"
+
+namespace ella::engine {
+namespace {
+
+using ella::memory::storage::EventRecord;
+
+absl::Status WithField(const absl::Status& status, absl::string_view field) {
+  return absl::Status(status.code(), absl::StrCat(field, ": ", status.message()));
+}
+
+absl::Status AgentGone(absl::string_view agent_id) {
+  return absl::NotFoundError(absl::StrCat("agent \"", agent_id, "\" not found"));
+}
+
+bool InRange(TimeMicros t, const TimeRange& range) {
+  return (!range.created_after || t >= *range.created_after) &&
+         (!range.created_before || t < *range.created_before);
+}
+
+template <typename Values>
+bool ContainsAny(const std::vector<std::string>& wanted, const Values& values) {
+  for (const auto& v : values) {
+    if (std::find(wanted.begin(), wanted.end(), v) != wanted.end()) return true;
+  }
+  return false;
+}
+
+bool MatchesFilter(const EventRecord& record, const EventFilter& filter) {
+  if (!InRange(record.created_at_us(), filter.created)) return false;
+  if (!filter.places.empty() &&
+      std::find(filter.places.begin(), filter.places.end(), record.place()) == filter.places.end()) {
+    return false;
+  }
+  if (!filter.kinds.empty() &&
+      std::find(filter.kinds.begin(), filter.kinds.end(), record.kind()) == filter.kinds.end()) {
+    return false;
+  }
+  if (!filter.names.empty() && !ContainsAny(filter.names, record.names())) return false;
+  return true;
+}
+
+/// Header check plus the pixel limit, without decoding.
+absl::Status CheckImage(absl::string_view image, const EngineLimits& limits) {
+  absl::StatusOr<ImageSize> size = ProbeImage(image);
+  if (!size.ok()) return size.status();
+  const uint64_t pixels = static_cast<uint64_t>(size->width) * size->height;
+  if (pixels == 0 || pixels > limits.max_image_pixels) {
+    return absl::InvalidArgumentError(absl::StrCat(size->width, "x", size->height,
+                                                   " pixels is outside the limit of ",
+                                                   limits.max_image_pixels));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CheckImageBytes(absl::string_view image, const EngineLimits& limits,
+                             absl::string_view field) {
+  if (image.size() > limits.max_image_bytes) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": ", image.size(),
+                                                   " bytes exceeds the limit of ",
+                                                   limits.max_image_bytes));
+  }
+  return absl::OkStatus();
+}
+
+/// Embeds text with the agent's model when no embedding was given. An external model cannot be
+/// run here, so its embedding must come with the text.
+absl::Status EmbedTextIfMissing(const EmbeddingSpec& spec, absl::string_view text,
+                                std::vector<float>& embedding, absl::string_view field) {
+  if (!embedding.empty() || text.empty()) return absl::OkStatus();
+  if (spec.text_model != kBuiltinTextModel) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": required, the agent's text model \"",
+                                                   spec.text_model, "\" is not built in"));
+  }
+  embedding = HashedTextEmbedder(spec.text_dim).Embed(text);
+  return absl::OkStatus();
+}
+
+absl::Status EmbedImageIfMissing(const EmbeddingSpec& spec, const EngineLimits& limits,
+                                 absl::string_view image, std::vector<float>& embedding,
+                                 absl::string_view image_field, absl::string_view embedding_field) {
+  if (image.empty()) return absl::OkStatus();
+  if (absl::Status s = CheckImageBytes(image, limits, image_field); !s.ok()) return s;
+  if (!embedding.empty()) return WithField(CheckImage(image, limits), image_field);
+  if (spec.image_model != kBuiltinImageModel) {
+    return absl::InvalidArgumentError(absl::StrCat(embedding_field,
+                                                   ": required, the agent's image model \"",
+                                                   spec.image_model, "\" is not built in"));
+  }
+  absl::StatusOr<std::vector<float>> described = DescribeImage(image, limits.max_image_pixels);
+  if (!described.ok()) return WithField(described.status(), image_field);
+  embedding = *std::move(described);
+  return absl::OkStatus();
+}
+
+absl::Status ValidateParams(const RetrievalParams& p) {
+  if (!std::isfinite(p.epsilon_m) || p.epsilon_m <= 0.0) {
+    return absl::InvalidArgumentError("epsilon_m: must be a positive finite number");
+  }
+  if (!std::isfinite(p.recency_decay_per_hour) || p.recency_decay_per_hour <= 0.0) {
+    return absl::InvalidArgumentError(
+        "recency_decay_per_hour: must be a positive finite number");
+  }
+  const std::pair<double, const char*> weights[] = {{p.proximity_weight, "weights.proximity"},
+                                                    {p.relevance_weight, "weights.relevance"},
+                                                    {p.recency_weight, "weights.recency"}};
+  for (const auto& [w, field] : weights) {
+    if (!std::isfinite(w) || w < 0.0) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ": must be finite and >= 0"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+EpisodicStore::EpisodicStore(RocksStorage* storage, const AgentRegistry* registry,
+                             const EngineLimits* limits)
+    : storage_(storage), registry_(registry), limits_(limits) {}
+
+EpisodicStore::~EpisodicStore() = default;
+
+absl::StatusOr<std::shared_ptr<AgentState>> EpisodicStore::FindLive(
+    absl::string_view agent_id) const {
+  return registry_->Find(agent_id);
+}
+
+absl::Status EpisodicStore::PrepareEvent(const AgentState& agent, Event& event,
+                                         absl::string_view field) const {
+  const auto sub = [&](absl::string_view name) { return absl::StrCat(field, ".", name); };
+  if (event.event_id != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(sub("event_id"), ": assigned by the server; leave it unset"));
+  }
+  if (absl::Status s = ValidateLocation(event.location, sub("location")); !s.ok()) return s;
+  if (absl::Status s = ValidateString(event.place, limits_->max_short_string_bytes, sub("place"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s =
+          ValidateString(event.description, limits_->max_text_bytes, sub("description"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateString(event.kind, limits_->max_short_string_bytes, sub("kind"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateStringList(event.names, *limits_, sub("names")); !s.ok()) return s;
+  if (absl::Status s = ValidateStringMap(event.attributes, *limits_, sub("attributes")); !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateEmbedding(event.text_embedding, agent.embedding.text_dim,
+                                         sub("text_embedding"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateEmbedding(event.image_embedding, agent.embedding.image_dim,
+                                         sub("image_embedding"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = EmbedTextIfMissing(agent.embedding, event.description,
+                                          event.text_embedding, sub("text_embedding"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = EmbedImageIfMissing(agent.embedding, *limits_, event.image,
+                                           event.image_embedding, sub("image"),
+                                           sub("image_embedding"));
+      !s.ok()) {
+    return s;
+  }
+  event.last_accessed_at = event.created_at;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view agent_id,
+                                                               std::vector<Event> events) {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  if (!found.ok()) return found.status();
+  AgentState& agent = **found;
+  if (events.empty()) return absl::InvalidArgumentError("events: at least one event is required");
+  if (events.size() > limits_->max_events_per_batch) {
+    return absl::InvalidArgumentError(absl::StrCat("events: ", events.size(),
+                                                   " events exceeds the batch limit of ",
+                                                   limits_->max_events_per_batch));
+  }
+  // Embedding is the slow part: done before taking the agent's write lock.
+  for (size_t i = 0; i < events.size(); ++i) {
+    if (absl::Status s = PrepareEvent(agent, events[i], absl::StrCat("events[", i, "]"));
+        !s.ok()) {
+      return s;
+    }
+  }
+
+  std::lock_guard lock(agent.mu);
+  if (agent.deleted) return AgentGone(agent_id);
+  ella::memory::storage::AgentRecord record = agent.record;
+  std::vector<uint64_t> ids;
+  ids.reserve(events.size());
+  rocksdb::WriteBatch batch;
+  for (const Event& event : events) {
+    const uint64_t id = record.next_event_id();
+    record.set_next_event_id(id + 1);
+    ids.push_back(id);
+    const std::string key = keys::EventKey(agent.internal_id, id);
+    batch.Put(storage_->handle(Family::kEvents), key, ToEventRecord(event).SerializeAsString());
+    batch.Put(storage_->handle(Family::kAccess), key, EncodeTime(event.last_accessed_at));
+    if (!event.text_embedding.empty()) {
+      batch.Put(storage_->handle(Family::kVectors),
+                keys::VectorKey(agent.internal_id, id, keys::Modality::kText),
+                EncodeVector(event.text_embedding));
+    }
+    if (!event.image_embedding.empty()) {
+      batch.Put(storage_->handle(Family::kVectors),
+                keys::VectorKey(agent.internal_id, id, keys::Modality::kImage),
+                EncodeVector(event.image_embedding));
+    }
+    if (!event.image.empty()) batch.Put(storage_->handle(Family::kBlobs), key, event.image);
+  }
+  record.set_event_count(record.event_count() + events.size());
+  batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());
+  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  agent.record = std::move(record);
+  return ids;
+}
+
+absl::StatusOr<Event> EpisodicStore::GetEvent(absl::string_view agent_id, uint64_t event_id) const {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  if (!found.ok()) return found.status();
+  if (event_id == 0) return absl::InvalidArgumentError("event_id: must be at least 1");
+  EventReader reader(storage_, (*found)->internal_id);
+  absl::StatusOr<std::optional<Event>> event = reader.Load(event_id);
+  if (!event.ok()) return event.status();
+  if (!event->has_value()) {
+    return absl::NotFoundError(
+        absl::StrCat("event ", event_id, " of agent \"", agent_id, "\" not found"));
+  }
+  return **std::move(event);
+}
+
+absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_view agent_id,
+                                                                  const TimeRange& range,
+                                                                  uint64_t after_event_id,
+                                                                  size_t max_events) const {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  if (!found.ok()) return found.status();
+  if (absl::Status s = ValidateTimeRange(range, "created_after"); !s.ok()) return s;
+  ListPage page;
+  if (max_events == 0) return page;
+  EventReader reader(storage_, (*found)->internal_id);
+  std::vector<uint64_t> ids;
+  bool more = false;
+  absl::Status scan = reader.Scan(after_event_id, [&](const EventReader::ScanItem& item) {
+    if (!InRange(item.record->created_at_us(), range)) return true;
+    if (ids.size() == max_events) {
+      more = true;
+      return false;
+    }
+    ids.push_back(item.event_id);
+    return true;
+  });
+  if (!scan.ok()) return scan;
+  for (uint64_t id : ids) {
+    absl::StatusOr<std::optional<Event>> event = reader.Load(id);
+    if (!event.ok()) return event.status();
+    if (event->has_value()) page.events.push_back(**std::move(event));
+  }
+  if (more) page.resume_after = ids.back();
+  return page;
+}
+
+absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
+                                                     std::span<const uint64_t> event_ids) {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  if (!found.ok()) return found.status();
+  AgentState& agent = **found;
+  if (event_ids.size() > limits_->max_events_per_batch) {
+    return absl::InvalidArgumentError(absl::StrCat("event_ids: ", event_ids.size(),
+                                                   " ids exceeds the batch limit of ",
+                                                   limits_->max_events_per_batch));
+  }
+  const std::set<uint64_t> unique(event_ids.begin(), event_ids.end());
+
+  std::lock_guard lock(agent.mu);
+  if (agent.deleted) return AgentGone(agent_id);
+  rocksdb::WriteBatch batch;
+  uint64_t deleted = 0;
+  for (uint64_t id : unique) {
+    const std::string key = keys::EventKey(agent.internal_id, id);
+    absl::StatusOr<std::optional<std::string>> existing = storage_->Get(Family::kEvents, key);
+    if (!existing.ok()) return existing.status();
+    if (!existing->has_value()) continue;
+    ++deleted;
+    for (Family family : {Family::kEvents, Family::kAccess, Family::kBlobs}) {
+      batch.Delete(storage_->handle(family), key);
+    }
+    for (keys::Modality m : {keys::Modality::kText, keys::Modality::kImage}) {
+      batch.Delete(storage_->handle(Family::kVectors), keys::VectorKey(agent.internal_id, id, m));
+    }
+  }
+  if (deleted == 0) return uint64_t{0};
+  ella::memory::storage::AgentRecord record = agent.record;
+  record.set_event_count(record.event_count() - deleted);
+  batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());
+  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  agent.record = std::move(record);
+  return deleted;
+}
+
+absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_id,
+                                                        const RetrievalQuery& query) {
+  const auto start = std::chrono::steady_clock::now();
+  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  if (!found.ok()) return found.status();
+  AgentState& agent = **found;
+
+  if (query.top_k == 0) return absl::InvalidArgumentError("top_k: must be at least 1");
+  if (query.top_k > limits_->max_top_k) {
+    return absl::InvalidArgumentError(absl::StrCat("top_k: ", query.top_k,
+                                                   " exceeds the limit of ", limits_->max_top_k));
+  }
+  if (absl::Status s = ValidateLocation(query.location, "location"); !s.ok()) return s;
+  if (absl::Status s = ValidateParams(query.params); !s.ok()) return s;
+  if (absl::Status s = ValidateString(query.text, limits_->max_text_bytes, "text"); !s.ok()) {
+    return s;
+  }
+  if (absl::Status s =
+          ValidateEmbedding(query.text_embedding, agent.embedding.text_dim, "text_embedding");
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s =
+          ValidateEmbedding(query.image_embedding, agent.embedding.image_dim, "image_embedding");
+      !s.ok()) {
+    return s;
+  }
+  const EventFilter& filter = query.filter;
+  for (const auto& [list, field] : {std::pair{&filter.places, "filter.places"},
+                                    std::pair{&filter.kinds, "filter.kinds"},
+                                    std::pair{&filter.names, "filter.names"}}) {
+    if (absl::Status s = ValidateStringList(*list, *limits_, field); !s.ok()) return s;
+  }
+  if (absl::Status s = ValidateTimeRange(filter.created, "filter.created_after"); !s.ok()) {
+    return s;
+  }
+  std::vector<float> text_embedding = query.text_embedding;
+  std::vector<float> image_embedding = query.image_embedding;
+  if (absl::Status s =
+          EmbedTextIfMissing(agent.embedding, query.text, text_embedding, "text_embedding");
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = EmbedImageIfMissing(agent.embedding, *limits_, query.image,
+                                           image_embedding, "image", "image_embedding");
+      !s.ok()) {
+    return s;
+  }
+
+  // Step 1: candidates that pass the filter, read from one snapshot.
+  struct CandidateData {
+    uint64_t event_id;
+    TimeMicros last_accessed_at;
+    std::optional<Vec3> location;
+    std::vector<float> text, image;
+  };
+  const bool need_text = !text_embedding.empty();
+  const bool need_image = !image_embedding.empty();
+  std::vector<CandidateData> data;
+  EventReader reader(storage_, agent.internal_id);
+  absl::Status read_status;
+  absl::Status scan = reader.Scan(0, [&](const EventReader::ScanItem& item) {
+    if (!MatchesFilter(*item.record, filter)) return true;
+    CandidateData& c = data.emplace_back();
+    c.event_id = item.event_id;
+    c.last_accessed_at = item.last_accessed_at;
+    if (item.record->has_location()) {
+      c.location = Vec3{item.record->x(), item.record->y(), item.record->z()};
+    }
+    if (need_text && item.record->has_text_embedding()) {
+      read_status.Update(reader.ReadVector(item.event_id, keys::Modality::kText, c.text));
+    }
+    if (need_image && item.record->has_image_embedding()) {
+      read_status.Update(reader.ReadVector(item.event_id, keys::Modality::kImage, c.image));
+    }
+    return read_status.ok();
+  });
+  if (!scan.ok()) return scan;
+  if (!read_status.ok()) return read_status;
+
+  // Steps 2-5: the reference scorer.
+  std::vector<ScoringCandidate> candidates;
+  candidates.reserve(data.size());
+  for (const CandidateData& c : data) {
+    candidates.push_back(ScoringCandidate{c.event_id, c.last_accessed_at, c.location, c.text,
+                                          c.image});
+  }
+  ScoringQuery scoring{query.time, query.location, text_embedding, image_embedding, query.top_k,
+                       query.params};
+  absl::StatusOr<Ranking> ranking = ScoreReference(scoring, candidates);
+  if (!ranking.ok()) return ranking.status();
+
+  RetrievalResult result;
+  result.candidates = data.size();
+  result.proximity_used = ranking->proximity_used;
+  result.relevance_used = ranking->relevance_used;
+  result.results.reserve(ranking->top.size());
+  for (RankedCandidate& ranked : ranking->top) {
+    absl::StatusOr<std::optional<Event>> event = reader.Load(ranked.scored.event.event_id);
+    if (!event.ok()) return event.status();
+    if (!event->has_value()) return absl::InternalError("ranked event vanished from snapshot");
+    ranked.scored.event = **std::move(event);
+    result.results.push_back(std::move(ranked.scored));
+  }
+  if (!query.read_only) {
+    if (absl::Status s = TouchResults(agent, query.time, result); !s.ok()) return s;
+  }
+  result.elapsed_us = static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                                std::chrono::steady_clock::now() - start)
+                                                .count());
+  return result;
+}
+
+absl::Status EpisodicStore::TouchResults(AgentState& agent, TimeMicros time,
+                                         RetrievalResult& result) {
+  if (result.results.empty()) return absl::OkStatus();
+  std::lock_guard lock(agent.mu);
+  if (agent.deleted) return AgentGone(agent.record.agent_id());
+  rocksdb::WriteBatch batch;
+  const std::string encoded = EncodeTime(time);
+  std::vector<ScoredEvent*> touched;
+  for (ScoredEvent& scored : result.results) {
+    // An event deleted since the snapshot must not get its access record back.
+    const std::string key = keys::EventKey(agent.internal_id, scored.event.event_id);
+    absl::StatusOr<std::optional<std::string>> existing = storage_->Get(Family::kEvents, key);
+    if (!existing.ok()) return existing.status();
+    if (!existing->has_value()) continue;
+    batch.Put(storage_->handle(Family::kAccess), key, encoded);
+    touched.push_back(&scored);
+  }
+  if (touched.empty()) return absl::OkStatus();
+  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  for (ScoredEvent* scored : touched) scored->event.last_accessed_at = time;
+  return absl::OkStatus();
+}
+
+}  // namespace ella::engine

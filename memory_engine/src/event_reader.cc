@@ -1,0 +1,129 @@
+#include "event_reader.h"
+
+#include "absl/strings/str_cat.h"
+#include "record_codec.h"
+
+namespace ella::engine {
+namespace {
+
+/// Moves a forward cursor to the first key >= target; cheaper than Seek when targets increase.
+void AdvanceTo(rocksdb::Iterator& it, const rocksdb::Slice& target) {
+  while (it.Valid() && it.key().compare(target) < 0) it.Next();
+}
+
+}  // namespace
+
+EventReader::EventReader(RocksStorage* storage, uint32_t agent)
+    : storage_(storage),
+      agent_(agent),
+      snapshot_(storage->db()->GetSnapshot()),
+      upper_bound_(keys::AgentPrefixEnd(agent)),
+      upper_bound_slice_(upper_bound_) {}
+
+EventReader::~EventReader() {
+  vectors_.reset();
+  storage_->db()->ReleaseSnapshot(snapshot_);
+}
+
+std::unique_ptr<rocksdb::Iterator> EventReader::NewPrefixIterator(Family family) const {
+  rocksdb::ReadOptions options;
+  options.snapshot = snapshot_;
+  options.iterate_upper_bound = &upper_bound_slice_;
+  options.prefix_same_as_start = true;
+  return storage_->NewIterator(family, options);
+}
+
+absl::StatusOr<std::optional<Event>> EventReader::Load(uint64_t event_id) const {
+  const std::string key = keys::EventKey(agent_, event_id);
+  absl::StatusOr<std::optional<std::string>> value = storage_->Get(Family::kEvents, key, snapshot_);
+  if (!value.ok()) return value.status();
+  if (!value->has_value()) return std::optional<Event>();
+  ella::memory::storage::EventRecord record;
+  if (!record.ParseFromString(**value)) {
+    return absl::DataLossError(absl::StrCat("malformed record of event ", event_id));
+  }
+  Event event = FromEventRecord(record, event_id);
+
+  absl::StatusOr<std::optional<std::string>> access = storage_->Get(Family::kAccess, key, snapshot_);
+  if (!access.ok()) return access.status();
+  if (access->has_value() && !DecodeTime(**access, event.last_accessed_at)) {
+    return absl::DataLossError(absl::StrCat("malformed access time of event ", event_id));
+  }
+  const auto load_vector = [&](bool present, keys::Modality modality,
+                               std::vector<float>& out) -> absl::Status {
+    if (!present) return absl::OkStatus();
+    absl::StatusOr<std::optional<std::string>> bytes =
+        storage_->Get(Family::kVectors, keys::VectorKey(agent_, event_id, modality), snapshot_);
+    if (!bytes.ok()) return bytes.status();
+    if (!bytes->has_value() || !DecodeVector(**bytes, out)) {
+      return absl::DataLossError(absl::StrCat("missing or malformed vector of event ", event_id));
+    }
+    return absl::OkStatus();
+  };
+  if (absl::Status s = load_vector(record.has_text_embedding(), keys::Modality::kText,
+                                   event.text_embedding);
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = load_vector(record.has_image_embedding(), keys::Modality::kImage,
+                                   event.image_embedding);
+      !s.ok()) {
+    return s;
+  }
+  if (record.has_image()) {
+    absl::StatusOr<std::optional<std::string>> image = storage_->Get(Family::kBlobs, key, snapshot_);
+    if (!image.ok()) return image.status();
+    if (!image->has_value()) {
+      return absl::DataLossError(absl::StrCat("missing image of event ", event_id));
+    }
+    event.image = std::move(**image);
+  }
+  return std::optional<Event>(std::move(event));
+}
+
+absl::Status EventReader::Scan(uint64_t after_event_id,
+                               const std::function<bool(const ScanItem&)>& visit) {
+  std::unique_ptr<rocksdb::Iterator> events = NewPrefixIterator(Family::kEvents);
+  std::unique_ptr<rocksdb::Iterator> access = NewPrefixIterator(Family::kAccess);
+  const std::string start = keys::EventKey(agent_, after_event_id + 1);
+  events->Seek(start);
+  access->Seek(start);
+  ella::memory::storage::EventRecord record;
+  for (; events->Valid(); events->Next()) {
+    const std::optional<keys::EventKeyParts> parts = keys::ParseEventKey(events->key().ToStringView());
+    if (!parts || parts->modality) return absl::DataLossError("malformed event key");
+    if (!record.ParseFromArray(events->value().data(), static_cast<int>(events->value().size()))) {
+      return absl::DataLossError(absl::StrCat("malformed record of event ", parts->event));
+    }
+    ScanItem item{parts->event, &record, record.created_at_us()};
+    AdvanceTo(*access, events->key());
+    if (access->Valid() && access->key() == events->key() &&
+        !DecodeTime(access->value().ToStringView(), item.last_accessed_at)) {
+      return absl::DataLossError(absl::StrCat("malformed access time of event ", parts->event));
+    }
+    if (!visit(item)) break;
+  }
+  if (absl::Status s = FromRocks(events->status(), "scanning events"); !s.ok()) return s;
+  return FromRocks(access->status(), "scanning access times");
+}
+
+absl::Status EventReader::ReadVector(uint64_t event_id, keys::Modality modality,
+                                     std::vector<float>& out) {
+  out.clear();
+  const std::string key = keys::VectorKey(agent_, event_id, modality);
+  if (!vectors_) {
+    vectors_ = NewPrefixIterator(Family::kVectors);
+    vectors_->Seek(key);
+  } else {
+    AdvanceTo(*vectors_, key);
+  }
+  if (!vectors_->Valid() || vectors_->key() != rocksdb::Slice(key)) {
+    return FromRocks(vectors_->status(), "reading vectors");
+  }
+  if (!DecodeVector(vectors_->value().ToStringView(), out)) {
+    return absl::DataLossError(absl::StrCat("malformed vector of event ", event_id));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace ella::engine

@@ -1,0 +1,54 @@
+#pragma once
+
+#include <rocksdb/db.h>
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "ella/engine/types.h"
+#include "ella/memory/storage/records.pb.h"
+#include "key_codec.h"
+#include "rocks_storage.h"
+
+namespace ella::engine {
+
+/// Reads one agent's events from a single RocksDB snapshot, so a scan sees either all or none of
+/// any concurrent batch.
+class EventReader {
+ public:
+  EventReader(RocksStorage* storage, uint32_t agent);
+  ~EventReader();
+  EventReader(const EventReader&) = delete;
+  EventReader& operator=(const EventReader&) = delete;
+
+  /// The event with vectors and image; nullopt if absent.
+  absl::StatusOr<std::optional<Event>> Load(uint64_t event_id) const;
+
+  /// What Scan passes per event: metadata and the last access time.
+  struct ScanItem {
+    uint64_t event_id = 0;
+    const ella::memory::storage::EventRecord* record = nullptr;
+    TimeMicros last_accessed_at = 0;
+  };
+  /// Visits events with id > after_event_id in id order until `visit` returns false.
+  absl::Status Scan(uint64_t after_event_id, const std::function<bool(const ScanItem&)>& visit);
+
+  /// During a Scan: the embedding of the current event for `modality` (empty if it has none).
+  /// Calls must follow the scan's id order.
+  absl::Status ReadVector(uint64_t event_id, keys::Modality modality, std::vector<float>& out);
+
+ private:
+  std::unique_ptr<rocksdb::Iterator> NewPrefixIterator(Family family) const;
+
+  RocksStorage* storage_;
+  uint32_t agent_;
+  const rocksdb::Snapshot* snapshot_;
+  std::string upper_bound_;
+  rocksdb::Slice upper_bound_slice_;
+  std::unique_ptr<rocksdb::Iterator> vectors_;  ///< lazily created lock-step cursor
+};
+
+}  // namespace ella::engine
