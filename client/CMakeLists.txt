@@ -1,0 +1,5 @@
+add_library(ella_client src/memory_client.cc)
+add_library(ella::client ALIAS ella_client)
+target_include_directories(ella_client PUBLIC include)
+target_compile_options(ella_client PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_client PUBLIC ella::proto gRPC::grpc++ absl::status absl::statusor)

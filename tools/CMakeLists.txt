@@ -1,0 +1,19 @@
+# Command-line tools built on client/: ellactl now; ella-bench and the simulator later.
+add_library(ella_tools
+  ellactl/agent_commands.cc
+  ellactl/args.cc
+  ellactl/event_commands.cc
+  ellactl/event_input.cc
+  ellactl/output.cc
+  ellactl/retrieve_command.cc
+  ellactl/values.cc)
+add_library(ella::tools ALIAS ella_tools)
+target_include_directories(ella_tools PUBLIC ellactl)
+target_compile_options(ella_tools PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_tools PUBLIC ella::client ella::proto absl::status absl::statusor
+  absl::strings absl::str_format absl::time absl::cord
+  PRIVATE nlohmann_json::nlohmann_json)
+
+add_executable(ellactl ellactl/main.cc)
+target_compile_options(ellactl PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ellactl PRIVATE ella::tools)

@@ -262,7 +262,7 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
                                                                   size_t max_events) const {
   absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
   if (!found.ok()) return found.status();
-  if (absl::Status s = ValidateTimeRange(range, "created_after"); !s.ok()) return s;
+  if (absl::Status s = ValidateTimeRange(range, ""); !s.ok()) return s;
   ListPage page;
   if (max_events == 0) return page;
   EventReader reader(storage_, (*found)->internal_id);
@@ -358,7 +358,7 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
                                     std::pair{&filter.names, "filter.names"}}) {
     if (absl::Status s = ValidateStringList(*list, *limits_, field); !s.ok()) return s;
   }
-  if (absl::Status s = ValidateTimeRange(filter.created, "filter.created_after"); !s.ok()) {
+  if (absl::Status s = ValidateTimeRange(filter.created, "filter."); !s.ok()) {
     return s;
   }
   std::vector<float> text_embedding = query.text_embedding;

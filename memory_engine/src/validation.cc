@@ -139,11 +139,11 @@ absl::Status ValidateEmbedding(std::span<const float> values, uint32_t dim,
   return absl::OkStatus();
 }
 
-absl::Status ValidateTimeRange(const TimeRange& range, absl::string_view field) {
+absl::Status ValidateTimeRange(const TimeRange& range, absl::string_view field_prefix) {
   if (range.created_after && range.created_before &&
       *range.created_after > *range.created_before) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(field, ": created_after is later than created_before"));
+    return absl::InvalidArgumentError(absl::StrCat(field_prefix, "created_after: is later than ",
+                                                   field_prefix, "created_before"));
   }
   return absl::OkStatus();
 }

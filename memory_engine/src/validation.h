@@ -28,7 +28,8 @@ absl::Status ValidateLocation(const std::optional<Vec3>& location, absl::string_
 /// Empty, or exactly `dim` finite values not all zero.
 absl::Status ValidateEmbedding(std::span<const float> values, uint32_t dim,
                                absl::string_view field);
-absl::Status ValidateTimeRange(const TimeRange& range, absl::string_view field);
+/// created_after <= created_before; field_prefix is "" or e.g. "filter.".
+absl::Status ValidateTimeRange(const TimeRange& range, absl::string_view field_prefix);
 
 /// Fills in the built-in models and default dimensions and checks the result.
 absl::StatusOr<EmbeddingSpec> ResolveEmbeddingSpec(const EmbeddingSpec& requested,

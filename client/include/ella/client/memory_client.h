@@ -1,0 +1,64 @@
+#pragma once
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "ella/memory/v1/agent_registry.grpc.pb.h"
+#include "ella/memory/v1/episodic_memory.grpc.pb.h"
+
+namespace ella::client {
+
+namespace v1 = ::ella::memory::v1;
+
+struct ClientConfig {
+  std::string target = "127.0.0.1:50051";        ///< server address, any gRPC target syntax
+  std::chrono::milliseconds deadline{10000};      ///< per call; a stream's deadline covers it all
+  size_t max_message_bytes = 64u << 20;           ///< largest message received or sent
+};
+
+/// Typed C++ access to ella-memory-server. Thread-safe; one instance per process is enough.
+/// Every call returns the server's status: NOT_FOUND, INVALID_ARGUMENT naming the field, ...
+class MemoryClient {
+ public:
+  explicit MemoryClient(const ClientConfig& config);
+
+  /// Waits until the channel is connected, at most `timeout`.
+  absl::Status WaitForReady(std::chrono::milliseconds timeout);
+
+  absl::StatusOr<v1::Agent> CreateAgent(const v1::CreateAgentRequest& request);
+  absl::StatusOr<v1::Agent> GetAgent(const std::string& agent_id);
+  absl::StatusOr<std::vector<v1::Agent>> ListAgents();
+  absl::Status DeleteAgent(const std::string& agent_id);
+
+  /// Stores the events atomically; returns their ids in order.
+  absl::StatusOr<std::vector<uint64_t>> AddEvents(const std::string& agent_id,
+                                                  std::vector<v1::Event> events);
+  absl::StatusOr<v1::Event> GetEvent(const std::string& agent_id, uint64_t event_id);
+  /// Streams events in creation order into `on_event`; returning false stops the stream early.
+  absl::Status ListEvents(const v1::ListEventsRequest& request,
+                          const std::function<bool(const v1::Event&)>& on_event);
+  /// All matching events in memory; prefer the streaming form for large memories.
+  absl::StatusOr<std::vector<v1::Event>> ListEvents(const v1::ListEventsRequest& request);
+  /// Returns how many of the ids existed.
+  absl::StatusOr<uint64_t> DeleteEvents(const std::string& agent_id,
+                                        const std::vector<uint64_t>& event_ids);
+  absl::StatusOr<v1::RetrieveResponse> Retrieve(const v1::RetrieveRequest& request);
+
+ private:
+  void PrepareContext(grpc::ClientContext& context) const;
+
+  ClientConfig config_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::AgentRegistry::Stub> agents_;
+  std::unique_ptr<v1::EpisodicMemory::Stub> episodic_;
+};
+
+/// The one place where gRPC statuses become absl statuses on the client side.
+absl::Status FromGrpcStatus(const grpc::Status& status);
+
+}  // namespace ella::client

@@ -1,0 +1,163 @@
+#include "ella/client/memory_client.h"
+
+#include <grpcpp/grpcpp.h>
+
+namespace ella::client {
+
+absl::Status FromGrpcStatus(const grpc::Status& status) {
+  if (status.ok()) return absl::OkStatus();
+  // grpc::StatusCode and absl::StatusCode share the canonical code numbers.
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+}
+
+MemoryClient::MemoryClient(const ClientConfig& config) : config_(config) {
+  grpc::ChannelArguments args;
+  const int max_bytes = static_cast<int>(std::min<size_t>(config.max_message_bytes, INT32_MAX));
+  args.SetMaxReceiveMessageSize(max_bytes);
+  args.SetMaxSendMessageSize(max_bytes);
+  channel_ = grpc::CreateCustomChannel(config.target, grpc::InsecureChannelCredentials(), args);
+  agents_ = v1::AgentRegistry::NewStub(channel_);
+  episodic_ = v1::EpisodicMemory::NewStub(channel_);
+}
+
+void MemoryClient::PrepareContext(grpc::ClientContext& context) const {
+  context.set_deadline(std::chrono::system_clock::now() + config_.deadline);
+}
+
+absl::Status MemoryClient::WaitForReady(std::chrono::milliseconds timeout) {
+  if (channel_->WaitForConnected(std::chrono::system_clock::now() + timeout)) {
+    return absl::OkStatus();
+  }
+  return absl::UnavailableError("cannot connect to " + config_.target);
+}
+
+absl::StatusOr<v1::Agent> MemoryClient::CreateAgent(const v1::CreateAgentRequest& request) {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::Agent agent;
+  if (absl::Status s = FromGrpcStatus(agents_->CreateAgent(&context, request, &agent)); !s.ok()) {
+    return s;
+  }
+  return agent;
+}
+
+absl::StatusOr<v1::Agent> MemoryClient::GetAgent(const std::string& agent_id) {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::GetAgentRequest request;
+  request.set_agent_id(agent_id);
+  v1::Agent agent;
+  if (absl::Status s = FromGrpcStatus(agents_->GetAgent(&context, request, &agent)); !s.ok()) {
+    return s;
+  }
+  return agent;
+}
+
+absl::StatusOr<std::vector<v1::Agent>> MemoryClient::ListAgents() {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::ListAgentsResponse response;
+  if (absl::Status s =
+          FromGrpcStatus(agents_->ListAgents(&context, v1::ListAgentsRequest(), &response));
+      !s.ok()) {
+    return s;
+  }
+  return std::vector<v1::Agent>(response.agents().begin(), response.agents().end());
+}
+
+absl::Status MemoryClient::DeleteAgent(const std::string& agent_id) {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::DeleteAgentRequest request;
+  request.set_agent_id(agent_id);
+  v1::DeleteAgentResponse response;
+  return FromGrpcStatus(agents_->DeleteAgent(&context, request, &response));
+}
+
+absl::StatusOr<std::vector<uint64_t>> MemoryClient::AddEvents(const std::string& agent_id,
+                                                              std::vector<v1::Event> events) {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::AddEventsRequest request;
+  request.set_agent_id(agent_id);
+  for (v1::Event& event : events) *request.add_events() = std::move(event);
+  v1::AddEventsResponse response;
+  if (absl::Status s = FromGrpcStatus(episodic_->AddEvents(&context, request, &response));
+      !s.ok()) {
+    return s;
+  }
+  return std::vector<uint64_t>(response.event_ids().begin(), response.event_ids().end());
+}
+
+absl::StatusOr<v1::Event> MemoryClient::GetEvent(const std::string& agent_id, uint64_t event_id) {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::GetEventRequest request;
+  request.set_agent_id(agent_id);
+  request.set_event_id(event_id);
+  v1::Event event;
+  if (absl::Status s = FromGrpcStatus(episodic_->GetEvent(&context, request, &event)); !s.ok()) {
+    return s;
+  }
+  return event;
+}
+
+absl::Status MemoryClient::ListEvents(const v1::ListEventsRequest& request,
+                                      const std::function<bool(const v1::Event&)>& on_event) {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  std::unique_ptr<grpc::ClientReader<v1::Event>> reader = episodic_->ListEvents(&context, request);
+  v1::Event event;
+  bool stopped = false;
+  while (reader->Read(&event)) {
+    if (!on_event(event)) {
+      stopped = true;
+      context.TryCancel();
+      break;
+    }
+  }
+  const grpc::Status status = reader->Finish();
+  if (stopped && status.error_code() == grpc::StatusCode::CANCELLED) {
+    return absl::OkStatus();  // stopped by the caller
+  }
+  return FromGrpcStatus(status);
+}
+
+absl::StatusOr<std::vector<v1::Event>> MemoryClient::ListEvents(
+    const v1::ListEventsRequest& request) {
+  std::vector<v1::Event> events;
+  absl::Status status = ListEvents(request, [&](const v1::Event& event) {
+    events.push_back(event);
+    return true;
+  });
+  if (!status.ok()) return status;
+  return events;
+}
+
+absl::StatusOr<uint64_t> MemoryClient::DeleteEvents(const std::string& agent_id,
+                                                    const std::vector<uint64_t>& event_ids) {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::DeleteEventsRequest request;
+  request.set_agent_id(agent_id);
+  request.mutable_event_ids()->Add(event_ids.begin(), event_ids.end());
+  v1::DeleteEventsResponse response;
+  if (absl::Status s = FromGrpcStatus(episodic_->DeleteEvents(&context, request, &response));
+      !s.ok()) {
+    return s;
+  }
+  return response.deleted();
+}
+
+absl::StatusOr<v1::RetrieveResponse> MemoryClient::Retrieve(const v1::RetrieveRequest& request) {
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::RetrieveResponse response;
+  if (absl::Status s = FromGrpcStatus(episodic_->Retrieve(&context, request, &response));
+      !s.ok()) {
+    return s;
+  }
+  return response;
+}
+
+}  // namespace ella::client

@@ -1,0 +1,49 @@
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "ella/server/server_config.h"
+
+namespace grpc {
+class Server;
+}
+
+namespace ella::server {
+
+class AgentRegistryService;
+class EpisodicMemoryService;
+
+/// ella-memory-server as an object: the engine plus the gRPC services over it, also health
+/// checking and reflection. Tests run it in-process on an ephemeral loopback port.
+class MemoryServer {
+ public:
+  /// Opens the engine and starts serving; fails if the data directory or the address is unusable.
+  static absl::StatusOr<std::unique_ptr<MemoryServer>> Start(const ServerConfig& config);
+  ~MemoryServer();  ///< shuts down (if not yet) and closes the engine
+
+  int port() const { return port_; }
+  /// "host:port" with the port actually bound.
+  std::string address() const;
+
+  /// Stops accepting calls, lets calls in flight finish until `grace` passes (then cancels
+  /// them), and syncs the engine. Idempotent.
+  void Shutdown(std::chrono::milliseconds grace = std::chrono::seconds(5));
+  /// Blocks until Shutdown has been called.
+  void Wait();
+
+ private:
+  MemoryServer() = default;
+
+  ServerConfig config_;
+  std::unique_ptr<engine::Engine> engine_;
+  std::unique_ptr<AgentRegistryService> agents_service_;
+  std::unique_ptr<EpisodicMemoryService> episodic_service_;
+  std::unique_ptr<grpc::Server> server_;
+  int port_ = 0;
+  bool shut_down_ = false;
+};
+
+}  // namespace ella::server

@@ -1,0 +1,114 @@
+// ella-memory-server: one process holding every agent's memory, served over gRPC.
+#include <pthread.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/flags/usage_config.h"
+#include "absl/strings/match.h"
+#include "ella/server/memory_server.h"
+
+namespace {
+const ella::server::ServerConfig kDefaults;
+const ella::engine::EngineLimits kDefaultLimits;
+}  // namespace
+
+ABSL_FLAG(std::string, listen, kDefaults.listen,
+          "host:port to serve on; port 0 picks a free port (printed on stdout)");
+ABSL_FLAG(std::string, data_dir, "./ella-data", "RocksDB data directory, created if missing");
+ABSL_FLAG(bool, sync_writes, false,
+          "fsync the write-ahead log before acknowledging each write: survives power loss, not "
+          "only a process crash");
+ABSL_FLAG(uint64_t, max_message_bytes, kDefaults.max_message_bytes,
+          "largest gRPC message received or sent");
+ABSL_FLAG(uint64_t, max_events_per_batch, kDefaultLimits.max_events_per_batch,
+          "events per AddEvents call, ids per DeleteEvents call");
+ABSL_FLAG(uint32_t, max_top_k, kDefaultLimits.max_top_k, "largest top_k a Retrieve may ask for");
+ABSL_FLAG(uint64_t, max_image_bytes, kDefaultLimits.max_image_bytes,
+          "largest encoded image (PNG/JPEG) in an event or query");
+ABSL_FLAG(uint64_t, max_image_pixels, kDefaultLimits.max_image_pixels,
+          "largest decoded image, width x height");
+ABSL_FLAG(uint64_t, block_cache_mb, 64, "RocksDB block cache in MiB");
+ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error or off");
+
+int main(int argc, char** argv) {
+  absl::SetProgramUsageMessage(
+      "Ella Memory server: episodic memory for embodied agents over gRPC.\n"
+      "Usage: ella-memory-server [--listen=127.0.0.1:50051] [--data_dir=./ella-data] ...\n"
+      "Flags may be written with dashes or underscores (--data-dir or --data_dir).");
+  absl::FlagsUsageConfig usage;
+  usage.contains_help_flags = [](absl::string_view file) {
+    return absl::EndsWith(file, "server/src/main.cc");
+  };
+  usage.contains_helpshort_flags = usage.contains_help_flags;
+  absl::SetFlagsUsageConfig(usage);
+  // Accept --data-dir as well as --data_dir: people type both.
+  std::vector<std::string> normalised(argv, argv + argc);
+  for (std::string& arg : normalised) {
+    if (arg.rfind("--", 0) != 0) continue;
+    const size_t end = std::min(arg.find('='), arg.size());
+    for (size_t i = 2; i < end; ++i) {
+      if (arg[i] == '-') arg[i] = '_';
+    }
+  }
+  std::vector<char*> args;
+  for (std::string& arg : normalised) args.push_back(arg.data());
+  absl::ParseCommandLine(static_cast<int>(args.size()), args.data());
+
+  auto logger = spdlog::stderr_color_mt("ella");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(absl::GetFlag(FLAGS_log_level)));
+
+  ella::server::ServerConfig config;
+  config.listen = absl::GetFlag(FLAGS_listen);
+  config.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
+  config.engine.data_dir = absl::GetFlag(FLAGS_data_dir);
+  config.engine.sync_writes = absl::GetFlag(FLAGS_sync_writes);
+  config.engine.block_cache_bytes = absl::GetFlag(FLAGS_block_cache_mb) << 20;
+  ella::engine::EngineLimits& limits = config.engine.limits;
+  limits.max_events_per_batch = absl::GetFlag(FLAGS_max_events_per_batch);
+  limits.max_top_k = absl::GetFlag(FLAGS_max_top_k);
+  limits.max_image_bytes = absl::GetFlag(FLAGS_max_image_bytes);
+  limits.max_image_pixels = absl::GetFlag(FLAGS_max_image_pixels);
+  if (limits.max_events_per_batch == 0 || limits.max_top_k == 0) {
+    spdlog::critical("--max_events_per_batch and --max_top_k must be at least 1");
+    return 2;
+  }
+
+  // Signals are taken by one thread with sigwait, so shutdown runs in normal thread context.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  absl::StatusOr<std::unique_ptr<ella::server::MemoryServer>> server =
+      ella::server::MemoryServer::Start(config);
+  if (!server.ok()) {
+    spdlog::critical("cannot start: {}", server.status().ToString());
+    return 1;
+  }
+  spdlog::info("data directory {} (sync writes {})", config.engine.data_dir,
+               config.engine.sync_writes ? "on" : "off");
+  // The one line on stdout: scripts and tests wait for it to learn the bound address.
+  std::cout << "ella-memory-server listening on " << (*server)->address() << std::endl;
+
+  std::thread signal_thread([&] {
+    int received = 0;
+    sigwait(&signals, &received);
+    spdlog::info("received {}, shutting down", received == SIGINT ? "SIGINT" : "SIGTERM");
+    (*server)->Shutdown();
+  });
+  (*server)->Wait();
+  signal_thread.join();
+  server->reset();
+  spdlog::info("stopped; all acknowledged writes are on disk");
+  return 0;
+}

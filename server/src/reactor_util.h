@@ -1,0 +1,32 @@
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+#include <spdlog/spdlog.h>
+
+#include "absl/status/status.h"
+#include "status_mapping.h"
+
+namespace ella::server {
+
+/// Finishes a unary callback RPC with the engine's status. Failures the client did not cause
+/// are logged: those are the ones an operator must see.
+inline grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* context,
+                                             const char* method, const absl::Status& status) {
+  if (!status.ok()) {
+    const auto code = status.code();
+    const bool server_fault = code == absl::StatusCode::kInternal ||
+                              code == absl::StatusCode::kDataLoss ||
+                              code == absl::StatusCode::kUnknown ||
+                              code == absl::StatusCode::kUnavailable;
+    if (server_fault) {
+      spdlog::error("{} failed: {}", method, status.ToString());
+    } else {
+      spdlog::debug("{} rejected: {}", method, status.ToString());
+    }
+  }
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(ToGrpcStatus(status));
+  return reactor;
+}
+
+}  // namespace ella::server

@@ -1,0 +1,65 @@
+#include "args.h"
+
+#include <algorithm>
+#include <cctype>
+
+#include "absl/strings/str_cat.h"
+
+namespace ella::tools {
+
+absl::StatusOr<Args> Args::Parse(const std::vector<std::string>& words, const OptionSpec& spec) {
+  Args args;
+  bool options_done = false;
+  for (size_t i = 0; i < words.size(); ++i) {
+    const std::string& word = words[i];
+    if (options_done || word.size() < 2 || word[0] != '-' ||
+        (word[1] != '-' && !std::isalpha(static_cast<unsigned char>(word[1])))) {
+      args.positional_.push_back(word);  // includes negative numbers such as -3.5
+      continue;
+    }
+    if (word == "--") {
+      options_done = true;
+      continue;
+    }
+    std::string name = word.substr(word[1] == '-' ? 2 : 1);
+    std::optional<std::string> value;
+    if (const size_t eq = name.find('='); eq != std::string::npos) {
+      value = name.substr(eq + 1);
+      name.resize(eq);
+    }
+    if (spec.switches.contains(name)) {
+      if (value) return absl::InvalidArgumentError(absl::StrCat("--", name, " takes no value"));
+      args.values_[name].push_back("true");
+      continue;
+    }
+    if (!spec.with_value.contains(name)) {
+      return absl::InvalidArgumentError(absl::StrCat("unknown option --", name));
+    }
+    if (!value) {
+      if (i + 1 >= words.size()) {
+        return absl::InvalidArgumentError(absl::StrCat("--", name, " needs a value"));
+      }
+      value = words[++i];
+    }
+    args.values_[name].push_back(*value);
+  }
+  return args;
+}
+
+void Args::DropLeadingPositional(size_t n) {
+  positional_.erase(positional_.begin(),
+                    positional_.begin() + static_cast<ptrdiff_t>(std::min(n, positional_.size())));
+}
+
+std::optional<std::string> Args::Get(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it == values_.end() || it->second.empty()) return std::nullopt;
+  return it->second.back();
+}
+
+std::vector<std::string> Args::GetAll(const std::string& name) const {
+  auto it = values_.find(name);
+  return it == values_.end() ? std::vector<std::string>() : it->second;
+}
+
+}  // namespace ella::tools

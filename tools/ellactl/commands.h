@@ -1,0 +1,42 @@
+#pragma once
+
+#include <functional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "args.h"
+#include "ella/client/memory_client.h"
+
+namespace ella::tools {
+
+/// What every ellactl command gets besides its arguments.
+struct CommandContext {
+  client::MemoryClient* client = nullptr;
+  bool json = false;     ///< --json: machine-readable output, one JSON object per line
+  bool vectors = false;  ///< --vectors: include embeddings and image bytes in event output
+  std::ostream* out = nullptr;
+};
+
+/// One verb of ellactl, e.g. "events add".
+struct Command {
+  std::string name;     ///< "agents create"
+  std::string usage;    ///< positional arguments and options
+  std::string summary;  ///< one line
+  OptionSpec options;   ///< the command's own options (global ones are added)
+  std::function<absl::Status(const Args&, CommandContext&)> run;
+};
+
+std::vector<Command> AgentCommands();
+std::vector<Command> EventCommands();
+std::vector<Command> RetrieveCommands();
+
+/// Prints an event for people (one table row) or scripts (JSON line).
+void PrintEvents(const std::vector<ella::memory::v1::Event>& events, CommandContext& ctx);
+
+/// Usage error: the command line itself is wrong (exit status 2, with the command's usage).
+absl::Status UsageError(absl::string_view message);
+bool IsUsageError(const absl::Status& status);
+
+}  // namespace ella::tools

@@ -1,0 +1,140 @@
+// ellactl: inspect and edit agent memories in an ella-memory-server from a shell.
+#include <cstdlib>
+#include <iostream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "commands.h"
+#include "values.h"
+
+namespace ella::tools {
+namespace {
+
+constexpr char kDefaultServer[] = "127.0.0.1:50051";
+constexpr double kDefaultTimeoutSeconds = 30.0;
+constexpr char kUsagePayload[] = "type.ella.dev/ellactl.usage";
+
+const OptionSpec kGlobalOptions{{"server", "timeout"}, {"json", "vectors", "help"}};
+
+std::vector<Command> AllCommands() {
+  std::vector<Command> all = AgentCommands();
+  for (auto* more : {&EventCommands, &RetrieveCommands}) {
+    std::vector<Command> commands = (*more)();
+    all.insert(all.end(), commands.begin(), commands.end());
+  }
+  return all;
+}
+
+OptionSpec Merge(OptionSpec a, const OptionSpec& b) {
+  a.with_value.insert(b.with_value.begin(), b.with_value.end());
+  a.switches.insert(b.switches.begin(), b.switches.end());
+  return a;
+}
+
+void PrintUsage(const std::vector<Command>& commands, std::ostream& out) {
+  out << "ellactl: inspect and edit agent memories in an ella-memory-server\n\n"
+         "Usage: ellactl [--server HOST:PORT] [--timeout SECONDS] [--json] [--vectors] COMMAND\n\n"
+         "Commands:\n";
+  for (const Command& c : commands) out << "  " << c.name << "\n      " << c.summary << '\n';
+  out << "\nGlobal options:\n"
+         "  --server HOST:PORT  server address (default $ELLA_SERVER or "
+      << kDefaultServer
+      << ")\n"
+         "  --timeout SECONDS   deadline per call (default 30)\n"
+         "  --json              one JSON object per line (proto3 JSON mapping), for scripts\n"
+         "  --vectors           include embeddings and image bytes in JSON event output\n"
+         "Times: 2025-05-01T09:00:00Z, '2025-05-01 09:00' (UTC) or @UNIX_SECONDS.\n"
+         "'ellactl COMMAND --help' shows a command's options.\n";
+}
+
+void PrintCommandUsage(const Command& c, std::ostream& out) {
+  out << "Usage: ellactl " << c.name << ' ' << c.usage << "\n  " << c.summary << '\n';
+}
+
+int Main(int argc, char** argv) {
+  const std::vector<std::string> words(argv + 1, argv + argc);
+  const std::vector<Command> commands = AllCommands();
+  OptionSpec everything = kGlobalOptions;
+  for (const Command& c : commands) everything = Merge(everything, c.options);
+
+  absl::StatusOr<Args> loose = Args::Parse(words, everything);
+  if (!loose.ok()) {
+    std::cerr << "ellactl: " << loose.status().message() << "\n";
+    return 2;
+  }
+  const std::vector<std::string>& positional = loose->positional();
+  const Command* command = nullptr;
+  size_t name_words = 0;
+  for (const Command& c : commands) {
+    const std::vector<std::string> name = absl::StrSplit(c.name, ' ');
+    if (positional.size() >= name.size() &&
+        std::equal(name.begin(), name.end(), positional.begin())) {
+      command = &c;
+      name_words = name.size();
+    }
+  }
+  if (command == nullptr) {
+    PrintUsage(commands, loose->Has("help") ? std::cout : std::cerr);
+    if (loose->Has("help")) return 0;
+    if (!positional.empty()) std::cerr << "\nellactl: unknown command \"" << positional[0] << "\"\n";
+    return 2;
+  }
+  if (loose->Has("help")) {
+    PrintCommandUsage(*command, std::cout);
+    return 0;
+  }
+  absl::StatusOr<Args> args = Args::Parse(words, Merge(kGlobalOptions, command->options));
+  if (!args.ok()) {
+    std::cerr << "ellactl " << command->name << ": " << args.status().message() << "\n";
+    PrintCommandUsage(*command, std::cerr);
+    return 2;
+  }
+  args->DropLeadingPositional(name_words);  // the command sees only its own arguments
+
+  client::ClientConfig config;
+  const char* env_server = std::getenv("ELLA_SERVER");
+  config.target = args->Get("server").value_or(env_server != nullptr ? env_server : kDefaultServer);
+  double timeout = kDefaultTimeoutSeconds;
+  if (std::optional<std::string> t = args->Get("timeout")) {
+    absl::StatusOr<double> v = ParseDouble(*t, "timeout");
+    if (!v.ok() || *v <= 0) {
+      std::cerr << "ellactl: --timeout must be a positive number of seconds\n";
+      return 2;
+    }
+    timeout = *v;
+  }
+  config.deadline = std::chrono::milliseconds(static_cast<int64_t>(timeout * 1000));
+  client::MemoryClient client(config);
+  CommandContext ctx{&client, args->Has("json"), args->Has("vectors"), &std::cout};
+
+  absl::Status status = command->run(*args, ctx);
+  if (status.ok()) return 0;
+  if (IsUsageError(status)) {
+    std::cerr << "ellactl " << command->name << ": " << status.message() << "\n";
+    PrintCommandUsage(*command, std::cerr);
+    return 2;
+  }
+  std::cerr << "ellactl " << command->name << ": " << absl::StatusCodeToString(status.code())
+            << ": " << status.message() << "\n";
+  if (status.code() == absl::StatusCode::kUnavailable ||
+      status.code() == absl::StatusCode::kDeadlineExceeded) {
+    std::cerr << "  is ella-memory-server running at " << config.target << "?\n";
+  }
+  return 1;
+}
+
+}  // namespace
+
+absl::Status UsageError(absl::string_view message) {
+  absl::Status status = absl::InvalidArgumentError(message);
+  status.SetPayload(kUsagePayload, absl::Cord("1"));
+  return status;
+}
+
+bool IsUsageError(const absl::Status& status) {
+  return status.GetPayload(kUsagePayload).has_value();
+}
+
+}  // namespace ella::tools
+
+int main(int argc, char** argv) { return ella::tools::Main(argc, argv); }
