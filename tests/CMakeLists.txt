@@ -1,1 +1,46 @@
+# GoogleTest suites mirroring the modules, plus loopback integration tests. Real RocksDB in temp
+# dirs and real gRPC servers on ephemeral loopback ports throughout.
+include(GoogleTest)
 
+add_library(ella_test_support support/test_images.cc)
+target_include_directories(ella_test_support PUBLIC support)
+target_link_libraries(ella_test_support PUBLIC ella::memory_engine GTest::gtest
+  PRIVATE OpenCVLite::OpenCVLite)
+
+add_executable(ella_engine_tests
+  engine/agent_registry_test.cc
+  engine/episodic_store_test.cc
+  engine/image_descriptor_test.cc
+  engine/key_codec_test.cc
+  engine/reference_scorer_test.cc
+  engine/text_embedder_test.cc)
+target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella_test_support
+  GTest::gtest_main)
+gtest_discover_tests(ella_engine_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(ella_server_tests
+  server/proto_convert_test.cc
+  server/server_integration_test.cc)
+target_compile_options(ella_server_tests PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_server_tests PRIVATE ella_server_internal ella::client
+  ella_test_support GTest::gtest_main)
+gtest_discover_tests(ella_server_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(ella_tools_tests tools/values_test.cc tools/event_input_test.cc)
+target_compile_options(ella_tools_tests PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_tools_tests PRIVATE ella::tools ella_test_support GTest::gtest_main)
+gtest_discover_tests(ella_tools_tests DISCOVERY_TIMEOUT 60)
+
+# The unchanged proto compiled by another language's protoc plugin (Python grpcio): create an
+# agent, add events, retrieve, check the ranking against the formula computed in Python, health,
+# reflection, SIGTERM durability, and the README's ellactl walk-through.
+find_program(ELLA_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME python_api_test
+  COMMAND ${ELLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/python/api_test.py
+    --server $<TARGET_FILE:ella-memory-server>
+    --ellactl $<TARGET_FILE:ellactl>
+    --proto-dir ${ELLA_PROTO_DIR}
+    --protoc ${Protobuf_PROTOC_EXECUTABLE}
+    --grpc-python-plugin $<TARGET_FILE:gRPC::grpc_python_plugin>)
+set_tests_properties(python_api_test PROPERTIES TIMEOUT 300)

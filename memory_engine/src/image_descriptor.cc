@@ -14,11 +14,18 @@ namespace {
 
 constexpr int kWorkingSize = 128;  ///< pixels per side after resizing: detail beyond is noise here
 constexpr int kGrid = 4;           ///< cells per side: coarse layout (sky above, street below)
-constexpr int kHueBins = 4;
+// Colour: hue is meaningless for greyish pixels, so saturated pixels vote for one of 6 hues x 2
+// saturation levels and the others for one of 4 grey levels.
+constexpr int kHueBins = 6;
 constexpr int kSaturationBins = 2;
-constexpr int kValueBins = 2;
-constexpr int kColourBins = kHueBins * kSaturationBins * kValueBins;
+constexpr int kGreyBins = 4;
+constexpr int kMinSaturation = 64;  ///< of 255: below this a pixel counts as grey
+constexpr int kColourBins = kHueBins * kSaturationBins + kGreyBins;
 constexpr int kOrientationBins = 8;  ///< unsigned gradient direction over 180 degrees
+/// Sobel responses below this are sensor noise (uniform +-6 noise gives a response of ~13 std).
+constexpr float kMinGradient = 64.0f;
+/// Scales summed gradient magnitude per pixel to the range of the colour fractions.
+constexpr float kGradientNormaliser = 64.0f;
 static_assert(kGrid * kGrid * (kColourBins + kOrientationBins) == kGridImageDim);
 
 uint32_t ReadBigEndian(absl::string_view bytes, size_t offset, size_t width) {
@@ -75,10 +82,22 @@ void DescribeCell(const cv::Mat& hsv, const cv::Mat& magnitude, const cv::Mat& a
     const float* ang_row = angle.ptr<float>(y);
     for (int x = cell.x; x < cell.x + cell.width; ++x) {
       const cv::Vec3b& px = hsv_row[x];  // OpenCV 8-bit HSV: H in [0,180), S and V in [0,256)
-      const int h = std::min(kHueBins - 1, px[0] * kHueBins / 180);
-      const int s = px[1] * kSaturationBins / 256;
-      const int v = px[2] * kValueBins / 256;
-      colour[static_cast<size_t>((h * kSaturationBins + s) * kValueBins + v)] += 1.0f;
+      if (px[1] >= kMinSaturation) {
+        // Soft, circular hue binning: a hue on a bin boundary splits its vote, so slight noise
+        // does not flip a whole surface from one bin to the next.
+        const float position = static_cast<float>(px[0]) * kHueBins / 180.0f - 0.5f;
+        const float lower = std::floor(position);
+        const float upper_share = position - lower;
+        const int h0 = (static_cast<int>(lower) + kHueBins) % kHueBins;
+        const int h1 = (h0 + 1) % kHueBins;
+        const int s = std::min(kSaturationBins - 1,
+                               (px[1] - kMinSaturation) * kSaturationBins / (256 - kMinSaturation));
+        colour[static_cast<size_t>(h0 * kSaturationBins + s)] += 1.0f - upper_share;
+        colour[static_cast<size_t>(h1 * kSaturationBins + s)] += upper_share;
+      } else {
+        colour[static_cast<size_t>(kHueBins * kSaturationBins + px[2] * kGreyBins / 256)] += 1.0f;
+      }
+      if (mag_row[x] < kMinGradient) continue;
       const float unsigned_angle = std::fmod(ang_row[x], 180.0f);
       const int o = std::min(kOrientationBins - 1,
                              static_cast<int>(unsigned_angle * kOrientationBins / 180.0f));
@@ -86,10 +105,10 @@ void DescribeCell(const cv::Mat& hsv, const cv::Mat& magnitude, const cv::Mat& a
     }
   }
   const float pixels = static_cast<float>(cell.area());
-  for (float c : colour) out.push_back(c / pixels);
-  float total = 0.0f;
-  for (float o : orientation) total += o;
-  for (float o : orientation) out.push_back(total > 0.0f ? o / total : 0.0f);
+  // Square roots (the Hellinger kernel, as in RootSIFT): cosine then compares histograms by
+  // their overlap instead of letting the one dominant bin of a background cell decide.
+  for (float c : colour) out.push_back(std::sqrt(c / pixels));
+  for (float o : orientation) out.push_back(std::sqrt(o / (pixels * kGradientNormaliser)));
 }
 
 }  // namespace
