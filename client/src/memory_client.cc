@@ -153,8 +153,7 @@ absl::StatusOr<v1::RetrieveResponse> MemoryClient::Retrieve(const v1::RetrieveRe
   grpc::ClientContext context;
   PrepareContext(context);
   v1::RetrieveResponse response;
-  if (absl::Status s = FromGrpcStatus(episodic_->Retrieve(&context, request, &response));
-      !s.ok()) {
+  if (absl::Status s = FromGrpcStatus(episodic_->Retrieve(&context, request, &response)); !s.ok()) {
     return s;
   }
   return response;

@@ -21,7 +21,8 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   absl::StatusOr<std::unique_ptr<RocksStorage>> storage = RocksStorage::Open(storage_config);
   if (!storage.ok()) return storage.status();
   engine->storage_ = *std::move(storage);
-  engine->agents_ = std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits);
+  engine->agents_ =
+      std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits);
   if (absl::Status s = engine->agents_->Load(); !s.ok()) return s;
   engine->episodic_ = std::make_unique<EpisodicStore>(engine->storage_.get(), engine->agents_.get(),
                                                       &engine->config_.limits);

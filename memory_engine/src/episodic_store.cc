@@ -44,8 +44,8 @@ bool ContainsAny(const std::vector<std::string>& wanted, const Values& values) {
 
 bool MatchesFilter(const EventRecord& record, const EventFilter& filter) {
   if (!InRange(record.created_at_us(), filter.created)) return false;
-  if (!filter.places.empty() &&
-      std::find(filter.places.begin(), filter.places.end(), record.place()) == filter.places.end()) {
+  if (!filter.places.empty() && std::find(filter.places.begin(), filter.places.end(),
+                                          record.place()) == filter.places.end()) {
     return false;
   }
   if (!filter.kinds.empty() &&
@@ -72,9 +72,8 @@ absl::Status CheckImage(absl::string_view image, const EngineLimits& limits) {
 absl::Status CheckImageBytes(absl::string_view image, const EngineLimits& limits,
                              absl::string_view field) {
   if (image.size() > limits.max_image_bytes) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": ", image.size(),
-                                                   " bytes exceeds the limit of ",
-                                                   limits.max_image_bytes));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ": ", image.size(), " bytes exceeds the limit of ", limits.max_image_bytes));
   }
   return absl::OkStatus();
 }
@@ -114,8 +113,7 @@ absl::Status ValidateParams(const RetrievalParams& p) {
     return absl::InvalidArgumentError("epsilon_m: must be a positive finite number");
   }
   if (!std::isfinite(p.recency_decay_per_hour) || p.recency_decay_per_hour <= 0.0) {
-    return absl::InvalidArgumentError(
-        "recency_decay_per_hour: must be a positive finite number");
+    return absl::InvalidArgumentError("recency_decay_per_hour: must be a positive finite number");
   }
   const std::pair<double, const char*> weights[] = {{p.proximity_weight, "weights.proximity"},
                                                     {p.relevance_weight, "weights.relevance"},
@@ -135,11 +133,6 @@ EpisodicStore::EpisodicStore(RocksStorage* storage, const AgentRegistry* registr
     : storage_(storage), registry_(registry), limits_(limits) {}
 
 EpisodicStore::~EpisodicStore() = default;
-
-absl::StatusOr<std::shared_ptr<AgentState>> EpisodicStore::FindLive(
-    absl::string_view agent_id) const {
-  return registry_->Find(agent_id);
-}
 
 absl::Status EpisodicStore::PrepareEvent(const AgentState& agent, Event& event,
                                          absl::string_view field) const {
@@ -166,8 +159,8 @@ absl::Status EpisodicStore::PrepareEvent(const AgentState& agent, Event& event,
   if (absl::Status s = ValidateStringMap(event.attributes, *limits_, sub("attributes")); !s.ok()) {
     return s;
   }
-  if (absl::Status s = ValidateEmbedding(event.text_embedding, agent.embedding.text_dim,
-                                         sub("text_embedding"));
+  if (absl::Status s =
+          ValidateEmbedding(event.text_embedding, agent.embedding.text_dim, sub("text_embedding"));
       !s.ok()) {
     return s;
   }
@@ -176,14 +169,14 @@ absl::Status EpisodicStore::PrepareEvent(const AgentState& agent, Event& event,
       !s.ok()) {
     return s;
   }
-  if (absl::Status s = EmbedTextIfMissing(agent.embedding, event.description,
-                                          event.text_embedding, sub("text_embedding"));
+  if (absl::Status s = EmbedTextIfMissing(agent.embedding, event.description, event.text_embedding,
+                                          sub("text_embedding"));
       !s.ok()) {
     return s;
   }
-  if (absl::Status s = EmbedImageIfMissing(agent.embedding, *limits_, event.image,
-                                           event.image_embedding, sub("image"),
-                                           sub("image_embedding"));
+  if (absl::Status s =
+          EmbedImageIfMissing(agent.embedding, *limits_, event.image, event.image_embedding,
+                              sub("image"), sub("image_embedding"));
       !s.ok()) {
     return s;
   }
@@ -193,7 +186,7 @@ absl::Status EpisodicStore::PrepareEvent(const AgentState& agent, Event& event,
 
 absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view agent_id,
                                                                std::vector<Event> events) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
   if (!found.ok()) return found.status();
   AgentState& agent = **found;
   if (events.empty()) return absl::InvalidArgumentError("events: at least one event is required");
@@ -204,8 +197,7 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   }
   // Embedding is the slow part: done before taking the agent's write lock.
   for (size_t i = 0; i < events.size(); ++i) {
-    if (absl::Status s = PrepareEvent(agent, events[i], absl::StrCat("events[", i, "]"));
-        !s.ok()) {
+    if (absl::Status s = PrepareEvent(agent, events[i], absl::StrCat("events[", i, "]")); !s.ok()) {
       return s;
     }
   }
@@ -243,7 +235,7 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
 }
 
 absl::StatusOr<Event> EpisodicStore::GetEvent(absl::string_view agent_id, uint64_t event_id) const {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
   if (!found.ok()) return found.status();
   if (event_id == 0) return absl::InvalidArgumentError("event_id: must be at least 1");
   EventReader reader(storage_, (*found)->internal_id);
@@ -260,7 +252,7 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
                                                                   const TimeRange& range,
                                                                   uint64_t after_event_id,
                                                                   size_t max_events) const {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
   if (!found.ok()) return found.status();
   if (absl::Status s = ValidateTimeRange(range, ""); !s.ok()) return s;
   ListPage page;
@@ -289,7 +281,7 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
 
 absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
                                                      std::span<const uint64_t> event_ids) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
   if (!found.ok()) return found.status();
   AgentState& agent = **found;
   if (event_ids.size() > limits_->max_events_per_batch) {
@@ -328,14 +320,14 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
 absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_id,
                                                         const RetrievalQuery& query) {
   const auto start = std::chrono::steady_clock::now();
-  absl::StatusOr<std::shared_ptr<AgentState>> found = FindLive(agent_id);
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
   if (!found.ok()) return found.status();
   AgentState& agent = **found;
 
   if (query.top_k == 0) return absl::InvalidArgumentError("top_k: must be at least 1");
   if (query.top_k > limits_->max_top_k) {
-    return absl::InvalidArgumentError(absl::StrCat("top_k: ", query.top_k,
-                                                   " exceeds the limit of ", limits_->max_top_k));
+    return absl::InvalidArgumentError(
+        absl::StrCat("top_k: ", query.top_k, " exceeds the limit of ", limits_->max_top_k));
   }
   if (absl::Status s = ValidateLocation(query.location, "location"); !s.ok()) return s;
   if (absl::Status s = ValidateParams(query.params); !s.ok()) return s;
@@ -353,9 +345,9 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
     return s;
   }
   const EventFilter& filter = query.filter;
-  for (const auto& [list, field] : {std::pair{&filter.places, "filter.places"},
-                                    std::pair{&filter.kinds, "filter.kinds"},
-                                    std::pair{&filter.names, "filter.names"}}) {
+  for (const auto& [list, field] :
+       {std::pair{&filter.places, "filter.places"}, std::pair{&filter.kinds, "filter.kinds"},
+        std::pair{&filter.names, "filter.names"}}) {
     if (absl::Status s = ValidateStringList(*list, *limits_, field); !s.ok()) return s;
   }
   if (absl::Status s = ValidateTimeRange(filter.created, "filter."); !s.ok()) {
@@ -368,22 +360,42 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
       !s.ok()) {
     return s;
   }
-  if (absl::Status s = EmbedImageIfMissing(agent.embedding, *limits_, query.image,
-                                           image_embedding, "image", "image_embedding");
+  if (absl::Status s = EmbedImageIfMissing(agent.embedding, *limits_, query.image, image_embedding,
+                                           "image", "image_embedding");
       !s.ok()) {
     return s;
   }
 
-  // Step 1: candidates that pass the filter, read from one snapshot.
+  // Step 1: candidates that pass the filter, read from one snapshot. Vectors go into one arena
+  // per modality; spans into them are taken once the arenas stop growing.
+  struct VectorRef {
+    size_t offset = 0;
+    size_t size = 0;
+  };
   struct CandidateData {
     uint64_t event_id;
     TimeMicros last_accessed_at;
     std::optional<Vec3> location;
-    std::vector<float> text, image;
+    VectorRef text, image;
   };
   const bool need_text = !text_embedding.empty();
   const bool need_image = !image_embedding.empty();
+  const uint64_t expected = [&] {
+    std::lock_guard lock(agent.mu);
+    return agent.record.event_count();
+  }();
   std::vector<CandidateData> data;
+  data.reserve(expected);
+  std::vector<float> text_arena, image_arena;
+  if (need_text) text_arena.reserve(expected * agent.embedding.text_dim);
+  if (need_image) image_arena.reserve(expected * agent.embedding.image_dim);
+  const auto append = [&](EventReader& reader, uint64_t id, keys::Modality modality,
+                          std::vector<float>& arena, VectorRef& ref) {
+    ref.offset = arena.size();
+    const absl::Status s = reader.AppendVector(id, modality, arena);
+    ref.size = arena.size() - ref.offset;
+    return s;
+  };
   EventReader reader(storage_, agent.internal_id);
   absl::Status read_status;
   absl::Status scan = reader.Scan(0, [&](const EventReader::ScanItem& item) {
@@ -395,10 +407,11 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
       c.location = Vec3{item.record->x(), item.record->y(), item.record->z()};
     }
     if (need_text && item.record->has_text_embedding()) {
-      read_status.Update(reader.ReadVector(item.event_id, keys::Modality::kText, c.text));
+      read_status.Update(append(reader, item.event_id, keys::Modality::kText, text_arena, c.text));
     }
     if (need_image && item.record->has_image_embedding()) {
-      read_status.Update(reader.ReadVector(item.event_id, keys::Modality::kImage, c.image));
+      read_status.Update(
+          append(reader, item.event_id, keys::Modality::kImage, image_arena, c.image));
     }
     return read_status.ok();
   });
@@ -406,14 +419,18 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
   if (!read_status.ok()) return read_status;
 
   // Steps 2-5: the reference scorer.
+  const auto span_of = [](const std::vector<float>& arena, VectorRef ref) {
+    return std::span<const float>(arena.data() + ref.offset, ref.size);
+  };
   std::vector<ScoringCandidate> candidates;
   candidates.reserve(data.size());
   for (const CandidateData& c : data) {
-    candidates.push_back(ScoringCandidate{c.event_id, c.last_accessed_at, c.location, c.text,
-                                          c.image});
+    candidates.push_back(ScoringCandidate{c.event_id, c.last_accessed_at, c.location,
+                                          span_of(text_arena, c.text),
+                                          span_of(image_arena, c.image)});
   }
-  ScoringQuery scoring{query.time, query.location, text_embedding, image_embedding, query.top_k,
-                       query.params};
+  ScoringQuery scoring{query.time,      query.location, text_embedding,
+                       image_embedding, query.top_k,    query.params};
   absl::StatusOr<Ranking> ranking = ScoreReference(scoring, candidates);
   if (!ranking.ok()) return ranking.status();
 

@@ -1,5 +1,7 @@
 #include "event_reader.h"
 
+#include <cstring>
+
 #include "absl/strings/str_cat.h"
 #include "record_codec.h"
 
@@ -44,7 +46,8 @@ absl::StatusOr<std::optional<Event>> EventReader::Load(uint64_t event_id) const 
   }
   Event event = FromEventRecord(record, event_id);
 
-  absl::StatusOr<std::optional<std::string>> access = storage_->Get(Family::kAccess, key, snapshot_);
+  absl::StatusOr<std::optional<std::string>> access =
+      storage_->Get(Family::kAccess, key, snapshot_);
   if (!access.ok()) return access.status();
   if (access->has_value() && !DecodeTime(**access, event.last_accessed_at)) {
     return absl::DataLossError(absl::StrCat("malformed access time of event ", event_id));
@@ -60,18 +63,19 @@ absl::StatusOr<std::optional<Event>> EventReader::Load(uint64_t event_id) const 
     }
     return absl::OkStatus();
   };
-  if (absl::Status s = load_vector(record.has_text_embedding(), keys::Modality::kText,
-                                   event.text_embedding);
+  if (absl::Status s =
+          load_vector(record.has_text_embedding(), keys::Modality::kText, event.text_embedding);
       !s.ok()) {
     return s;
   }
-  if (absl::Status s = load_vector(record.has_image_embedding(), keys::Modality::kImage,
-                                   event.image_embedding);
+  if (absl::Status s =
+          load_vector(record.has_image_embedding(), keys::Modality::kImage, event.image_embedding);
       !s.ok()) {
     return s;
   }
   if (record.has_image()) {
-    absl::StatusOr<std::optional<std::string>> image = storage_->Get(Family::kBlobs, key, snapshot_);
+    absl::StatusOr<std::optional<std::string>> image =
+        storage_->Get(Family::kBlobs, key, snapshot_);
     if (!image.ok()) return image.status();
     if (!image->has_value()) {
       return absl::DataLossError(absl::StrCat("missing image of event ", event_id));
@@ -90,7 +94,8 @@ absl::Status EventReader::Scan(uint64_t after_event_id,
   access->Seek(start);
   ella::memory::storage::EventRecord record;
   for (; events->Valid(); events->Next()) {
-    const std::optional<keys::EventKeyParts> parts = keys::ParseEventKey(events->key().ToStringView());
+    const std::optional<keys::EventKeyParts> parts =
+        keys::ParseEventKey(events->key().ToStringView());
     if (!parts || parts->modality) return absl::DataLossError("malformed event key");
     if (!record.ParseFromArray(events->value().data(), static_cast<int>(events->value().size()))) {
       return absl::DataLossError(absl::StrCat("malformed record of event ", parts->event));
@@ -107,9 +112,8 @@ absl::Status EventReader::Scan(uint64_t after_event_id,
   return FromRocks(access->status(), "scanning access times");
 }
 
-absl::Status EventReader::ReadVector(uint64_t event_id, keys::Modality modality,
-                                     std::vector<float>& out) {
-  out.clear();
+absl::Status EventReader::AppendVector(uint64_t event_id, keys::Modality modality,
+                                       std::vector<float>& arena) {
   const std::string key = keys::VectorKey(agent_, event_id, modality);
   if (!vectors_) {
     vectors_ = NewPrefixIterator(Family::kVectors);
@@ -118,11 +122,16 @@ absl::Status EventReader::ReadVector(uint64_t event_id, keys::Modality modality,
     AdvanceTo(*vectors_, key);
   }
   if (!vectors_->Valid() || vectors_->key() != rocksdb::Slice(key)) {
-    return FromRocks(vectors_->status(), "reading vectors");
+    if (absl::Status s = FromRocks(vectors_->status(), "reading vectors"); !s.ok()) return s;
+    return absl::DataLossError(absl::StrCat("missing vector of event ", event_id));
   }
-  if (!DecodeVector(vectors_->value().ToStringView(), out)) {
+  const rocksdb::Slice bytes = vectors_->value();
+  if (bytes.size() % sizeof(float) != 0) {
     return absl::DataLossError(absl::StrCat("malformed vector of event ", event_id));
   }
+  const size_t old_size = arena.size();
+  arena.resize(old_size + bytes.size() / sizeof(float));
+  std::memcpy(arena.data() + old_size, bytes.data(), bytes.size());
   return absl::OkStatus();
 }
 

@@ -150,8 +150,8 @@ absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint
     constexpr int kCell = kWorkingSize / kGrid;
     for (int gy_cell = 0; gy_cell < kGrid; ++gy_cell) {
       for (int gx_cell = 0; gx_cell < kGrid; ++gx_cell) {
-        DescribeCell(hsv, magnitude, angle, cv::Rect(gx_cell * kCell, gy_cell * kCell, kCell, kCell),
-                     out);
+        DescribeCell(hsv, magnitude, angle,
+                     cv::Rect(gx_cell * kCell, gy_cell * kCell, kCell, kCell), out);
       }
     }
     double norm = 0.0;

@@ -72,49 +72,61 @@ absl::StatusOr<Ranking> ScoreReference(const ScoringQuery& query,
   const double weight_sum = (ranking.proximity_used ? p.proximity_weight : 0.0) +
                             (ranking.relevance_used ? p.relevance_weight : 0.0) + p.recency_weight;
   if (!(weight_sum > 0.0)) {
-    return absl::InvalidArgumentError(
-        "weights: every criterion present in the query has weight 0");
+    return absl::InvalidArgumentError("weights: every criterion present in the query has weight 0");
   }
 
-  // Steps 2 and 3: raw criteria and their extremes over all candidates.
-  std::vector<ScoredEvent> scored(candidates.size());
-  Extremes proximity, relevance, recency;
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    ScoredEvent& s = scored[i];
-    s.event.event_id = candidates[i].event_id;
-    if (ranking.proximity_used) proximity.Add(s.proximity = Proximity(query, candidates[i]));
-    if (ranking.relevance_used) relevance.Add(s.relevance = Relevance(query, candidates[i]));
-    recency.Add(s.recency = Recency(query, candidates[i]));
+  // Steps 2 and 3: raw criteria and their extremes over all candidates. Kept as plain arrays:
+  // only the top k become ScoredEvents.
+  const size_t n = candidates.size();
+  std::vector<double> proximity(ranking.proximity_used ? n : 0);
+  std::vector<double> relevance(ranking.relevance_used ? n : 0);
+  std::vector<double> recency(n);
+  Extremes proximity_range, relevance_range, recency_range;
+  for (size_t i = 0; i < n; ++i) {
+    if (ranking.proximity_used) proximity_range.Add(proximity[i] = Proximity(query, candidates[i]));
+    if (ranking.relevance_used) relevance_range.Add(relevance[i] = Relevance(query, candidates[i]));
+    recency_range.Add(recency[i] = Recency(query, candidates[i]));
   }
 
   // Step 4: weighted mean of the normalised criteria that are present.
-  for (ScoredEvent& s : scored) {
+  std::vector<double> score(n);
+  for (size_t i = 0; i < n; ++i) {
     double total = 0.0;
-    if (ranking.proximity_used) {
-      s.proximity_normalized = proximity.Normalize(s.proximity);
-      total += p.proximity_weight * s.proximity_normalized;
-    }
-    if (ranking.relevance_used) {
-      s.relevance_normalized = relevance.Normalize(s.relevance);
-      total += p.relevance_weight * s.relevance_normalized;
-    }
-    s.recency_normalized = recency.Normalize(s.recency);
-    total += p.recency_weight * s.recency_normalized;
-    s.score = total / weight_sum;
+    if (ranking.proximity_used)
+      total += p.proximity_weight * proximity_range.Normalize(proximity[i]);
+    if (ranking.relevance_used)
+      total += p.relevance_weight * relevance_range.Normalize(relevance[i]);
+    total += p.recency_weight * recency_range.Normalize(recency[i]);
+    score[i] = total / weight_sum;
   }
 
   // Step 5: top k by score, ties to the newer event id.
-  std::vector<size_t> order(candidates.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<size_t> order(n);
+  for (size_t i = 0; i < n; ++i) order[i] = i;
   const auto better = [&](size_t a, size_t b) {
-    if (scored[a].score != scored[b].score) return scored[a].score > scored[b].score;
-    return scored[a].event.event_id > scored[b].event.event_id;
+    if (score[a] != score[b]) return score[a] > score[b];
+    return candidates[a].event_id > candidates[b].event_id;
   };
-  const size_t k = std::min<size_t>(query.top_k, order.size());
+  const size_t k = std::min<size_t>(query.top_k, n);
   std::partial_sort(order.begin(), order.begin() + static_cast<ptrdiff_t>(k), order.end(), better);
   ranking.top.reserve(k);
-  for (size_t i = 0; i < k; ++i) {
-    ranking.top.push_back(RankedCandidate{order[i], std::move(scored[order[i]])});
+  for (size_t rank = 0; rank < k; ++rank) {
+    const size_t i = order[rank];
+    RankedCandidate& ranked = ranking.top.emplace_back();
+    ranked.index = i;
+    ScoredEvent& s = ranked.scored;
+    s.event.event_id = candidates[i].event_id;
+    s.score = score[i];
+    if (ranking.proximity_used) {
+      s.proximity = proximity[i];
+      s.proximity_normalized = proximity_range.Normalize(proximity[i]);
+    }
+    if (ranking.relevance_used) {
+      s.relevance = relevance[i];
+      s.relevance_normalized = relevance_range.Normalize(relevance[i]);
+    }
+    s.recency = recency[i];
+    s.recency_normalized = recency_range.Normalize(recency[i]);
   }
   return ranking;
 }

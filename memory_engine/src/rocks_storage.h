@@ -31,8 +31,8 @@ enum class Family : size_t {
 class RocksStorage {
  public:
   struct Config {
-    std::string path;               ///< data directory, created if missing
-    bool sync_writes = false;       ///< fsync the WAL on every write (survives power loss)
+    std::string path;                      ///< data directory, created if missing
+    bool sync_writes = false;              ///< fsync the WAL on every write (survives power loss)
     size_t block_cache_bytes = 64u << 20;  ///< shared LRU block cache
   };
 

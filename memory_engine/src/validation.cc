@@ -73,9 +73,8 @@ absl::Status ValidateAgentId(absl::string_view agent_id, const EngineLimits& lim
 absl::Status ValidateStringList(const std::vector<std::string>& values, const EngineLimits& limits,
                                 absl::string_view field) {
   if (values.size() > limits.max_list_entries) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": ", values.size(),
-                                                   " entries exceeds the limit of ",
-                                                   limits.max_list_entries));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ": ", values.size(), " entries exceeds the limit of ", limits.max_list_entries));
   }
   for (size_t i = 0; i < values.size(); ++i) {
     if (absl::Status s = ValidateString(values[i], limits.max_short_string_bytes,
@@ -90,14 +89,13 @@ absl::Status ValidateStringList(const std::vector<std::string>& values, const En
 absl::Status ValidateStringMap(const std::map<std::string, std::string>& values,
                                const EngineLimits& limits, absl::string_view field) {
   if (values.size() > limits.max_list_entries) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": ", values.size(),
-                                                   " entries exceeds the limit of ",
-                                                   limits.max_list_entries));
+    return absl::InvalidArgumentError(absl::StrCat(
+        field, ": ", values.size(), " entries exceeds the limit of ", limits.max_list_entries));
   }
   for (const auto& [key, value] : values) {
     if (key.empty()) return absl::InvalidArgumentError(absl::StrCat(field, ": empty key"));
-    if (absl::Status s = ValidateString(key, limits.max_short_string_bytes,
-                                        absl::StrCat(field, " key"));
+    if (absl::Status s =
+            ValidateString(key, limits.max_short_string_bytes, absl::StrCat(field, " key"));
         !s.ok()) {
       return s;
     }
@@ -140,8 +138,7 @@ absl::Status ValidateEmbedding(std::span<const float> values, uint32_t dim,
 }
 
 absl::Status ValidateTimeRange(const TimeRange& range, absl::string_view field_prefix) {
-  if (range.created_after && range.created_before &&
-      *range.created_after > *range.created_before) {
+  if (range.created_after && range.created_before && *range.created_after > *range.created_before) {
     return absl::InvalidArgumentError(absl::StrCat(field_prefix, "created_after: is later than ",
                                                    field_prefix, "created_before"));
   }
@@ -153,13 +150,12 @@ absl::StatusOr<EmbeddingSpec> ResolveEmbeddingSpec(const EmbeddingSpec& requeste
   EmbeddingSpec spec = requested;
   if (spec.text_model.empty()) spec.text_model = kBuiltinTextModel;
   if (spec.image_model.empty()) spec.image_model = kBuiltinImageModel;
-  if (absl::Status s = ValidateString(spec.text_model, limits.max_short_string_bytes,
-                                      "text_model");
+  if (absl::Status s = ValidateString(spec.text_model, limits.max_short_string_bytes, "text_model");
       !s.ok()) {
     return s;
   }
-  if (absl::Status s = ValidateString(spec.image_model, limits.max_short_string_bytes,
-                                      "image_model");
+  if (absl::Status s =
+          ValidateString(spec.image_model, limits.max_short_string_bytes, "image_model");
       !s.ok()) {
     return s;
   }
@@ -167,16 +163,16 @@ absl::StatusOr<EmbeddingSpec> ResolveEmbeddingSpec(const EmbeddingSpec& requeste
   const bool builtin_text = spec.text_model == kBuiltinTextModel;
   if (spec.text_dim == 0) {
     if (!builtin_text) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "text_dim: required for the external text model \"", spec.text_model, "\""));
+      return absl::InvalidArgumentError(
+          absl::StrCat("text_dim: required for the external text model \"", spec.text_model, "\""));
     }
     spec.text_dim = kDefaultTextDim;
   }
   const uint32_t min_text_dim = builtin_text ? kMinBuiltinTextDim : 1;
   if (spec.text_dim < min_text_dim || spec.text_dim > limits.max_embedding_dim) {
-    return absl::InvalidArgumentError(absl::StrCat("text_dim: ", spec.text_dim,
-                                                   " is outside [", min_text_dim, ", ",
-                                                   limits.max_embedding_dim, "]"));
+    return absl::InvalidArgumentError(absl::StrCat("text_dim: ", spec.text_dim, " is outside [",
+                                                   min_text_dim, ", ", limits.max_embedding_dim,
+                                                   "]"));
   }
 
   const bool builtin_image = spec.image_model == kBuiltinImageModel;
@@ -193,9 +189,8 @@ absl::StatusOr<EmbeddingSpec> ResolveEmbeddingSpec(const EmbeddingSpec& requeste
                                                    spec.image_dim));
   }
   if (spec.image_dim > limits.max_embedding_dim) {
-    return absl::InvalidArgumentError(absl::StrCat("image_dim: ", spec.image_dim,
-                                                   " exceeds the limit of ",
-                                                   limits.max_embedding_dim));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "image_dim: ", spec.image_dim, " exceeds the limit of ", limits.max_embedding_dim));
   }
   return spec;
 }

@@ -16,9 +16,9 @@ engine::TimeMicros WallClockNow() {
 
 }  // namespace
 
-grpc::ServerUnaryReactor* AgentRegistryService::CreateAgent(
-    grpc::CallbackServerContext* context, const v1::CreateAgentRequest* request,
-    v1::Agent* response) {
+grpc::ServerUnaryReactor* AgentRegistryService::CreateAgent(grpc::CallbackServerContext* context,
+                                                            const v1::CreateAgentRequest* request,
+                                                            v1::Agent* response) {
   absl::StatusOr<engine::AgentInfo> info =
       engine_->agents().Create(FromProto(*request), WallClockNow());
   if (info.ok()) {
@@ -45,9 +45,9 @@ grpc::ServerUnaryReactor* AgentRegistryService::ListAgents(grpc::CallbackServerC
   return FinishUnary(context, "ListAgents", absl::OkStatus());
 }
 
-grpc::ServerUnaryReactor* AgentRegistryService::DeleteAgent(
-    grpc::CallbackServerContext* context, const v1::DeleteAgentRequest* request,
-    v1::DeleteAgentResponse* /*response*/) {
+grpc::ServerUnaryReactor* AgentRegistryService::DeleteAgent(grpc::CallbackServerContext* context,
+                                                            const v1::DeleteAgentRequest* request,
+                                                            v1::DeleteAgentResponse* /*response*/) {
   absl::Status status = engine_->agents().Delete(request->agent_id());
   if (status.ok()) spdlog::info("deleted agent \"{}\"", request->agent_id());
   return FinishUnary(context, "DeleteAgent", status);

@@ -43,7 +43,8 @@ class ListEventsReactor final : public grpc::ServerWriteReactor<v1::Event> {
         Finish(grpc::Status::OK);
         return;
       }
-      const size_t want = unlimited_ ? kListPageEvents : std::min<size_t>(kListPageEvents, remaining_);
+      const size_t want =
+          unlimited_ ? kListPageEvents : std::min<size_t>(kListPageEvents, remaining_);
       if (want == 0) {
         Finish(grpc::Status::OK);
         return;

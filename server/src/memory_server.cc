@@ -32,8 +32,8 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   builder.RegisterService(server->episodic_service_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", config.listen,
-                                               " (address in use or invalid?)"));
+    return absl::UnavailableError(
+        absl::StrCat("cannot listen on ", config.listen, " (address in use or invalid?)"));
   }
   server->server_->GetHealthCheckService()->SetServingStatus(true);
   return server;
@@ -43,7 +43,8 @@ MemoryServer::~MemoryServer() { Shutdown(); }
 
 std::string MemoryServer::address() const {
   const size_t colon = config_.listen.rfind(':');
-  const std::string host = colon == std::string::npos ? config_.listen : config_.listen.substr(0, colon);
+  const std::string host =
+      colon == std::string::npos ? config_.listen : config_.listen.substr(0, colon);
   return absl::StrCat(host, ":", port_);
 }
 

@@ -142,8 +142,7 @@ absl::StatusOr<engine::RetrievalQuery> FromProto(const v1::RetrieveRequest& requ
   query.text = request.text();
   query.image = request.image();
   query.text_embedding.assign(request.text_embedding().begin(), request.text_embedding().end());
-  query.image_embedding.assign(request.image_embedding().begin(),
-                               request.image_embedding().end());
+  query.image_embedding.assign(request.image_embedding().begin(), request.image_embedding().end());
   query.top_k = request.top_k();
   if (!v1::RetrieveMode_IsValid(request.mode())) {
     return absl::InvalidArgumentError(absl::StrCat("mode: unknown value ", request.mode()));

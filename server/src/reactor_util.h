@@ -14,10 +14,9 @@ inline grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* contex
                                              const char* method, const absl::Status& status) {
   if (!status.ok()) {
     const auto code = status.code();
-    const bool server_fault = code == absl::StatusCode::kInternal ||
-                              code == absl::StatusCode::kDataLoss ||
-                              code == absl::StatusCode::kUnknown ||
-                              code == absl::StatusCode::kUnavailable;
+    const bool server_fault =
+        code == absl::StatusCode::kInternal || code == absl::StatusCode::kDataLoss ||
+        code == absl::StatusCode::kUnknown || code == absl::StatusCode::kUnavailable;
     if (server_fault) {
       spdlog::error("{} failed: {}", method, status.ToString());
     } else {

@@ -31,8 +31,8 @@ TEST_F(AgentRegistryTest, DuplicateIsAlreadyExistsAndUnknownIsNotFound) {
 }
 
 TEST_F(AgentRegistryTest, RejectsBadAgentIdsNamingTheField) {
-  for (const std::string& id : {std::string(), std::string(129, 'a'), std::string("a\nb"),
-                                std::string("\xC3\x28")}) {
+  for (const std::string& id :
+       {std::string(), std::string(129, 'a'), std::string("a\nb"), std::string("\xC3\x28")}) {
     AgentSpec spec;
     spec.agent_id = id;
     const absl::Status s = engine_->agents().Create(spec, 0).status();

@@ -307,7 +307,8 @@ TEST_F(EpisodicStoreTest, RetrieveEqualsTheScorerOverTheStoredEvents) {
   for (int i = 0; i < 40; ++i) {
     Event e = MakeEvent(kDay1 + i * 60000000LL, (i * 37) % 50, (i * 11) % 30, texts[i % 4]);
     if (i % 5 == 0) e.location.reset();
-    if (i % 3 == 0) e.image = MakeSceneImage(32, 32, 0, static_cast<uint8_t>(i * 6), 200, i % 20, 5);
+    if (i % 3 == 0)
+      e.image = MakeSceneImage(32, 32, 0, static_cast<uint8_t>(i * 6), 200, i % 20, 5);
     batch.push_back(e);
   }
   Add(batch);
@@ -322,8 +323,8 @@ TEST_F(EpisodicStoreTest, RetrieveEqualsTheScorerOverTheStoredEvents) {
   const std::vector<Event> all = ListAll();
   std::vector<ScoringCandidate> candidates;
   for (const Event& e : all) {
-    candidates.push_back({e.event_id, e.last_accessed_at, e.location, e.text_embedding,
-                          e.image_embedding});
+    candidates.push_back(
+        {e.event_id, e.last_accessed_at, e.location, e.text_embedding, e.image_embedding});
   }
   const std::vector<float> qt = HashedTextEmbedder(384).Embed(q.text);
   const std::vector<float> qi = *DescribeImage(q.image, 1 << 20);
@@ -341,7 +342,8 @@ TEST_F(EpisodicStoreTest, RetrieveEqualsTheScorerOverTheStoredEvents) {
 TEST_F(EpisodicStoreTest, EverythingSurvivesReopen) {
   std::vector<Event> batch;
   for (int i = 0; i < 25; ++i) {
-    Event e = MakeEvent(kDay1 + i, i, -i, "event " + std::to_string(i), "P" + std::to_string(i % 3));
+    Event e =
+        MakeEvent(kDay1 + i, i, -i, "event " + std::to_string(i), "P" + std::to_string(i % 3));
     e.names = {"n" + std::to_string(i)};
     if (i % 4 == 0) e.image = MakeSceneImage(16, 16, 0, 0, static_cast<uint8_t>(i * 9), 0, 0);
     batch.push_back(e);

@@ -78,7 +78,7 @@ TEST(ReferenceScorerTest, EqualExtremesNormaliseToOneHalfAndTiesGoToNewerIds) {
 TEST(ReferenceScorerTest, RelevanceAveragesOnlyTheModalitiesBothSidesHave) {
   const std::vector<float> qt = {1, 0}, qi = {1, 0};
   const std::vector<float> e1t = {1, 0}, e1i = {0, 1};  // cos 1 and 0 -> mean 0.5
-  const std::vector<float> e2t = {1, 1};                 // no image: cos 1/sqrt(2) alone
+  const std::vector<float> e2t = {1, 1};                // no image: cos 1/sqrt(2) alone
   ScoringCandidate e1 = At(1, 0, 0, 0), e2 = At(2, 0, 0, 0), e3 = At(3, 0, 0, 0);
   e1.text_embedding = e1t;
   e1.image_embedding = e1i;
@@ -169,8 +169,8 @@ TEST(ReferenceScorerTest, EpsilonAndDecayAreParameters) {
   q.params.recency_decay_per_hour = 0.25;
   const absl::StatusOr<Ranking> r = ScoreReference(q, std::vector{At(1, 1.5, 0, 0)});
   ASSERT_TRUE(r.ok());
-  EXPECT_NEAR(r->top[0].scored.proximity, 1.0 / 2.0, 1e-12);         // 1 / (1.5 + 0.5)
-  EXPECT_NEAR(r->top[0].scored.recency, std::exp(-0.5), 1e-12);      // exp(-0.25 * 2)
+  EXPECT_NEAR(r->top[0].scored.proximity, 1.0 / 2.0, 1e-12);     // 1 / (1.5 + 0.5)
+  EXPECT_NEAR(r->top[0].scored.recency, std::exp(-0.5), 1e-12);  // exp(-0.25 * 2)
 }
 
 TEST(ReferenceScorerTest, AccessAfterTheQueryTimeCountsAsJustAccessed) {

@@ -33,8 +33,7 @@ TEST(ProtoConvertTest, RetrieveDefaultsAndEqualWeights) {
   EXPECT_EQ(q->time, 100000000);
   EXPECT_FALSE(q->location.has_value());
   EXPECT_EQ(q->params.epsilon_m, engine::RetrievalParams::kDefaultEpsilonM);
-  EXPECT_EQ(q->params.recency_decay_per_hour,
-            engine::RetrievalParams::kDefaultRecencyDecayPerHour);
+  EXPECT_EQ(q->params.recency_decay_per_hour, engine::RetrievalParams::kDefaultRecencyDecayPerHour);
   EXPECT_EQ(q->params.proximity_weight, q->params.recency_weight);
   EXPECT_FALSE(q->filter.created.created_after.has_value());
 

@@ -17,11 +17,10 @@ using ::ella::testing::MakeSceneImage;
 using ::ella::testing::ServerTest;
 
 constexpr int64_t kDay1Seconds = 1746090000;  // 2025-05-01T09:00:00Z
-const char* const kTexts[] = {"Bob talked about the party at the park",
-                              "bought bread and milk at the grocery store",
-                              "Carol is organising a picnic on Saturday",
-                              "the library was quiet, read about gardening",
-                              "saw Dan jogging near the river"};
+const char* const kTexts[] = {
+    "Bob talked about the party at the park", "bought bread and milk at the grocery store",
+    "Carol is organising a picnic on Saturday", "the library was quiet, read about gardening",
+    "saw Dan jogging near the river"};
 const char* const kPlaces[] = {"Cafe Lumiere", "Grocery", "Park", "Library", "Riverside"};
 
 v1::Event MakeEvent(int i) {
@@ -210,8 +209,7 @@ TEST_F(ServerIntegrationTest, EveryBadInputGetsItsStatusAndWritesNothing) {
        "alice"},
       {"unknown agent get", [&] { return client_->GetAgent("nobody").status(); },
        absl::StatusCode::kNotFound, "nobody"},
-      {"unknown agent add",
-       [&] { return client_->AddEvents("nobody", {MakeEvent(1)}).status(); },
+      {"unknown agent add", [&] { return client_->AddEvents("nobody", {MakeEvent(1)}).status(); },
        absl::StatusCode::kNotFound, "nobody"},
       {"unknown agent retrieve", [&] { return client_->Retrieve(PartyQuery("nobody")).status(); },
        absl::StatusCode::kNotFound, "nobody"},
@@ -232,7 +230,8 @@ TEST_F(ServerIntegrationTest, EveryBadInputGetsItsStatusAndWritesNothing) {
            for (int i = 0; i < 383; ++i) e.add_text_embedding(0.5f);
          }));
        },
-       absl::StatusCode::kInvalidArgument, "events[0].text_embedding: expected 384 values, got 383"},
+       absl::StatusCode::kInvalidArgument,
+       "events[0].text_embedding: expected 384 values, got 383"},
       {"NaN coordinate",
        [&] { return add(with_event([&](v1::Event& e) { e.mutable_location()->set_y(nan); })); },
        absl::StatusCode::kInvalidArgument, "events[0].location"},
@@ -258,8 +257,7 @@ TEST_F(ServerIntegrationTest, EveryBadInputGetsItsStatusAndWritesNothing) {
       {"top_k above limit",
        [&] { return retrieve([](v1::RetrieveRequest& q) { q.set_top_k(1001); }); },
        absl::StatusCode::kInvalidArgument, "top_k: 1001 exceeds the limit of 1000"},
-      {"batch above limit",
-       [&] { return add(std::vector<v1::Event>(1001, MakeEvent(1))); },
+      {"batch above limit", [&] { return add(std::vector<v1::Event>(1001, MakeEvent(1))); },
        absl::StatusCode::kInvalidArgument, "events: 1001 events exceeds the batch limit"},
       {"image above limit",
        [&] {

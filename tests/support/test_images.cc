@@ -11,8 +11,8 @@ namespace ella::testing {
 std::string MakeSceneImage(int width, int height, uint8_t box_b, uint8_t box_g, uint8_t box_r,
                            int box_x, int box_y, const std::string& format, uint32_t noise_seed) {
   cv::Mat image(height, width, CV_8UC3, cv::Scalar(235, 206, 135));  // sky blue (BGR)
-  cv::rectangle(image, cv::Rect(0, height / 2, width, height - height / 2),
-                cv::Scalar(60, 120, 60), cv::FILLED);  // grass
+  cv::rectangle(image, cv::Rect(0, height / 2, width, height - height / 2), cv::Scalar(60, 120, 60),
+                cv::FILLED);  // grass
   cv::rectangle(image, cv::Rect(box_x, box_y, width / 4, height / 4),
                 cv::Scalar(box_b, box_g, box_r), cv::FILLED);
   if (noise_seed != 0) {

@@ -19,8 +19,10 @@ TEST(EventInputTest, ReadsJsonLinesWithRelativeImagePaths) {
     out << "# a comment\n"
         << R"({"time": "2025-05-01T09:00:00Z", "location": [1, 2, 3], "place": "Park",)"
         << R"( "description": "picnic", "image": "scene.png", "names": ["Bob"],)"
-        << R"( "attributes": {"mood": "good"}, "kind": "observation"})" << "\n\n"
-        << R"({"time": "@1746090005", "location": {"x": 4, "y": 5}})" << "\n";
+        << R"( "attributes": {"mood": "good"}, "kind": "observation"})"
+        << "\n\n"
+        << R"({"time": "@1746090005", "location": {"x": 4, "y": 5}})"
+        << "\n";
   }
   absl::StatusOr<std::vector<ella::memory::v1::Event>> events =
       EventsFromJsonLines(dir.Sub("events.jsonl"));
@@ -37,8 +39,10 @@ TEST(EventInputTest, ErrorsNameTheLine) {
   ella::testing::TempDir dir;
   {
     std::ofstream out(dir.Sub("bad.jsonl"));
-    out << R"({"time": "2025-05-01T09:00:00Z"})" << "\n"
-        << R"({"time": "2025-05-01T09:00:00Z", "descripton": "typo"})" << "\n";
+    out << R"({"time": "2025-05-01T09:00:00Z"})"
+        << "\n"
+        << R"({"time": "2025-05-01T09:00:00Z", "descripton": "typo"})"
+        << "\n";
   }
   const absl::Status s = EventsFromJsonLines(dir.Sub("bad.jsonl")).status();
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
@@ -46,7 +50,8 @@ TEST(EventInputTest, ErrorsNameTheLine) {
   EXPECT_NE(s.message().find("descripton"), absl::string_view::npos) << s;
   {
     std::ofstream out(dir.Sub("notime.jsonl"));
-    out << R"({"description": "when?"})" << "\n";
+    out << R"({"description": "when?"})"
+        << "\n";
   }
   EXPECT_NE(EventsFromJsonLines(dir.Sub("notime.jsonl")).status().message().find("time"),
             absl::string_view::npos);

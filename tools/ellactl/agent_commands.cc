@@ -51,7 +51,8 @@ absl::Status Create(const Args& args, CommandContext& ctx) {
         {"image-dim", &v1::CreateAgentRequest::set_image_dim}}) {
     if (std::optional<std::string> text = args.Get(option)) {
       absl::StatusOr<uint64_t> dim = ParseUint(*text, option);
-      if (!dim.ok() || *dim > UINT32_MAX) return UsageError(absl::StrCat("--", option, ": bad value"));
+      if (!dim.ok() || *dim > UINT32_MAX)
+        return UsageError(absl::StrCat("--", option, ": bad value"));
       (request.*setter)(static_cast<uint32_t>(*dim));
     }
   }
@@ -78,7 +79,8 @@ absl::Status Get(const Args& args, CommandContext& ctx) {
     return absl::OkStatus();
   }
   PrintAgents({*agent}, ctx);
-  for (const auto& [key, value] : agent->profile()) *ctx.out << "  " << key << ": " << value << '\n';
+  for (const auto& [key, value] : agent->profile())
+    *ctx.out << "  " << key << ": " << value << '\n';
   return absl::OkStatus();
 }
 

@@ -53,8 +53,8 @@ absl::Status Add(const Args& args, CommandContext& ctx) {
                  << ".." << ids.back() << ")\n";
       }
       return absl::Status(added.status().code(),
-                          absl::StrCat("events ", start, "..", end - 1, " of the input: ",
-                                       added.status().message()));
+                          absl::StrCat("events ", start, "..", end - 1,
+                                       " of the input: ", added.status().message()));
     }
     ids.insert(ids.end(), added->begin(), added->end());
   }
@@ -186,7 +186,8 @@ std::vector<Command> EventCommands() {
         {}},
        Add},
       {"events get", "AGENT_ID EVENT_ID", "show one event", {}, Get},
-      {"events list", "AGENT_ID [--after T] [--before T] [--limit N]",
+      {"events list",
+       "AGENT_ID [--after T] [--before T] [--limit N]",
        "list events in creation order (created_after <= created_at < created_before)",
        {{"after", "before", "limit"}, {}},
        List},

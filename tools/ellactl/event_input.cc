@@ -48,7 +48,8 @@ absl::Status SetEventField(const std::string& key, const json& value,
   } else if (key == "names") {
     for (const json& name : value) event.add_names(name.get<std::string>());
   } else if (key == "attributes") {
-    for (const auto& [k, v] : value.items()) (*event.mutable_attributes())[k] = v.get<std::string>();
+    for (const auto& [k, v] : value.items())
+      (*event.mutable_attributes())[k] = v.get<std::string>();
   } else if (key == "text_embedding") {
     for (const json& v : value) event.add_text_embedding(v.get<float>());
   } else if (key == "image_embedding") {
@@ -77,7 +78,8 @@ absl::StatusOr<v1::Event> EventFromArgs(const Args& args) {
   event.set_description(args.Get("description").value_or(""));
   event.set_kind(args.Get("kind").value_or(""));
   for (const std::string& name : args.GetAll("name")) event.add_names(name);
-  absl::StatusOr<std::map<std::string, std::string>> attrs = ParsePairs(args.GetAll("attr"), "attr");
+  absl::StatusOr<std::map<std::string, std::string>> attrs =
+      ParsePairs(args.GetAll("attr"), "attr");
   if (!attrs.ok()) return attrs.status();
   event.mutable_attributes()->insert(attrs->begin(), attrs->end());
   if (std::optional<std::string> image = args.Get("image")) {

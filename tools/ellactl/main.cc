@@ -76,7 +76,8 @@ int Main(int argc, char** argv) {
   if (command == nullptr) {
     PrintUsage(commands, loose->Has("help") ? std::cout : std::cerr);
     if (loose->Has("help")) return 0;
-    if (!positional.empty()) std::cerr << "\nellactl: unknown command \"" << positional[0] << "\"\n";
+    if (!positional.empty())
+      std::cerr << "\nellactl: unknown command \"" << positional[0] << "\"\n";
     return 2;
   }
   if (loose->Has("help")) {

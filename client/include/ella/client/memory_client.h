@@ -16,9 +16,9 @@ namespace ella::client {
 namespace v1 = ::ella::memory::v1;
 
 struct ClientConfig {
-  std::string target = "127.0.0.1:50051";        ///< server address, any gRPC target syntax
-  std::chrono::milliseconds deadline{10000};      ///< per call; a stream's deadline covers it all
-  size_t max_message_bytes = 64u << 20;           ///< largest message received or sent
+  std::string target = "127.0.0.1:50051";     ///< server address, any gRPC target syntax
+  std::chrono::milliseconds deadline{10000};  ///< per call; a stream's deadline covers it all
+  size_t max_message_bytes = 64u << 20;       ///< largest message received or sent
 };
 
 /// Typed C++ access to ella-memory-server. Thread-safe; one instance per process is enough.

@@ -4,11 +4,11 @@
 #include <memory>
 #include <shared_mutex>
 #include <string>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "ella/engine/limits.h"
 #include "ella/engine/types.h"
 

@@ -18,10 +18,10 @@ class RocksStorage;
 class Engine {
  public:
   struct Config {
-    std::string data_dir;          ///< RocksDB directory, created if missing
-    bool sync_writes = false;      ///< fsync the WAL before acknowledging (survives power loss)
+    std::string data_dir;      ///< RocksDB directory, created if missing
+    bool sync_writes = false;  ///< fsync the WAL before acknowledging (survives power loss)
     size_t block_cache_bytes = 64u << 20;  ///< RocksDB block cache shared by all families
-    EngineLimits limits;           ///< request size limits
+    EngineLimits limits;                   ///< request size limits
   };
 
   /// Opens (or creates) the database and loads the agent registry. FAILED_PRECONDITION when the

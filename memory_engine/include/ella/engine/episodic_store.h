@@ -4,11 +4,11 @@
 #include <memory>
 #include <optional>
 #include <span>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "ella/engine/limits.h"
 #include "ella/engine/retrieval.h"
 #include "ella/engine/text_embedder.h"
@@ -36,7 +36,7 @@ class EpisodicStore {
   absl::StatusOr<Event> GetEvent(absl::string_view agent_id, uint64_t event_id) const;
 
   struct ListPage {
-    std::vector<Event> events;        ///< in event id (creation) order
+    std::vector<Event> events;             ///< in event id (creation) order
     std::optional<uint64_t> resume_after;  ///< pass as `after_event_id` for the next page
   };
   /// Up to max_events events with id > after_event_id and created_at in `range`.
@@ -49,11 +49,9 @@ class EpisodicStore {
 
   /// Ranks the agent's events with the reference scorer and, unless read_only, durably sets
   /// last_accessed_at = query.time on the results.
-  absl::StatusOr<RetrievalResult> Retrieve(absl::string_view agent_id,
-                                           const RetrievalQuery& query);
+  absl::StatusOr<RetrievalResult> Retrieve(absl::string_view agent_id, const RetrievalQuery& query);
 
  private:
-  absl::StatusOr<std::shared_ptr<AgentState>> FindLive(absl::string_view agent_id) const;
   absl::Status PrepareEvent(const AgentState& agent, Event& event, absl::string_view field) const;
   absl::Status TouchResults(AgentState& agent, TimeMicros time, RetrievalResult& result);
 

@@ -1,10 +1,10 @@
 #pragma once
 
 #include <cstdint>
-#include "absl/strings/string_view.h"
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 
 namespace ella::engine {
 
@@ -25,8 +25,8 @@ absl::StatusOr<ImageSize> ProbeImage(absl::string_view encoded);
 /// Offline image embedding with no model file: decodes PNG/JPEG, resizes to 128 x 128 and, on a
 /// 4 x 4 grid, concatenates per cell an HSV colour histogram (hue for saturated pixels, grey
 /// level otherwise) and a histogram of gradient orientations weighted by edge strength (noise-level
-/// gradients ignored), takes square roots (Hellinger kernel) and L2-normalises. INVALID_ARGUMENT when the bytes
-/// are not a decodable PNG/JPEG or exceed max_pixels.
+/// gradients ignored), takes square roots (Hellinger kernel) and L2-normalises. INVALID_ARGUMENT
+/// when the bytes are not a decodable PNG/JPEG or exceed max_pixels.
 absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint64_t max_pixels);
 
 }  // namespace ella::engine

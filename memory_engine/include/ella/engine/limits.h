@@ -8,15 +8,15 @@ namespace ella::engine {
 /// Sizes the engine accepts. Requests beyond them fail with INVALID_ARGUMENT naming the field, so a
 /// single client cannot make the shared server allocate without bound.
 struct EngineLimits {
-  size_t max_agent_id_bytes = 128;        ///< DESIGN section 7
-  size_t max_events_per_batch = 1000;     ///< events per AddEvents, ids per DeleteEvents
-  uint32_t max_top_k = 1000;              ///< results per Retrieve
-  size_t max_image_bytes = 8u << 20;      ///< encoded image size
-  uint64_t max_image_pixels = 16u << 20;  ///< decoded width x height (decompression bombs)
-  uint32_t max_embedding_dim = 8192;      ///< values per embedding vector
-  size_t max_text_bytes = 64u << 10;      ///< description, query text, display name
-  size_t max_short_string_bytes = 1024;   ///< place, kind, each name, model names
-  size_t max_list_entries = 256;          ///< names, attributes, profile, filter lists
+  size_t max_agent_id_bytes = 128;               ///< DESIGN section 7
+  size_t max_events_per_batch = 1000;            ///< events per AddEvents, ids per DeleteEvents
+  uint32_t max_top_k = 1000;                     ///< results per Retrieve
+  size_t max_image_bytes = 8u << 20;             ///< encoded image size
+  uint64_t max_image_pixels = 16u << 20;         ///< decoded width x height (decompression bombs)
+  uint32_t max_embedding_dim = 8192;             ///< values per embedding vector
+  size_t max_text_bytes = 64u << 10;             ///< description, query text, display name
+  size_t max_short_string_bytes = 1024;          ///< place, kind, each name, model names
+  size_t max_list_entries = 256;                 ///< names, attributes, profile, filter lists
   size_t max_attribute_value_bytes = 16u << 10;  ///< attribute and profile values
 };
 

@@ -19,11 +19,11 @@ struct RetrievalParams {
   /// Recency is exp(-lambda * hours since last access): the paper's exp(t_e - t_q) in hours.
   static constexpr double kDefaultRecencyDecayPerHour = 1.0;
 
-  double epsilon_m = kDefaultEpsilonM;                              ///< metres, > 0
-  double recency_decay_per_hour = kDefaultRecencyDecayPerHour;      ///< lambda, > 0
-  double proximity_weight = 1.0;                                    ///< >= 0
-  double relevance_weight = 1.0;                                    ///< >= 0
-  double recency_weight = 1.0;                                      ///< >= 0
+  double epsilon_m = kDefaultEpsilonM;                          ///< metres, > 0
+  double recency_decay_per_hour = kDefaultRecencyDecayPerHour;  ///< lambda, > 0
+  double proximity_weight = 1.0;                                ///< >= 0
+  double relevance_weight = 1.0;                                ///< >= 0
+  double recency_weight = 1.0;                                  ///< >= 0
 };
 
 /// Candidates must match every set field; lists match any of their values.
@@ -37,10 +37,10 @@ struct EventFilter {
 /// A retrieval query as the engine sees it. Text and image are embedded with the agent's models
 /// when their embeddings are not given.
 struct RetrievalQuery {
-  TimeMicros time = 0;            ///< t_q
-  std::optional<Vec3> location;   ///< absent: proximity is left out of the score
-  std::string text;               ///< absent text and image: relevance is left out
-  std::string image;              ///< encoded PNG or JPEG
+  TimeMicros time = 0;           ///< t_q
+  std::optional<Vec3> location;  ///< absent: proximity is left out of the score
+  std::string text;              ///< absent text and image: relevance is left out
+  std::string image;             ///< encoded PNG or JPEG
   std::vector<float> text_embedding;
   std::vector<float> image_embedding;
   uint32_t top_k = 10;

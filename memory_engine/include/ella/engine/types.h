@@ -22,8 +22,8 @@ struct Vec3 {
 
 /// Which embedding models an agent uses; fixed when the agent is created (DESIGN section 6).
 struct EmbeddingSpec {
-  std::string text_model;  ///< "ella-hash-text-v1" (built in) or an external model's name
-  uint32_t text_dim = 0;   ///< values per text embedding
+  std::string text_model;   ///< "ella-hash-text-v1" (built in) or an external model's name
+  uint32_t text_dim = 0;    ///< values per text embedding
   std::string image_model;  ///< "ella-grid-image-v1" (built in) or an external model's name
   uint32_t image_dim = 0;   ///< values per image embedding
 };
@@ -42,7 +42,7 @@ struct AgentInfo {
   std::string agent_id;
   std::string display_name;
   std::map<std::string, std::string> profile;
-  EmbeddingSpec embedding;   ///< resolved: models named, dimensions non-zero
+  EmbeddingSpec embedding;    ///< resolved: models named, dimensions non-zero
   TimeMicros created_at = 0;  ///< wall-clock time of creation
   uint64_t event_count = 0;   ///< episodic events currently stored
 };
@@ -55,7 +55,7 @@ struct Event {
   std::optional<Vec3> location;     ///< absent: the position is unknown
   std::string place;
   std::string description;
-  std::string image;  ///< encoded PNG or JPEG bytes; empty = no image
+  std::string image;                   ///< encoded PNG or JPEG bytes; empty = no image
   std::vector<float> text_embedding;   ///< empty = absent (computed on write when possible)
   std::vector<float> image_embedding;  ///< empty = absent (computed on write when possible)
   std::string kind;                    ///< e.g. observation, conversation
