@@ -132,8 +132,6 @@ EpisodicStore::EpisodicStore(RocksStorage* storage, const AgentRegistry* registr
                              const EngineLimits* limits)
     : storage_(storage), registry_(registry), limits_(limits) {}
 
-EpisodicStore::~EpisodicStore() = default;
-
 absl::Status EpisodicStore::PrepareEvent(const AgentState& agent, Event& event,
                                          absl::string_view field) const {
   const auto sub = [&](absl::string_view name) { return absl::StrCat(field, ".", name); };
@@ -392,7 +390,7 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
   const auto append = [&](EventReader& reader, uint64_t id, keys::Modality modality,
                           std::vector<float>& arena, VectorRef& ref) {
     ref.offset = arena.size();
-    const absl::Status s = reader.AppendVector(id, modality, arena);
+    absl::Status s = reader.AppendVector(id, modality, arena);
     ref.size = arena.size() - ref.offset;
     return s;
   };

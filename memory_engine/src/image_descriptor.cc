@@ -92,10 +92,13 @@ void DescribeCell(const cv::Mat& hsv, const cv::Mat& magnitude, const cv::Mat& a
         const int h1 = (h0 + 1) % kHueBins;
         const int s = std::min(kSaturationBins - 1,
                                (px[1] - kMinSaturation) * kSaturationBins / (256 - kMinSaturation));
-        colour[static_cast<size_t>(h0 * kSaturationBins + s)] += 1.0f - upper_share;
-        colour[static_cast<size_t>(h1 * kSaturationBins + s)] += upper_share;
+        const int bin0 = h0 * kSaturationBins + s;
+        const int bin1 = h1 * kSaturationBins + s;
+        colour[static_cast<size_t>(bin0)] += 1.0f - upper_share;
+        colour[static_cast<size_t>(bin1)] += upper_share;
       } else {
-        colour[static_cast<size_t>(kHueBins * kSaturationBins + px[2] * kGreyBins / 256)] += 1.0f;
+        const int grey_bin = kHueBins * kSaturationBins + px[2] * kGreyBins / 256;
+        colour[static_cast<size_t>(grey_bin)] += 1.0f;
       }
       if (mag_row[x] < kMinGradient) continue;
       const float unsigned_angle = std::fmod(ang_row[x], 180.0f);

@@ -2,6 +2,7 @@
 // retrieval formula. Every accelerated path is tested against it, so clarity wins over speed.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "absl/status/status.h"
 #include "ella/engine/retrieval.h"
@@ -11,8 +12,8 @@ namespace {
 
 /// Running minimum and maximum of one criterion over the candidates.
 struct Extremes {
-  double min = INFINITY;
-  double max = -INFINITY;
+  double min = std::numeric_limits<double>::infinity();
+  double max = -std::numeric_limits<double>::infinity();
   void Add(double v) {
     min = std::min(min, v);
     max = std::max(max, v);

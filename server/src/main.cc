@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
     }
   }
   std::vector<char*> args;
+  args.reserve(normalised.size());
   for (std::string& arg : normalised) args.push_back(arg.data());
   absl::ParseCommandLine(static_cast<int>(args.size()), args.data());
 

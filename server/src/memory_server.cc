@@ -10,6 +10,16 @@
 #include "episodic_memory_service.h"
 
 namespace ella::server {
+namespace {
+
+bool IsLoopback(const std::string& listen) {
+  for (const char* prefix : {"127.", "localhost:", "[::1]:", "unix:"}) {
+    if (listen.rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
+
+}  // namespace
 
 absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerConfig& config) {
   std::unique_ptr<MemoryServer> server(new MemoryServer());
@@ -23,7 +33,12 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  // TODO(auth issue): TLS and bearer tokens; until then only loopback is safe to expose.
+  // No authentication or TLS yet: anything that can reach the port can read every agent.
+  if (!IsLoopback(config.listen)) {
+    spdlog::warn("listening on {} without authentication: every agent's memory is readable by "
+                 "anyone who can reach it; prefer 127.0.0.1",
+                 config.listen);
+  }
   builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &server->port_);
   const int max_bytes = static_cast<int>(std::min<size_t>(config.max_message_bytes, INT32_MAX));
   builder.SetMaxReceiveMessageSize(max_bytes);

@@ -25,7 +25,6 @@ struct AgentState;
 class EpisodicStore {
  public:
   EpisodicStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits);
-  ~EpisodicStore();
 
   /// Validates the whole batch, embeds what lacks embeddings, then stores it atomically.
   /// Returns the assigned ids in input order.
