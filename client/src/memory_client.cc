@@ -31,75 +31,58 @@ absl::Status MemoryClient::WaitForReady(std::chrono::milliseconds timeout) {
   return absl::UnavailableError("cannot connect to " + config_.target);
 }
 
-absl::StatusOr<v1::Agent> MemoryClient::CreateAgent(const v1::CreateAgentRequest& request) {
+template <typename Stub, typename Request, typename Response>
+absl::StatusOr<Response> MemoryClient::Unary(
+    Stub& stub, grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
+    const Request& request) const {
   grpc::ClientContext context;
   PrepareContext(context);
-  v1::Agent agent;
-  if (absl::Status s = FromGrpcStatus(agents_->CreateAgent(&context, request, &agent)); !s.ok()) {
+  Response response;
+  if (absl::Status s = FromGrpcStatus((stub.*method)(&context, request, &response)); !s.ok()) {
     return s;
   }
-  return agent;
+  return response;
+}
+
+absl::StatusOr<v1::Agent> MemoryClient::CreateAgent(const v1::CreateAgentRequest& request) {
+  return Unary(*agents_, &v1::AgentRegistry::Stub::CreateAgent, request);
 }
 
 absl::StatusOr<v1::Agent> MemoryClient::GetAgent(const std::string& agent_id) {
-  grpc::ClientContext context;
-  PrepareContext(context);
   v1::GetAgentRequest request;
   request.set_agent_id(agent_id);
-  v1::Agent agent;
-  if (absl::Status s = FromGrpcStatus(agents_->GetAgent(&context, request, &agent)); !s.ok()) {
-    return s;
-  }
-  return agent;
+  return Unary(*agents_, &v1::AgentRegistry::Stub::GetAgent, request);
 }
 
 absl::StatusOr<std::vector<v1::Agent>> MemoryClient::ListAgents() {
-  grpc::ClientContext context;
-  PrepareContext(context);
-  v1::ListAgentsResponse response;
-  if (absl::Status s =
-          FromGrpcStatus(agents_->ListAgents(&context, v1::ListAgentsRequest(), &response));
-      !s.ok()) {
-    return s;
-  }
-  return std::vector<v1::Agent>(response.agents().begin(), response.agents().end());
+  absl::StatusOr<v1::ListAgentsResponse> response =
+      Unary(*agents_, &v1::AgentRegistry::Stub::ListAgents, v1::ListAgentsRequest());
+  if (!response.ok()) return response.status();
+  return std::vector<v1::Agent>(response->agents().begin(), response->agents().end());
 }
 
 absl::Status MemoryClient::DeleteAgent(const std::string& agent_id) {
-  grpc::ClientContext context;
-  PrepareContext(context);
   v1::DeleteAgentRequest request;
   request.set_agent_id(agent_id);
-  v1::DeleteAgentResponse response;
-  return FromGrpcStatus(agents_->DeleteAgent(&context, request, &response));
+  return Unary(*agents_, &v1::AgentRegistry::Stub::DeleteAgent, request).status();
 }
 
 absl::StatusOr<std::vector<uint64_t>> MemoryClient::AddEvents(const std::string& agent_id,
                                                               std::vector<v1::Event> events) {
-  grpc::ClientContext context;
-  PrepareContext(context);
   v1::AddEventsRequest request;
   request.set_agent_id(agent_id);
   for (v1::Event& event : events) *request.add_events() = std::move(event);
-  v1::AddEventsResponse response;
-  if (absl::Status s = FromGrpcStatus(episodic_->AddEvents(&context, request, &response));
-      !s.ok()) {
-    return s;
-  }
-  return std::vector<uint64_t>(response.event_ids().begin(), response.event_ids().end());
+  absl::StatusOr<v1::AddEventsResponse> response =
+      Unary(*episodic_, &v1::EpisodicMemory::Stub::AddEvents, request);
+  if (!response.ok()) return response.status();
+  return std::vector<uint64_t>(response->event_ids().begin(), response->event_ids().end());
 }
 
 absl::StatusOr<v1::Event> MemoryClient::GetEvent(const std::string& agent_id, uint64_t event_id) {
-  grpc::ClientContext context;
-  PrepareContext(context);
   v1::GetEventRequest request;
   request.set_agent_id(agent_id);
   request.set_event_id(event_id);
-  v1::Event event;
-  if (absl::Status s = FromGrpcStatus(episodic_->GetEvent(&context, request, &event)); !s.ok()) {
-    return s;
-  }
-  return event;
+  return Unary(*episodic_, &v1::EpisodicMemory::Stub::GetEvent, request);
 }
 
 absl::Status MemoryClient::ListEvents(const v1::ListEventsRequest& request,
@@ -136,27 +119,17 @@ absl::StatusOr<std::vector<v1::Event>> MemoryClient::ListEvents(
 
 absl::StatusOr<uint64_t> MemoryClient::DeleteEvents(const std::string& agent_id,
                                                     const std::vector<uint64_t>& event_ids) {
-  grpc::ClientContext context;
-  PrepareContext(context);
   v1::DeleteEventsRequest request;
   request.set_agent_id(agent_id);
   request.mutable_event_ids()->Add(event_ids.begin(), event_ids.end());
-  v1::DeleteEventsResponse response;
-  if (absl::Status s = FromGrpcStatus(episodic_->DeleteEvents(&context, request, &response));
-      !s.ok()) {
-    return s;
-  }
-  return response.deleted();
+  absl::StatusOr<v1::DeleteEventsResponse> response =
+      Unary(*episodic_, &v1::EpisodicMemory::Stub::DeleteEvents, request);
+  if (!response.ok()) return response.status();
+  return response->deleted();
 }
 
 absl::StatusOr<v1::RetrieveResponse> MemoryClient::Retrieve(const v1::RetrieveRequest& request) {
-  grpc::ClientContext context;
-  PrepareContext(context);
-  v1::RetrieveResponse response;
-  if (absl::Status s = FromGrpcStatus(episodic_->Retrieve(&context, request, &response)); !s.ok()) {
-    return s;
-  }
-  return response;
+  return Unary(*episodic_, &v1::EpisodicMemory::Stub::Retrieve, request);
 }
 
 }  // namespace ella::client

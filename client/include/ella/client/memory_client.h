@@ -51,6 +51,12 @@ class MemoryClient {
 
  private:
   void PrepareContext(grpc::ClientContext& context) const;
+  /// One unary call with this client's deadline, its status converted.
+  template <typename Stub, typename Request, typename Response>
+  absl::StatusOr<Response> Unary(Stub& stub,
+                                 grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&,
+                                                              Response*),
+                                 const Request& request) const;
 
   ClientConfig config_;
   std::shared_ptr<grpc::Channel> channel_;
