@@ -1,5 +1,6 @@
 add_library(ella_memory_engine
   src/agent_registry.cc
+  src/candidate_set.cc
   src/engine.cc
   src/episodic_store.cc
   src/event_reader.cc

@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "agent_state.h"
+#include "candidate_set.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/image_descriptor.h"
 #include "event_reader.h"
@@ -122,6 +123,39 @@ absl::Status ValidateParams(const RetrievalParams& p) {
     if (!std::isfinite(w) || w < 0.0) {
       return absl::InvalidArgumentError(absl::StrCat(field, ": must be finite and >= 0"));
     }
+  }
+  return absl::OkStatus();
+}
+
+/// Everything about a query that can be checked before reading any event.
+absl::Status ValidateQuery(const RetrievalQuery& query, const EmbeddingSpec& spec,
+                           const EngineLimits& limits) {
+  if (query.top_k == 0) return absl::InvalidArgumentError("top_k: must be at least 1");
+  if (query.top_k > limits.max_top_k) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("top_k: ", query.top_k, " exceeds the limit of ", limits.max_top_k));
+  }
+  if (absl::Status s = ValidateLocation(query.location, "location"); !s.ok()) return s;
+  if (absl::Status s = ValidateParams(query.params); !s.ok()) return s;
+  if (absl::Status s = ValidateString(query.text, limits.max_text_bytes, "text"); !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding");
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateEmbedding(query.image_embedding, spec.image_dim, "image_embedding");
+      !s.ok()) {
+    return s;
+  }
+  const EventFilter& filter = query.filter;
+  for (const auto& [list, field] :
+       {std::pair{&filter.places, "filter.places"}, std::pair{&filter.kinds, "filter.kinds"},
+        std::pair{&filter.names, "filter.names"}}) {
+    if (absl::Status s = ValidateStringList(*list, limits, field); !s.ok()) return s;
+  }
+  if (absl::Status s = ValidateTimeRange(filter.created, "filter."); !s.ok()) {
+    return s;
   }
   return absl::OkStatus();
 }
@@ -322,35 +356,7 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
   if (!found.ok()) return found.status();
   AgentState& agent = **found;
 
-  if (query.top_k == 0) return absl::InvalidArgumentError("top_k: must be at least 1");
-  if (query.top_k > limits_->max_top_k) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("top_k: ", query.top_k, " exceeds the limit of ", limits_->max_top_k));
-  }
-  if (absl::Status s = ValidateLocation(query.location, "location"); !s.ok()) return s;
-  if (absl::Status s = ValidateParams(query.params); !s.ok()) return s;
-  if (absl::Status s = ValidateString(query.text, limits_->max_text_bytes, "text"); !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          ValidateEmbedding(query.text_embedding, agent.embedding.text_dim, "text_embedding");
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          ValidateEmbedding(query.image_embedding, agent.embedding.image_dim, "image_embedding");
-      !s.ok()) {
-    return s;
-  }
-  const EventFilter& filter = query.filter;
-  for (const auto& [list, field] :
-       {std::pair{&filter.places, "filter.places"}, std::pair{&filter.kinds, "filter.kinds"},
-        std::pair{&filter.names, "filter.names"}}) {
-    if (absl::Status s = ValidateStringList(*list, *limits_, field); !s.ok()) return s;
-  }
-  if (absl::Status s = ValidateTimeRange(filter.created, "filter."); !s.ok()) {
-    return s;
-  }
+  if (absl::Status s = ValidateQuery(query, agent.embedding, *limits_); !s.ok()) return s;
   std::vector<float> text_embedding = query.text_embedding;
   std::vector<float> image_embedding = query.image_embedding;
   if (absl::Status s =
@@ -364,76 +370,20 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
     return s;
   }
 
-  // Step 1: candidates that pass the filter, read from one snapshot. Vectors go into one arena
-  // per modality; spans into them are taken once the arenas stop growing.
-  struct VectorRef {
-    size_t offset = 0;
-    size_t size = 0;
-  };
-  struct CandidateData {
-    uint64_t event_id;
-    TimeMicros last_accessed_at;
-    std::optional<Vec3> location;
-    VectorRef text, image;
-  };
-  const bool need_text = !text_embedding.empty();
-  const bool need_image = !image_embedding.empty();
-  const uint64_t expected = [&] {
-    std::lock_guard lock(agent.mu);
-    return agent.record.event_count();
-  }();
-  std::vector<CandidateData> data;
-  data.reserve(expected);
-  std::vector<float> text_arena, image_arena;
-  if (need_text) text_arena.reserve(expected * agent.embedding.text_dim);
-  if (need_image) image_arena.reserve(expected * agent.embedding.image_dim);
-  const auto append = [&](EventReader& reader, uint64_t id, keys::Modality modality,
-                          std::vector<float>& arena, VectorRef& ref) {
-    ref.offset = arena.size();
-    absl::Status s = reader.AppendVector(id, modality, arena);
-    ref.size = arena.size() - ref.offset;
-    return s;
-  };
+  // Step 1: candidates that pass the filter, read from one snapshot.
   EventReader reader(storage_, agent.internal_id);
-  absl::Status read_status;
-  absl::Status scan = reader.Scan(0, [&](const EventReader::ScanItem& item) {
-    if (!MatchesFilter(*item.record, filter)) return true;
-    CandidateData& c = data.emplace_back();
-    c.event_id = item.event_id;
-    c.last_accessed_at = item.last_accessed_at;
-    if (item.record->has_location()) {
-      c.location = Vec3{item.record->x(), item.record->y(), item.record->z()};
-    }
-    if (need_text && item.record->has_text_embedding()) {
-      read_status.Update(append(reader, item.event_id, keys::Modality::kText, text_arena, c.text));
-    }
-    if (need_image && item.record->has_image_embedding()) {
-      read_status.Update(
-          append(reader, item.event_id, keys::Modality::kImage, image_arena, c.image));
-    }
-    return read_status.ok();
-  });
-  if (!scan.ok()) return scan;
-  if (!read_status.ok()) return read_status;
+  CandidateSet candidates(!text_embedding.empty(), !image_embedding.empty());
+  const auto accept = [&](const EventRecord& r) { return MatchesFilter(r, query.filter); };
+  if (absl::Status s = candidates.Load(reader, accept); !s.ok()) return s;
 
   // Steps 2-5: the reference scorer.
-  const auto span_of = [](const std::vector<float>& arena, VectorRef ref) {
-    return std::span<const float>(arena.data() + ref.offset, ref.size);
-  };
-  std::vector<ScoringCandidate> candidates;
-  candidates.reserve(data.size());
-  for (const CandidateData& c : data) {
-    candidates.push_back(ScoringCandidate{c.event_id, c.last_accessed_at, c.location,
-                                          span_of(text_arena, c.text),
-                                          span_of(image_arena, c.image)});
-  }
   ScoringQuery scoring{query.time,      query.location, text_embedding,
                        image_embedding, query.top_k,    query.params};
-  absl::StatusOr<Ranking> ranking = ScoreReference(scoring, candidates);
+  absl::StatusOr<Ranking> ranking = ScoreReference(scoring, candidates.View());
   if (!ranking.ok()) return ranking.status();
 
   RetrievalResult result;
-  result.candidates = data.size();
+  result.candidates = candidates.size();
   result.proximity_used = ranking->proximity_used;
   result.relevance_used = ranking->relevance_used;
   result.results.reserve(ranking->top.size());
