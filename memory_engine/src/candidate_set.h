@@ -12,33 +12,33 @@
 namespace ella::engine {
 
 /// The candidates of one retrieval as the reference scorer reads them: id, last access, location
-/// and the embeddings the query needs. Embeddings are copied into one arena per modality, so a
-/// query makes a handful of allocations however many events the agent has.
+/// and the embeddings the query needs. Embeddings are copied into one arena per modality, and
+/// the arenas are per-thread scratch kept between queries: a fresh 10k x 384-d arena costs more
+/// in page faults than the scan itself. One CandidateSet per thread at a time.
 class CandidateSet {
  public:
-  CandidateSet(bool with_text, bool with_image) : with_text_(with_text), with_image_(with_image) {}
+  /// Scratch above this many bytes is returned to the allocator after the query instead of kept.
+  static constexpr size_t kMaxRetainedScratchBytes = 64u << 20;
+
+  CandidateSet(bool with_text, bool with_image);
+  ~CandidateSet();
+  CandidateSet(const CandidateSet&) = delete;
+  CandidateSet& operator=(const CandidateSet&) = delete;
 
   /// Reads every event that `accept` takes, from the reader's snapshot, in id order.
   absl::Status Load(EventReader& reader,
                     const std::function<bool(const ella::memory::storage::EventRecord&)>& accept);
 
-  size_t size() const { return scoring_.size(); }
+  size_t size() const;
   /// Valid while this set lives.
-  std::span<const ScoringCandidate> View() const { return scoring_; }
+  std::span<const ScoringCandidate> View() const;
+
+  struct Scratch;
 
  private:
-  struct VectorRef {
-    size_t offset = 0;
-    size_t size = 0;
-  };
-  absl::Status Append(EventReader& reader, uint64_t event_id, keys::Modality modality,
-                      std::vector<float>& arena, VectorRef& ref);
-
   bool with_text_;
   bool with_image_;
-  std::vector<float> text_arena_, image_arena_;
-  std::vector<VectorRef> text_refs_, image_refs_;
-  std::vector<ScoringCandidate> scoring_;
+  Scratch& scratch_;
 };
 
 }  // namespace ella::engine
