@@ -8,8 +8,8 @@ add_library(ella::server ALIAS ella_server)
 target_include_directories(ella_server PUBLIC include PRIVATE src)
 target_compile_options(ella_server PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_server
-  PUBLIC ella::memory_engine absl::statusor
-  PRIVATE ella::proto gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog)
+  PUBLIC ella::memory_engine ella::proto absl::statusor
+  PRIVATE gRPC::grpc++ gRPC::grpc++_reflection spdlog::spdlog)
 
 # Tests check the proto conversion and status mapping directly.
 add_library(ella_server_internal INTERFACE)

@@ -27,9 +27,11 @@ target_link_libraries(ella_server_tests PRIVATE ella_server_internal ella::clien
   ella_test_support GTest::gtest_main)
 gtest_discover_tests(ella_server_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(ella_tools_tests tools/values_test.cc tools/event_input_test.cc)
+add_executable(ella_tools_tests tools/values_test.cc tools/event_input_test.cc
+  tools/synthetic_town_test.cc)
 target_compile_options(ella_tools_tests PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella_tools_tests PRIVATE ella::tools ella_test_support GTest::gtest_main)
+target_link_libraries(ella_tools_tests PRIVATE ella::tools ella_bench ella_test_support
+  GTest::gtest_main)
 gtest_discover_tests(ella_tools_tests DISCOVERY_TIMEOUT 60)
 
 # The unchanged proto compiled by another language's protoc plugin (Python grpcio): create an
@@ -44,3 +46,10 @@ add_test(NAME python_api_test
     --protoc ${Protobuf_PROTOC_EXECUTABLE}
     --grpc-python-plugin $<TARGET_FILE:gRPC::grpc_python_plugin>)
 set_tests_properties(python_api_test PROPERTIES TIMEOUT 300)
+
+# ella-bench --quick proves the benchmark runs end to end and writes its three reports; it
+# asserts nothing about speed.
+add_test(NAME ella_bench_quick
+  COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:ella-bench>
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ella-bench-quick -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bench_quick.cmake)
+set_tests_properties(ella_bench_quick PROPERTIES TIMEOUT 300)

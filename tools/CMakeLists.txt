@@ -17,3 +17,14 @@ target_link_libraries(ella_tools PUBLIC ella::client ella::proto absl::status ab
 add_executable(ellactl ellactl/main.cc)
 target_compile_options(ellactl PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ellactl PRIVATE ella::tools)
+
+# ella-bench: retrieval latency as memory grows (in-process and over loopback gRPC).
+add_library(ella_bench bench/bench_runner.cc bench/report.cc bench/synthetic_town.cc)
+target_include_directories(ella_bench PUBLIC bench)
+target_compile_options(ella_bench PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_bench PUBLIC ella::tools ella::server ella::client ella::proto
+  PRIVATE OpenCVLite::OpenCVLite)
+
+add_executable(ella-bench bench/main.cc)
+target_compile_options(ella-bench PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella-bench PRIVATE ella_bench spdlog::spdlog)

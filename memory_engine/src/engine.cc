@@ -29,6 +29,6 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   return engine;
 }
 
-absl::Status Engine::Close() { return storage_->Close(); }
+absl::Status Engine::Flush() { return storage_->FlushAndSync(); }
 
 }  // namespace ella::engine

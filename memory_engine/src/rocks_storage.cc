@@ -105,7 +105,7 @@ absl::Status RocksStorage::CheckSchema() {
 
 RocksStorage::~RocksStorage() {
   if (db_ == nullptr) return;
-  (void)Close();
+  (void)FlushAndSync();
   for (rocksdb::ColumnFamilyHandle* h : handles_) {
     if (h != nullptr) (void)db_->DestroyColumnFamilyHandle(h);
   }
@@ -136,7 +136,7 @@ std::unique_ptr<rocksdb::Iterator> RocksStorage::NewIterator(Family family,
   return std::unique_ptr<rocksdb::Iterator>(db_->NewIterator(options, handle(family)));
 }
 
-absl::Status RocksStorage::Close() {
+absl::Status RocksStorage::FlushAndSync() {
   std::vector<rocksdb::ColumnFamilyHandle*> all(handles_.begin(), handles_.end());
   if (absl::Status s = FromRocks(db_->Flush(rocksdb::FlushOptions(), all), "flush"); !s.ok()) {
     return s;

@@ -56,8 +56,9 @@ class RocksStorage {
   std::unique_ptr<rocksdb::Iterator> NewIterator(Family family,
                                                  const rocksdb::ReadOptions& options);
 
-  /// Flushes memtables and syncs the WAL: called on clean shutdown so restarts are quick.
-  absl::Status Close();
+  /// Flushes memtables and syncs the WAL: on clean shutdown, so restarts are quick, and before
+  /// measuring the data directory.
+  absl::Status FlushAndSync();
 
  private:
   RocksStorage() = default;

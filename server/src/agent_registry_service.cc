@@ -2,7 +2,7 @@
 
 #include <chrono>
 
-#include "proto_convert.h"
+#include "ella/server/proto_convert.h"
 #include "reactor_util.h"
 
 namespace ella::server {

@@ -1,7 +1,7 @@
 #include "episodic_memory_service.h"
 
 #include "absl/strings/str_cat.h"
-#include "proto_convert.h"
+#include "ella/server/proto_convert.h"
 #include "reactor_util.h"
 
 namespace ella::server {

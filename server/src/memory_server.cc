@@ -71,7 +71,7 @@ void MemoryServer::Shutdown(std::chrono::milliseconds grace) {
     server_->Shutdown(std::chrono::system_clock::now() + grace);
   }
   if (engine_ != nullptr) {
-    if (absl::Status s = engine_->Close(); !s.ok()) {
+    if (absl::Status s = engine_->Flush(); !s.ok()) {
       spdlog::error("closing the engine: {}", s.ToString());
     }
   }

@@ -1,4 +1,4 @@
-#include "proto_convert.h"
+#include "ella/server/proto_convert.h"
 
 #include <gtest/gtest.h>
 

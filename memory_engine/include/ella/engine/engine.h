@@ -33,8 +33,8 @@ class Engine {
   EpisodicStore& episodic() { return *episodic_; }
   const EngineLimits& limits() const { return config_.limits; }
 
-  /// Flushes and syncs everything; the destructor does the same if this was not called.
-  absl::Status Close();
+  /// Flushes memtables and syncs the WAL (the destructor does too). The engine stays usable.
+  absl::Status Flush();
 
  private:
   explicit Engine(const Config& config);

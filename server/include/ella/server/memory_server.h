@@ -25,6 +25,8 @@ class MemoryServer {
   ~MemoryServer();  ///< shuts down (if not yet) and closes the engine
 
   int port() const { return port_; }
+  /// The engine behind the services, for in-process callers (benchmarks, embedding hosts).
+  engine::Engine& engine() { return *engine_; }
   /// "host:port" with the port actually bound.
   std::string address() const;
 

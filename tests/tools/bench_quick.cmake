@@ -1,0 +1,22 @@
+# Runs ella-bench --quick and checks that the CSV (with a row per size and method), the Markdown
+# table and the PNG plot were written.
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND ${BENCH} --quick --out ${OUT} RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ella-bench --quick exited with ${rc}")
+endif()
+file(STRINGS ${OUT}/results.csv lines)
+list(LENGTH lines count)
+if(NOT count EQUAL 5)  # header + 2 sizes x 2 methods
+  message(FATAL_ERROR "results.csv has ${count} lines, expected 5")
+endif()
+foreach(file results.md latency.png)
+  file(SIZE ${OUT}/${file} size)
+  if(size EQUAL 0)
+    message(FATAL_ERROR "${file} is empty")
+  endif()
+endforeach()
+file(READ ${OUT}/latency.png magic LIMIT 4 HEX)
+if(NOT magic STREQUAL "89504e47")
+  message(FATAL_ERROR "latency.png is not a PNG")
+endif()

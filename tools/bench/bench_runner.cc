@@ -1,0 +1,262 @@
+#include "bench_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "ella/client/memory_client.h"
+#include "ella/server/memory_server.h"
+#include "ella/server/proto_convert.h"
+#include "synthetic_town.h"
+
+namespace ella::tools::bench {
+namespace {
+
+namespace v1 = ::ella::memory::v1;
+using Clock = std::chrono::steady_clock;
+constexpr char kAgent[] = "bench-agent";
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+/// Resident set size of this process in bytes (Linux /proc).
+uint64_t ResidentBytes() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      uint64_t kib = 0;
+      status >> kib;
+      return kib * 1024;
+    }
+    status.ignore(1 << 20, '\n');
+  }
+  return 0;
+}
+
+uint64_t DirectoryBytes(const std::string& path) {
+  uint64_t total = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(path)) {
+    if (entry.is_regular_file()) total += entry.file_size();
+  }
+  return total;
+}
+
+double Percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const size_t index = std::min(values.size() - 1, static_cast<size_t>(p * values.size()));
+  return values[index];
+}
+
+void Progress(const std::string& line) {
+  std::fprintf(stderr, "\r\033[K%s", line.c_str());
+  std::fflush(stderr);
+}
+
+/// A retrieval method under test: runs query i, returns the ids it ranked.
+using Method = std::function<absl::StatusOr<std::vector<uint64_t>>(const v1::RetrieveRequest&)>;
+
+struct Timing {
+  std::vector<double> latencies_ms;
+  double qps_1 = 0, qps_2 = 0;
+};
+
+absl::StatusOr<Timing> Measure(const Method& method,
+                               const std::vector<v1::RetrieveRequest>& queries,
+                               const BenchConfig& config, const std::string& label) {
+  Timing timing;
+  for (size_t i = 0; i < std::min(config.warmup_queries, queries.size()); ++i) {
+    if (absl::Status s = method(queries[i]).status(); !s.ok()) return s;
+  }
+  const Clock::time_point start = Clock::now();
+  for (size_t i = 0; i < queries.size(); ++i) {
+    const Clock::time_point t = Clock::now();
+    if (absl::Status s = method(queries[i]).status(); !s.ok()) return s;
+    timing.latencies_ms.push_back(Seconds(t) * 1000);
+    if (i % 10 == 0) Progress(absl::StrCat(label, ": query ", i + 1, "/", queries.size()));
+    if (Seconds(start) > config.max_seconds_per_method) break;
+  }
+  timing.qps_1 = static_cast<double>(timing.latencies_ms.size()) / Seconds(start);
+
+  // Two client threads splitting the same number of queries.
+  const size_t count = timing.latencies_ms.size();
+  absl::Status failure;
+  std::mutex failure_mu;
+  const Clock::time_point start2 = Clock::now();
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t) {
+    threads.emplace_back([&, t] {
+      for (size_t i = static_cast<size_t>(t); i < count; i += 2) {
+        if (absl::Status s = method(queries[i]).status(); !s.ok()) {
+          std::lock_guard lock(failure_mu);
+          failure = s;
+          return;
+        }
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  if (!failure.ok()) return failure;
+  timing.qps_2 = static_cast<double>(count) / Seconds(start2);
+  return timing;
+}
+
+std::vector<uint64_t> Ids(const v1::RetrieveResponse& response) {
+  std::vector<uint64_t> ids;
+  for (const v1::ScoredEvent& s : response.results()) ids.push_back(s.event().event_id());
+  return ids;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
+  std::vector<size_t> sizes = config.sizes;
+  std::sort(sizes.begin(), sizes.end());
+  if (sizes.empty() || sizes.front() == 0) return absl::InvalidArgumentError("sizes: need N > 0");
+  std::string work = config.work_dir;
+  if (work.empty()) work = (std::filesystem::temp_directory_path() / "ella-bench-XXXXXX").string();
+  if (config.work_dir.empty() && ::mkdtemp(work.data()) == nullptr) {
+    return absl::InternalError("cannot create a temp dir");
+  }
+  const std::string data_dir = work + "/data";
+  std::filesystem::remove_all(data_dir);
+
+  server::ServerConfig server_config;
+  server_config.listen = "127.0.0.1:0";
+  server_config.engine.data_dir = data_dir;
+  server_config.engine.limits.max_events_per_batch = std::max<size_t>(1000, config.ingest_batch);
+  auto start_server = [&]() { return server::MemoryServer::Start(server_config); };
+  absl::StatusOr<std::unique_ptr<server::MemoryServer>> server = start_server();
+  if (!server.ok()) return server.status();
+  auto make_client = [&](const server::MemoryServer& s) {
+    client::ClientConfig cc;
+    cc.target = s.address();
+    cc.deadline = std::chrono::seconds(600);
+    return std::make_unique<client::MemoryClient>(cc);
+  };
+  std::unique_ptr<client::MemoryClient> client = make_client(**server);
+
+  TownConfig town_config;
+  town_config.seed = config.seed;
+  town_config.external_vectors = config.paper_dims;
+  SyntheticTown town(town_config);
+  v1::CreateAgentRequest create;
+  create.set_agent_id(kAgent);
+  if (config.paper_dims) {
+    create.set_text_model("text-embedding-3-small");
+    create.set_text_dim(town_config.text_dim);
+    create.set_image_model("clip-vit-b-32");
+    create.set_image_dim(town_config.image_dim);
+  }
+  if (absl::Status s = client->CreateAgent(create).status(); !s.ok()) return s;
+
+  std::vector<BenchRow> rows;
+  size_t stored = 0;
+  const uint64_t rss_before = ResidentBytes();
+  for (size_t n : sizes) {
+    // Grow the memory to N through the public API, batches of ingest_batch, WAL on.
+    const Clock::time_point ingest_start = Clock::now();
+    const size_t to_add = n - stored;
+    while (stored < n) {
+      const size_t batch = std::min(config.ingest_batch, n - stored);
+      absl::StatusOr<std::vector<uint64_t>> ids = client->AddEvents(kAgent, town.NextEvents(batch));
+      if (!ids.ok()) return ids.status();
+      stored += batch;
+      if (stored % 10000 < batch) {
+        Progress(absl::StrCat("N=", n, ": ingest ", stored, "/", n));
+      }
+    }
+    const double ingest_rate = static_cast<double>(to_add) / Seconds(ingest_start);
+    const double rss_per_event =
+        static_cast<double>(ResidentBytes() - std::min(ResidentBytes(), rss_before)) / n;
+
+    // Restart on the same directory: start-up time and the size on disk.
+    client.reset();
+    server->reset();
+    const Clock::time_point startup_start = Clock::now();
+    server = start_server();
+    if (!server.ok()) return server.status();
+    const double startup_ms = Seconds(startup_start) * 1000;
+    client = make_client(**server);
+    if (absl::Status s = (*server)->engine().Flush(); !s.ok()) return s;
+    const double disk_per_event = static_cast<double>(DirectoryBytes(data_dir)) / n;
+
+    std::vector<v1::RetrieveRequest> queries;
+    for (size_t i = 0; i < config.queries; ++i)
+      queries.push_back(town.MakeQuery(kAgent, config.top_k));
+
+    engine::Engine& engine = (*server)->engine();
+    const Method in_process =
+        [&](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
+      absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(q);
+      if (!query.ok()) return query.status();
+      absl::StatusOr<engine::RetrievalResult> result = engine.episodic().Retrieve(kAgent, *query);
+      if (!result.ok()) return result.status();
+      std::vector<uint64_t> ids;
+      for (const engine::ScoredEvent& s : result->results) ids.push_back(s.event.event_id);
+      return ids;
+    };
+    const Method over_grpc =
+        [&](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
+      absl::StatusOr<v1::RetrieveResponse> response = client->Retrieve(q);
+      if (!response.ok()) return response.status();
+      return Ids(*response);
+    };
+    // Exact and approximate modes join this list as they are built; each is compared with
+    // the reference for recall.
+    const std::vector<std::pair<std::string, Method>> methods = {
+        {"reference in-process", in_process}, {"reference gRPC", over_grpc}};
+    // Recall@k of every method against the reference scorer, on the first queries.
+    const size_t recall_queries = std::min<size_t>(queries.size(), 50);
+    std::vector<std::vector<uint64_t>> expected;
+    for (size_t i = 0; i < recall_queries; ++i) {
+      absl::StatusOr<std::vector<uint64_t>> ids = in_process(queries[i]);
+      if (!ids.ok()) return ids.status();
+      expected.push_back(*std::move(ids));
+    }
+    for (const auto& [name, method] : methods) {
+      size_t hits = 0, wanted = 0;
+      for (size_t i = 0; i < recall_queries; ++i) {
+        absl::StatusOr<std::vector<uint64_t>> ids = method(queries[i]);
+        if (!ids.ok()) return ids.status();
+        for (uint64_t id : expected[i]) {
+          hits += std::find(ids->begin(), ids->end(), id) != ids->end();
+        }
+        wanted += expected[i].size();
+      }
+      absl::StatusOr<Timing> timing =
+          Measure(method, queries, config, absl::StrCat("N=", n, " ", name));
+      if (!timing.ok()) return timing.status();
+      BenchRow row;
+      row.n = n;
+      row.method = name;
+      row.queries = timing->latencies_ms.size();
+      row.p50_ms = Percentile(timing->latencies_ms, 0.50);
+      row.p95_ms = Percentile(timing->latencies_ms, 0.95);
+      row.p99_ms = Percentile(timing->latencies_ms, 0.99);
+      row.qps_1_thread = timing->qps_1;
+      row.qps_2_threads = timing->qps_2;
+      row.recall_at_k = wanted == 0 ? 1.0 : static_cast<double>(hits) / wanted;
+      row.ingest_events_per_s = ingest_rate;
+      row.rss_bytes_per_event = rss_per_event;
+      row.disk_bytes_per_event = disk_per_event;
+      row.startup_ms = startup_ms;
+      rows.push_back(row);
+    }
+    Progress(absl::StrCat("N=", n, " done\n"));
+  }
+  client.reset();
+  server->reset();
+  if (config.work_dir.empty()) std::filesystem::remove_all(work);
+  return rows;
+}
+
+}  // namespace ella::tools::bench

@@ -1,0 +1,42 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace ella::tools::bench {
+
+/// What ella-bench measures and how long it may take.
+struct BenchConfig {
+  std::vector<size_t> sizes = {1000, 10000, 100000};  ///< N: events in the agent's memory
+  size_t queries = 200;                ///< measured queries per method and N (after warm-up)
+  size_t warmup_queries = 10;          ///< unmeasured queries first (caches, thread-local scratch)
+  double max_seconds_per_method = 20;  ///< stops a slow method early at large N
+  uint32_t top_k = 10;
+  size_t ingest_batch = 100;  ///< events per AddEvents call while loading
+  bool paper_dims = false;    ///< 1536-d text + 512-d image vectors made by the client
+  uint32_t seed = 1;
+  std::string work_dir;  ///< data directory parent; a temp dir when empty
+};
+
+/// One method at one N. Per-N figures (ingest, size, start-up) repeat on every row of that N.
+struct BenchRow {
+  size_t n = 0;
+  std::string method;  ///< e.g. "reference in-process"
+  size_t queries = 0;  ///< measured
+  double p50_ms = 0, p95_ms = 0, p99_ms = 0;
+  double qps_1_thread = 0, qps_2_threads = 0;
+  double recall_at_k = 1.0;  ///< against the reference scorer's result
+  double ingest_events_per_s = 0;
+  double rss_bytes_per_event = 0;
+  double disk_bytes_per_event = 0;
+  double startup_ms = 0;
+};
+
+/// Loads a synthetic town memory through a real in-process server over loopback gRPC, growing
+/// it to each N in turn, and measures every method at every N. Progress goes to stderr.
+absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config);
+
+}  // namespace ella::tools::bench

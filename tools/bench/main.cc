@@ -1,0 +1,123 @@
+// ella-bench: retrieval latency, throughput, ingest rate and footprint as an agent's memory grows.
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "args.h"
+#include "bench_runner.h"
+#include "report.h"
+#include "values.h"
+
+namespace ella::tools::bench {
+namespace {
+
+constexpr char kUsage[] =
+    "ella-bench: retrieval latency as memory grows, on a synthetic town (600 m x 600 m, events\n"
+    "clustered at places, an event every few seconds of 9-hour days).\n\n"
+    "Usage: ella-bench [--sizes 1000,10000,100000] [--queries 200] [--top-k 10] [--paper-dims]\n"
+    "                  [--max-seconds 20] [--seed 1] [--out ella-bench-out] [--work-dir DIR]\n"
+    "                  [--quick]\n\n"
+    "  --sizes        N values (events in memory), grown in one store\n"
+    "  --queries      measured queries per method and N (after 10 warm-up queries)\n"
+    "  --paper-dims   1536-d text + 512-d image vectors from the client (the paper's models)\n"
+    "                 instead of the server's built-in 384-d embedders\n"
+    "  --max-seconds  stop measuring one method at one N after this long\n"
+    "  --quick        small sizes and few queries: proves the tool works in seconds\n"
+    "  --out          folder for results.csv, results.md and latency.png\n";
+
+int Main(int argc, char** argv) {
+  const std::vector<std::string> words(argv + 1, argv + argc);
+  const OptionSpec spec{{"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir"},
+                        {"paper-dims", "quick", "help"}};
+  absl::StatusOr<Args> args = Args::Parse(words, spec);
+  if (!args.ok() || !args->positional().empty()) {
+    std::cerr << "ella-bench: "
+              << (args.ok() ? "unexpected argument " + args->positional()[0]
+                            : std::string(args.status().message()))
+              << "\n\n"
+              << kUsage;
+    return 2;
+  }
+  if (args->Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  BenchConfig config;
+  if (args->Has("quick")) {
+    config.sizes = {1000, 3000};
+    config.queries = 30;
+    config.max_seconds_per_method = 5;
+  }
+  const auto fail = [](const absl::Status& s) {
+    std::cerr << "ella-bench: " << s.message() << "\n";
+    return 2;
+  };
+  if (std::optional<std::string> sizes = args->Get("sizes")) {
+    config.sizes.clear();
+    for (const std::string& part : std::vector<std::string>(absl::StrSplit(*sizes, ','))) {
+      absl::StatusOr<uint64_t> n = ParseUint(part, "sizes");
+      if (!n.ok() || *n == 0) return fail(absl::InvalidArgumentError("--sizes: positive integers"));
+      config.sizes.push_back(*n);
+    }
+  }
+  if (std::optional<std::string> v = args->Get("queries")) {
+    absl::StatusOr<uint64_t> n = ParseUint(*v, "queries");
+    if (!n.ok() || *n == 0) return fail(absl::InvalidArgumentError("--queries: positive integer"));
+    config.queries = *n;
+  }
+  if (std::optional<std::string> v = args->Get("top-k")) {
+    absl::StatusOr<uint64_t> k = ParseUint(*v, "top-k");
+    if (!k.ok() || *k == 0 || *k > 1000)
+      return fail(absl::InvalidArgumentError("--top-k: 1..1000"));
+    config.top_k = static_cast<uint32_t>(*k);
+  }
+  if (std::optional<std::string> v = args->Get("seed")) {
+    absl::StatusOr<uint64_t> seed = ParseUint(*v, "seed");
+    if (!seed.ok()) return fail(seed.status());
+    config.seed = static_cast<uint32_t>(*seed);
+  }
+  if (std::optional<std::string> v = args->Get("max-seconds")) {
+    absl::StatusOr<double> seconds = ParseDouble(*v, "max-seconds");
+    if (!seconds.ok() || *seconds <= 0)
+      return fail(absl::InvalidArgumentError("--max-seconds: > 0"));
+    config.max_seconds_per_method = *seconds;
+  }
+  config.paper_dims = args->Has("paper-dims");
+  config.work_dir = args->Get("work-dir").value_or("");
+  const std::string out = args->Get("out").value_or("ella-bench-out");
+
+  spdlog::set_level(spdlog::level::warn);  // the in-process server's info lines would interleave
+  absl::StatusOr<std::vector<BenchRow>> rows = RunBench(config);
+  if (!rows.ok()) {
+    std::cerr << "\nella-bench: " << rows.status() << "\n";
+    return 1;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  const std::string header =
+      absl::StrCat("ella-bench on ", std::thread::hardware_concurrency(), " cores, ",
+                   config.paper_dims ? "paper dims (1536-d text + 512-d image, 30% without image)"
+                                     : "built-in embedders (384-d text, no images)",
+                   ", top_k ", config.top_k, ", read-only queries with time, location and content");
+  for (const absl::Status& s :
+       {WriteCsv(*rows, out + "/results.csv"), WriteMarkdown(*rows, header, out + "/results.md"),
+        WritePlot(*rows, out + "/latency.png")}) {
+    if (!s.ok()) {
+      std::cerr << "ella-bench: " << s.message() << "\n";
+      return 1;
+    }
+  }
+  std::ifstream table(out + "/results.md");
+  std::cout << table.rdbuf() << "\nwrote " << out << "/results.csv, results.md, latency.png\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace ella::tools::bench
+
+int main(int argc, char** argv) { return ella::tools::bench::Main(argc, argv); }
