@@ -1,13 +1,46 @@
 #include "candidate_set.h"
 
+#include <cstring>
+#include <memory>
+
 namespace ella::engine {
+namespace {
+
+/// Growable float storage that is never zero-filled: every value is copied in once.
+class FloatArena {
+ public:
+  size_t size() const { return size_; }
+  size_t capacity() const { return capacity_; }
+  const float* data() const { return data_.get(); }
+  void clear() { size_ = 0; }
+  void Reserve(size_t capacity) {
+    if (capacity <= capacity_) return;
+    std::unique_ptr<float[]> bigger(new float[capacity]);
+    if (size_ > 0) std::memcpy(bigger.get(), data_.get(), size_ * sizeof(float));
+    data_ = std::move(bigger);
+    capacity_ = capacity;
+  }
+  void AppendBytes(const char* bytes, size_t count) {
+    const size_t floats = count / sizeof(float);
+    if (size_ + floats > capacity_) Reserve(std::max(2 * capacity_, size_ + floats));
+    std::memcpy(data_.get() + size_, bytes, count);
+    size_ += floats;
+  }
+
+ private:
+  std::unique_ptr<float[]> data_;
+  size_t size_ = 0;
+  size_t capacity_ = 0;
+};
+
+}  // namespace
 
 struct CandidateSet::Scratch {
   struct VectorRef {
     size_t offset = 0;
     size_t size = 0;
   };
-  std::vector<float> text_arena, image_arena;
+  FloatArena text_arena, image_arena;
   std::vector<VectorRef> text_refs, image_refs;
   std::vector<ScoringCandidate> scoring;
   bool in_use = false;
@@ -34,21 +67,30 @@ CandidateSet::Scratch& ThreadScratch() {
 }
 
 absl::Status Append(EventReader& reader, uint64_t event_id, keys::Modality modality,
-                    std::vector<float>& arena, CandidateSet::Scratch::VectorRef& ref) {
+                    FloatArena& arena, CandidateSet::Scratch::VectorRef& ref) {
+  absl::StatusOr<rocksdb::Slice> bytes = reader.VectorBytes(event_id, modality);
+  if (!bytes.ok()) return bytes.status();
   ref.offset = arena.size();
-  absl::Status status = reader.AppendVector(event_id, modality, arena);
+  arena.AppendBytes(bytes->data(), bytes->size());
   ref.size = arena.size() - ref.offset;
-  return status;
+  return absl::OkStatus();
 }
 
 }  // namespace
 
-CandidateSet::CandidateSet(bool with_text, bool with_image)
+CandidateSet::CandidateSet(bool with_text, uint32_t text_dim, bool with_image, uint32_t image_dim,
+                           size_t expected_candidates)
     : with_text_(with_text), with_image_(with_image), scratch_(ThreadScratch()) {
   // Two live sets on one thread would share the arenas.
   if (scratch_.in_use) std::abort();
   scratch_.in_use = true;
   scratch_.Clear();
+  // One allocation of the final size instead of repeated doubling and copying.
+  if (with_text) scratch_.text_arena.Reserve(expected_candidates * text_dim);
+  if (with_image) scratch_.image_arena.Reserve(expected_candidates * image_dim);
+  scratch_.scoring.reserve(expected_candidates);
+  scratch_.text_refs.reserve(expected_candidates);
+  scratch_.image_refs.reserve(expected_candidates);
 }
 
 CandidateSet::~CandidateSet() {

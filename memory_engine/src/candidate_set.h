@@ -17,10 +17,13 @@ namespace ella::engine {
 /// in page faults than the scan itself. One CandidateSet per thread at a time.
 class CandidateSet {
  public:
-  /// Scratch above this many bytes is returned to the allocator after the query instead of kept.
-  static constexpr size_t kMaxRetainedScratchBytes = 64u << 20;
+  /// Scratch above this many bytes is returned to the allocator after the query instead of
+  /// kept: 256 MiB holds the vectors of 160k events at 384 dimensions.
+  static constexpr size_t kMaxRetainedScratchBytes = 256u << 20;
 
-  CandidateSet(bool with_text, bool with_image);
+  /// `expected_candidates` sizes the arenas up front (the agent's event count).
+  CandidateSet(bool with_text, uint32_t text_dim, bool with_image, uint32_t image_dim,
+               size_t expected_candidates);
   ~CandidateSet();
   CandidateSet(const CandidateSet&) = delete;
   CandidateSet& operator=(const CandidateSet&) = delete;

@@ -372,7 +372,12 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
 
   // Step 1: candidates that pass the filter, read from one snapshot.
   EventReader reader(storage_, agent.internal_id);
-  CandidateSet candidates(!text_embedding.empty(), !image_embedding.empty());
+  const uint64_t event_count = [&] {
+    std::lock_guard lock(agent.mu);
+    return agent.record.event_count();
+  }();
+  CandidateSet candidates(!text_embedding.empty(), agent.embedding.text_dim,
+                          !image_embedding.empty(), agent.embedding.image_dim, event_count);
   const auto accept = [&](const EventRecord& r) { return MatchesFilter(r, query.filter); };
   if (absl::Status s = candidates.Load(reader, accept); !s.ok()) return s;
 

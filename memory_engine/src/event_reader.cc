@@ -1,7 +1,5 @@
 #include "event_reader.h"
 
-#include <cstring>
-
 #include "absl/strings/str_cat.h"
 #include "record_codec.h"
 
@@ -112,8 +110,8 @@ absl::Status EventReader::Scan(uint64_t after_event_id,
   return FromRocks(access->status(), "scanning access times");
 }
 
-absl::Status EventReader::AppendVector(uint64_t event_id, keys::Modality modality,
-                                       std::vector<float>& arena) {
+absl::StatusOr<rocksdb::Slice> EventReader::VectorBytes(uint64_t event_id,
+                                                        keys::Modality modality) {
   const std::string key = keys::VectorKey(agent_, event_id, modality);
   if (!vectors_) {
     vectors_ = NewPrefixIterator(Family::kVectors);
@@ -129,10 +127,7 @@ absl::Status EventReader::AppendVector(uint64_t event_id, keys::Modality modalit
   if (bytes.size() % sizeof(float) != 0) {
     return absl::DataLossError(absl::StrCat("malformed vector of event ", event_id));
   }
-  const size_t old_size = arena.size();
-  arena.resize(old_size + bytes.size() / sizeof(float));
-  std::memcpy(arena.data() + old_size, bytes.data(), bytes.size());
-  return absl::OkStatus();
+  return bytes;
 }
 
 }  // namespace ella::engine

@@ -36,10 +36,10 @@ class EventReader {
   /// Visits events with id > after_event_id in id order until `visit` returns false.
   absl::Status Scan(uint64_t after_event_id, const std::function<bool(const ScanItem&)>& visit);
 
-  /// During a Scan: appends the embedding of the current event for `modality` to `arena` (one
-  /// buffer for all candidates keeps a query free of per-event allocations). Calls must follow
-  /// the scan's id order; DATA_LOSS if the event's record promised a vector that is not there.
-  absl::Status AppendVector(uint64_t event_id, keys::Modality modality, std::vector<float>& arena);
+  /// During a Scan: the stored float32 bytes of the current event's embedding for `modality`,
+  /// valid until the next call. Calls must follow the scan's id order; DATA_LOSS if the event's
+  /// record promised a vector that is not there or is malformed.
+  absl::StatusOr<rocksdb::Slice> VectorBytes(uint64_t event_id, keys::Modality modality);
 
  private:
   std::unique_ptr<rocksdb::Iterator> NewPrefixIterator(Family family) const;

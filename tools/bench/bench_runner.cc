@@ -214,14 +214,19 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
     // the reference for recall.
     const std::vector<std::pair<std::string, Method>> methods = {
         {"reference in-process", in_process}, {"reference gRPC", over_grpc}};
-    // Recall@k of every method against the reference scorer, on the first queries.
-    const size_t recall_queries = std::min<size_t>(queries.size(), 50);
+    // Recall@k of every method against the reference scorer, on the first queries (at most
+    // kRecallQueries, and no longer than one method's time budget for the reference).
+    constexpr size_t kRecallQueries = 20;
     std::vector<std::vector<uint64_t>> expected;
-    for (size_t i = 0; i < recall_queries; ++i) {
+    const Clock::time_point recall_start = Clock::now();
+    for (size_t i = 0; i < std::min(queries.size(), kRecallQueries); ++i) {
       absl::StatusOr<std::vector<uint64_t>> ids = in_process(queries[i]);
       if (!ids.ok()) return ids.status();
       expected.push_back(*std::move(ids));
+      Progress(absl::StrCat("N=", n, ": reference results for recall ", i + 1));
+      if (Seconds(recall_start) > config.max_seconds_per_method) break;
     }
+    const size_t recall_queries = expected.size();
     for (const auto& [name, method] : methods) {
       size_t hits = 0, wanted = 0;
       for (size_t i = 0; i < recall_queries; ++i) {
