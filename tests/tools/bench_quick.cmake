@@ -7,8 +7,8 @@ if(NOT rc EQUAL 0)
 endif()
 file(STRINGS ${OUT}/results.csv lines)
 list(LENGTH lines count)
-if(NOT count EQUAL 5)  # header + 2 sizes x 2 methods
-  message(FATAL_ERROR "results.csv has ${count} lines, expected 5")
+if(NOT count EQUAL 7)  # header + 2 sizes x 3 methods
+  message(FATAL_ERROR "results.csv has ${count} lines, expected 7")
 endif()
 foreach(file results.md latency.png)
   file(SIZE ${OUT}/${file} size)

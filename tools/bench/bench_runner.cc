@@ -13,6 +13,7 @@
 #include "ella/client/memory_client.h"
 #include "ella/server/memory_server.h"
 #include "ella/server/proto_convert.h"
+#include "float_scan.h"
 #include "synthetic_town.h"
 
 namespace ella::tools::bench {
@@ -210,10 +211,21 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       if (!response.ok()) return response.status();
       return Ids(*response);
     };
+    // The comparison baseline: the same data as float32 matrices in RAM, scanned in full.
+    absl::StatusOr<FloatScanBaseline> float_scan = FloatScanBaseline::Load(engine, kAgent);
+    if (!float_scan.ok()) return float_scan.status();
+    const Method full_scan =
+        [&](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
+      absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(q);
+      if (!query.ok()) return query.status();
+      return float_scan->Retrieve(*query);
+    };
     // Exact and approximate modes join this list as they are built; each is compared with
     // the reference for recall.
     const std::vector<std::pair<std::string, Method>> methods = {
-        {"reference in-process", in_process}, {"reference gRPC", over_grpc}};
+        {"reference in-process", in_process},
+        {"reference gRPC", over_grpc},
+        {"float32 full scan in RAM", full_scan}};
     // Recall@k of every method against the reference scorer, on the first queries (at most
     // kRecallQueries, and no longer than one method's time budget for the reference).
     constexpr size_t kRecallQueries = 20;
