@@ -1,5 +1,6 @@
 #include "candidate_set.h"
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 
@@ -85,9 +86,15 @@ CandidateSet::CandidateSet(bool with_text, uint32_t text_dim, bool with_image, u
   if (scratch_.in_use) std::abort();
   scratch_.in_use = true;
   scratch_.Clear();
-  // One allocation of the final size instead of repeated doubling and copying.
-  if (with_text) scratch_.text_arena.Reserve(expected_candidates * text_dim);
-  if (with_image) scratch_.image_arena.Reserve(expected_candidates * image_dim);
+  // One allocation of the final size instead of repeated doubling and copying; beyond 1 GiB
+  // the arena grows on demand, so a filter on a huge memory does not reserve it all.
+  constexpr size_t kMaxReservedFloats = size_t{1} << 28;
+  if (with_text) {
+    scratch_.text_arena.Reserve(std::min(kMaxReservedFloats, expected_candidates * text_dim));
+  }
+  if (with_image) {
+    scratch_.image_arena.Reserve(std::min(kMaxReservedFloats, expected_candidates * image_dim));
+  }
   scratch_.scoring.reserve(expected_candidates);
   scratch_.text_refs.reserve(expected_candidates);
   scratch_.image_refs.reserve(expected_candidates);
