@@ -164,18 +164,22 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
   const uint64_t rss_before = ResidentBytes();
   for (size_t n : sizes) {
     // Grow the memory to N through the public API, batches of ingest_batch, WAL on.
-    const Clock::time_point ingest_start = Clock::now();
+    // Only the AddEvents calls are timed: generating the synthetic events is not ingest.
+    double ingest_seconds = 0;
     const size_t to_add = n - stored;
     while (stored < n) {
       const size_t batch = std::min(config.ingest_batch, n - stored);
-      absl::StatusOr<std::vector<uint64_t>> ids = client->AddEvents(kAgent, town.NextEvents(batch));
+      std::vector<v1::Event> events = town.NextEvents(batch);
+      const Clock::time_point call_start = Clock::now();
+      absl::StatusOr<std::vector<uint64_t>> ids = client->AddEvents(kAgent, std::move(events));
+      ingest_seconds += Seconds(call_start);
       if (!ids.ok()) return ids.status();
       stored += batch;
       if (stored % 10000 < batch) {
         Progress(absl::StrCat("N=", n, ": ingest ", stored, "/", n));
       }
     }
-    const double ingest_rate = static_cast<double>(to_add) / Seconds(ingest_start);
+    const double ingest_rate = static_cast<double>(to_add) / ingest_seconds;
     const double rss_per_event =
         static_cast<double>(ResidentBytes() - std::min(ResidentBytes(), rss_before)) / n;
 
