@@ -15,11 +15,11 @@ constexpr char kNextAgentIdKey[] = "next_agent_internal_id";
 /// Keeps AgentPrefixEnd(id) = id + 1 representable.
 constexpr uint32_t kMaxInternalId = UINT32_MAX - 1;
 
-absl::Status NotFound(absl::string_view agent_id) {
+}  // namespace
+
+absl::Status AgentNotFound(absl::string_view agent_id) {
   return absl::NotFoundError(absl::StrCat("agent \"", agent_id, "\" not found"));
 }
-
-}  // namespace
 
 AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record) {
   AgentInfo info;
@@ -111,7 +111,7 @@ absl::StatusOr<std::shared_ptr<AgentState>> AgentRegistry::Find(absl::string_vie
   if (absl::Status s = ValidateAgentId(agent_id, *limits_); !s.ok()) return s;
   std::shared_lock lock(mu_);
   auto it = agents_.find(agent_id);
-  if (it == agents_.end()) return NotFound(agent_id);
+  if (it == agents_.end()) return AgentNotFound(agent_id);
   return it->second;
 }
 
@@ -119,7 +119,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Get(absl::string_view agent_id) const {
   absl::StatusOr<std::shared_ptr<AgentState>> state = Find(agent_id);
   if (!state.ok()) return state.status();
   std::lock_guard agent_lock((*state)->mu);
-  if ((*state)->deleted) return NotFound(agent_id);
+  if ((*state)->deleted) return AgentNotFound(agent_id);
   return ToAgentInfo((*state)->record);
 }
 
@@ -142,7 +142,7 @@ absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
   if (absl::Status s = ValidateAgentId(agent_id, *limits_); !s.ok()) return s;
   std::unique_lock lock(mu_);
   auto it = agents_.find(agent_id);
-  if (it == agents_.end()) return NotFound(agent_id);
+  if (it == agents_.end()) return AgentNotFound(agent_id);
   AgentState& state = *it->second;
   std::lock_guard agent_lock(state.mu);
 

@@ -2,6 +2,8 @@
 
 #include <mutex>
 
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
 #include "ella/engine/types.h"
 #include "ella/memory/storage/records.pb.h"
 
@@ -18,6 +20,9 @@ struct AgentState {
   ella::memory::storage::AgentRecord record;  ///< guarded by mu; as committed to RocksDB
   bool deleted = false;                       ///< guarded by mu
 };
+
+/// NOT_FOUND for an agent that does not exist (or was deleted meanwhile).
+absl::Status AgentNotFound(absl::string_view agent_id);
 
 /// Reports an agent in the public form.
 AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record);

@@ -23,11 +23,8 @@ namespace {
 using ella::memory::storage::EventRecord;
 
 absl::Status WithField(const absl::Status& status, absl::string_view field) {
+  if (status.ok()) return status;
   return absl::Status(status.code(), absl::StrCat(field, ": ", status.message()));
-}
-
-absl::Status AgentGone(absl::string_view agent_id) {
-  return absl::NotFoundError(absl::StrCat("agent \"", agent_id, "\" not found"));
 }
 
 bool InRange(TimeMicros t, const TimeRange& range) {
@@ -57,19 +54,6 @@ bool MatchesFilter(const EventRecord& record, const EventFilter& filter) {
   return true;
 }
 
-/// Header check plus the pixel limit, without decoding.
-absl::Status CheckImage(absl::string_view image, const EngineLimits& limits) {
-  absl::StatusOr<ImageSize> size = ProbeImage(image);
-  if (!size.ok()) return size.status();
-  const uint64_t pixels = static_cast<uint64_t>(size->width) * size->height;
-  if (pixels == 0 || pixels > limits.max_image_pixels) {
-    return absl::InvalidArgumentError(absl::StrCat(size->width, "x", size->height,
-                                                   " pixels is outside the limit of ",
-                                                   limits.max_image_pixels));
-  }
-  return absl::OkStatus();
-}
-
 absl::Status CheckImageBytes(absl::string_view image, const EngineLimits& limits,
                              absl::string_view field) {
   if (image.size() > limits.max_image_bytes) {
@@ -97,7 +81,9 @@ absl::Status EmbedImageIfMissing(const EmbeddingSpec& spec, const EngineLimits& 
                                  absl::string_view image_field, absl::string_view embedding_field) {
   if (image.empty()) return absl::OkStatus();
   if (absl::Status s = CheckImageBytes(image, limits, image_field); !s.ok()) return s;
-  if (!embedding.empty()) return WithField(CheckImage(image, limits), image_field);
+  if (!embedding.empty()) {
+    return WithField(CheckImageSize(image, limits.max_image_pixels).status(), image_field);
+  }
   if (spec.image_model != kBuiltinImageModel) {
     return absl::InvalidArgumentError(absl::StrCat(embedding_field,
                                                    ": required, the agent's image model \"",
@@ -235,7 +221,7 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   }
 
   std::lock_guard lock(agent.mu);
-  if (agent.deleted) return AgentGone(agent_id);
+  if (agent.deleted) return AgentNotFound(agent_id);
   ella::memory::storage::AgentRecord record = agent.record;
   std::vector<uint64_t> ids;
   ids.reserve(events.size());
@@ -290,24 +276,26 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
   ListPage page;
   if (max_events == 0) return page;
   EventReader reader(storage_, (*found)->internal_id);
-  std::vector<uint64_t> ids;
   bool more = false;
+  absl::Status complete_status;
   absl::Status scan = reader.Scan(after_event_id, [&](const EventReader::ScanItem& item) {
     if (!InRange(item.record->created_at_us(), range)) return true;
-    if (ids.size() == max_events) {
+    if (page.events.size() == max_events) {
       more = true;
       return false;
     }
-    ids.push_back(item.event_id);
+    absl::StatusOr<Event> event =
+        reader.Complete(item.event_id, *item.record, item.last_accessed_at);
+    if (!event.ok()) {
+      complete_status = event.status();
+      return false;
+    }
+    page.events.push_back(*std::move(event));
     return true;
   });
   if (!scan.ok()) return scan;
-  for (uint64_t id : ids) {
-    absl::StatusOr<std::optional<Event>> event = reader.Load(id);
-    if (!event.ok()) return event.status();
-    if (event->has_value()) page.events.push_back(**std::move(event));
-  }
-  if (more) page.resume_after = ids.back();
+  if (!complete_status.ok()) return complete_status;
+  if (more) page.resume_after = page.events.back().event_id;
   return page;
 }
 
@@ -324,7 +312,7 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
   const std::set<uint64_t> unique(event_ids.begin(), event_ids.end());
 
   std::lock_guard lock(agent.mu);
-  if (agent.deleted) return AgentGone(agent_id);
+  if (agent.deleted) return AgentNotFound(agent_id);
   rocksdb::WriteBatch batch;
   uint64_t deleted = 0;
   for (uint64_t id : unique) {
@@ -412,7 +400,7 @@ absl::Status EpisodicStore::TouchResults(AgentState& agent, TimeMicros time,
                                          RetrievalResult& result) {
   if (result.results.empty()) return absl::OkStatus();
   std::lock_guard lock(agent.mu);
-  if (agent.deleted) return AgentGone(agent.record.agent_id());
+  if (agent.deleted) return AgentNotFound(agent.record.agent_id());
   rocksdb::WriteBatch batch;
   const std::string encoded = EncodeTime(time);
   std::vector<ScoredEvent*> touched;

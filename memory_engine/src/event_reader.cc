@@ -42,14 +42,24 @@ absl::StatusOr<std::optional<Event>> EventReader::Load(uint64_t event_id) const 
   if (!record.ParseFromString(**value)) {
     return absl::DataLossError(absl::StrCat("malformed record of event ", event_id));
   }
-  Event event = FromEventRecord(record, event_id);
-
   absl::StatusOr<std::optional<std::string>> access =
       storage_->Get(Family::kAccess, key, snapshot_);
   if (!access.ok()) return access.status();
-  if (access->has_value() && !DecodeTime(**access, event.last_accessed_at)) {
+  TimeMicros last_accessed_at = record.created_at_us();
+  if (access->has_value() && !DecodeTime(**access, last_accessed_at)) {
     return absl::DataLossError(absl::StrCat("malformed access time of event ", event_id));
   }
+  absl::StatusOr<Event> event = Complete(event_id, record, last_accessed_at);
+  if (!event.ok()) return event.status();
+  return std::optional<Event>(*std::move(event));
+}
+
+absl::StatusOr<Event> EventReader::Complete(uint64_t event_id,
+                                            const ella::memory::storage::EventRecord& record,
+                                            TimeMicros last_accessed_at) const {
+  const std::string key = keys::EventKey(agent_, event_id);
+  Event event = FromEventRecord(record, event_id);
+  event.last_accessed_at = last_accessed_at;
   const auto load_vector = [&](bool present, keys::Modality modality,
                                std::vector<float>& out) -> absl::Status {
     if (!present) return absl::OkStatus();
@@ -80,7 +90,7 @@ absl::StatusOr<std::optional<Event>> EventReader::Load(uint64_t event_id) const 
     }
     event.image = std::move(**image);
   }
-  return std::optional<Event>(std::move(event));
+  return event;
 }
 
 absl::Status EventReader::Scan(uint64_t after_event_id,

@@ -26,6 +26,10 @@ class EventReader {
 
   /// The event with vectors and image; nullopt if absent.
   absl::StatusOr<std::optional<Event>> Load(uint64_t event_id) const;
+  /// The full event from a record already read (e.g. by Scan): fetches only vectors and image.
+  absl::StatusOr<Event> Complete(uint64_t event_id,
+                                 const ella::memory::storage::EventRecord& record,
+                                 TimeMicros last_accessed_at) const;
 
   /// What Scan passes per event: metadata and the last access time.
   struct ScanItem {

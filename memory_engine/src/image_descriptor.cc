@@ -126,7 +126,7 @@ absl::StatusOr<ImageSize> ProbeImage(absl::string_view encoded) {
   return absl::InvalidArgumentError("not a PNG or JPEG image");
 }
 
-absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint64_t max_pixels) {
+absl::StatusOr<ImageSize> CheckImageSize(absl::string_view encoded, uint64_t max_pixels) {
   absl::StatusOr<ImageSize> size = ProbeImage(encoded);
   if (!size.ok()) return size.status();
   const uint64_t pixels = static_cast<uint64_t>(size->width) * size->height;
@@ -135,6 +135,11 @@ absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint
     return absl::InvalidArgumentError(absl::StrCat("image of ", size->width, "x", size->height,
                                                    " pixels exceeds the limit of ", max_pixels));
   }
+  return size;
+}
+
+absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint64_t max_pixels) {
+  if (absl::Status s = CheckImageSize(encoded, max_pixels).status(); !s.ok()) return s;
   try {
     const cv::Mat raw(1, static_cast<int>(encoded.size()), CV_8UC1,
                       const_cast<char*>(encoded.data()));

@@ -35,9 +35,10 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   grpc::ServerBuilder builder;
   // No authentication or TLS yet: anything that can reach the port can read every agent.
   if (!IsLoopback(config.listen)) {
-    spdlog::warn("listening on {} without authentication: every agent's memory is readable by "
-                 "anyone who can reach it; prefer 127.0.0.1",
-                 config.listen);
+    spdlog::warn(
+        "listening on {} without authentication: every agent's memory is readable by "
+        "anyone who can reach it; prefer 127.0.0.1",
+        config.listen);
   }
   builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &server->port_);
   const int max_bytes = static_cast<int>(std::min<size_t>(config.max_message_bytes, INT32_MAX));

@@ -17,6 +17,21 @@ absl::StatusOr<std::optional<engine::TimeMicros>> OptionalTime(
   return std::optional<engine::TimeMicros>(*time);
 }
 
+/// created_after / created_before as a range; `prefix` ("" or "filter.") names the fields.
+absl::StatusOr<engine::TimeRange> ToTimeRange(bool has_after,
+                                              const google::protobuf::Timestamp& after,
+                                              bool has_before,
+                                              const google::protobuf::Timestamp& before,
+                                              absl::string_view prefix) {
+  absl::StatusOr<std::optional<engine::TimeMicros>> from =
+      OptionalTime(has_after, after, absl::StrCat(prefix, "created_after"));
+  if (!from.ok()) return from.status();
+  absl::StatusOr<std::optional<engine::TimeMicros>> to =
+      OptionalTime(has_before, before, absl::StrCat(prefix, "created_before"));
+  if (!to.ok()) return to.status();
+  return engine::TimeRange{*from, *to};
+}
+
 std::optional<engine::Vec3> FromProto(bool present, const v1::Vec3& v) {
   if (!present) return std::nullopt;
   return engine::Vec3{v.x(), v.y(), v.z()};
@@ -120,16 +135,8 @@ void ToProto(const engine::Event& event, v1::Event& out) {
 }
 
 absl::StatusOr<engine::TimeRange> FromProto(const v1::ListEventsRequest& request) {
-  engine::TimeRange range;
-  absl::StatusOr<std::optional<engine::TimeMicros>> after =
-      OptionalTime(request.has_created_after(), request.created_after(), "created_after");
-  if (!after.ok()) return after.status();
-  absl::StatusOr<std::optional<engine::TimeMicros>> before =
-      OptionalTime(request.has_created_before(), request.created_before(), "created_before");
-  if (!before.ok()) return before.status();
-  range.created_after = *after;
-  range.created_before = *before;
-  return range;
+  return ToTimeRange(request.has_created_after(), request.created_after(),
+                     request.has_created_before(), request.created_before(), "");
 }
 
 absl::StatusOr<engine::RetrievalQuery> FromProto(const v1::RetrieveRequest& request) {
@@ -164,13 +171,11 @@ absl::StatusOr<engine::RetrievalQuery> FromProto(const v1::RetrieveRequest& requ
   query.filter.places = ToVector(f.places());
   query.filter.kinds = ToVector(f.kinds());
   query.filter.names = ToVector(f.names());
-  absl::StatusOr<std::optional<engine::TimeMicros>> after =
-      OptionalTime(f.has_created_after(), f.created_after(), "filter.created_after");
-  if (!after.ok()) return after.status();
-  absl::StatusOr<std::optional<engine::TimeMicros>> before =
-      OptionalTime(f.has_created_before(), f.created_before(), "filter.created_before");
-  if (!before.ok()) return before.status();
-  query.filter.created = engine::TimeRange{*after, *before};
+  absl::StatusOr<engine::TimeRange> created =
+      ToTimeRange(f.has_created_after(), f.created_after(), f.has_created_before(),
+                  f.created_before(), "filter.");
+  if (!created.ok()) return created.status();
+  query.filter.created = *created;
   query.read_only = request.read_only();
   return query;
 }

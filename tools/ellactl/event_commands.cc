@@ -13,14 +13,8 @@ namespace v1 = ::ella::memory::v1;
 constexpr size_t kDefaultBatchSize = 500;  ///< events per AddEvents call, under the server limit
 constexpr size_t kDescriptionColumnChars = 60;
 
-absl::Status RequireAgent(const Args& args, size_t min_positional, absl::string_view usage) {
-  if (args.positional().size() < min_positional) return UsageError(usage);
-  return absl::OkStatus();
-}
-
 absl::Status Add(const Args& args, CommandContext& ctx) {
-  if (absl::Status s = RequireAgent(args, 1, "expected AGENT_ID"); !s.ok()) return s;
-  if (args.positional().size() != 1) return UsageError("events add takes one AGENT_ID");
+  if (args.positional().size() != 1) return UsageError("expected one AGENT_ID");
   const std::string& agent_id = args.positional()[0];
   std::vector<v1::Event> events;
   if (std::optional<std::string> file = args.Get("file")) {

@@ -22,6 +22,9 @@ struct ImageSize {
 /// oversized images are refused before any allocation. INVALID_ARGUMENT for any other format.
 absl::StatusOr<ImageSize> ProbeImage(absl::string_view encoded);
 
+/// ProbeImage plus the size limit: INVALID_ARGUMENT unless 0 < width x height <= max_pixels.
+absl::StatusOr<ImageSize> CheckImageSize(absl::string_view encoded, uint64_t max_pixels);
+
 /// Offline image embedding with no model file: decodes PNG/JPEG, resizes to 128 x 128 and, on a
 /// 4 x 4 grid, concatenates per cell an HSV colour histogram (hue for saturated pixels, grey
 /// level otherwise) and a histogram of gradient orientations weighted by edge strength (noise-level
