@@ -1,21 +1,28 @@
 add_library(ella_memory_engine
   src/agent_registry.cc
   src/candidate_set.cc
+  src/code_kernels.cc
   src/engine.cc
   src/episodic_store.cc
+  src/event_index.cc
   src/event_reader.cc
+  src/exact_search.cc
   src/image_descriptor.cc
   src/key_codec.cc
   src/record_codec.cc
   src/reference_scorer.cc
   src/rocks_storage.cc
+  src/search_pool.cc
   src/text_embedder.cc
-  src/validation.cc)
+  src/validation.cc
+  src/vector_code.cc)
 add_library(ella::memory_engine ALIAS ella_memory_engine)
 target_include_directories(ella_memory_engine
   PUBLIC include
   PRIVATE src)
-target_compile_options(ella_memory_engine PRIVATE ${ELLA_WARNINGS})
+# No implicit fused multiply-adds: the exact search must reproduce the reference scorer's
+# arithmetic bit for bit, whatever instructions a function is compiled for.
+target_compile_options(ella_memory_engine PRIVATE ${ELLA_WARNINGS} -ffp-contract=off)
 target_link_libraries(ella_memory_engine
   PUBLIC absl::status absl::statusor absl::strings
   PRIVATE ella_storage_proto RocksDB::rocksdb-shared OpenCVLite::OpenCVLite Threads::Threads)

@@ -10,10 +10,12 @@ target_link_libraries(ella_test_support PUBLIC ella::memory_engine GTest::gtest
 add_executable(ella_engine_tests
   engine/agent_registry_test.cc
   engine/episodic_store_test.cc
+  engine/exact_search_test.cc
   engine/image_descriptor_test.cc
   engine/key_codec_test.cc
   engine/reference_scorer_test.cc
-  engine/text_embedder_test.cc)
+  engine/text_embedder_test.cc
+  engine/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella_test_support
   GTest::gtest_main)

@@ -55,6 +55,8 @@ absl::Status AgentRegistry::Load() {
     }
     state->internal_id = state->record.internal_id();
     state->embedding = ToAgentInfo(state->record).embedding;
+    state->index =
+        std::make_unique<EventIndex>(state->embedding.text_dim, state->embedding.image_dim);
     if (state->internal_id >= next_internal_id_) {
       return absl::DataLossError("agent internal id beyond the allocation counter");
     }
@@ -83,6 +85,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
   auto state = std::make_shared<AgentState>();
   state->internal_id = next_internal_id_;
   state->embedding = *embedding;
+  state->index = std::make_unique<EventIndex>(embedding->text_dim, embedding->image_dim);
   ella::memory::storage::AgentRecord& r = state->record;
   r.set_internal_id(state->internal_id);
   r.set_agent_id(spec.agent_id);
@@ -123,12 +126,15 @@ absl::StatusOr<AgentInfo> AgentRegistry::Get(absl::string_view agent_id) const {
   return ToAgentInfo((*state)->record);
 }
 
-std::vector<AgentInfo> AgentRegistry::List() const {
+std::vector<std::shared_ptr<AgentState>> AgentRegistry::States() const {
   std::vector<std::shared_ptr<AgentState>> states;
-  {
-    std::shared_lock lock(mu_);
-    for (const auto& [id, state] : agents_) states.push_back(state);
-  }
+  std::shared_lock lock(mu_);
+  for (const auto& [id, state] : agents_) states.push_back(state);
+  return states;
+}
+
+std::vector<AgentInfo> AgentRegistry::List() const {
+  const std::vector<std::shared_ptr<AgentState>> states = States();
   std::vector<AgentInfo> infos;
   infos.reserve(states.size());
   for (const auto& state : states) {

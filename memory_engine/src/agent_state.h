@@ -1,11 +1,13 @@
 #pragma once
 
+#include <memory>
 #include <mutex>
 
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 #include "ella/engine/types.h"
 #include "ella/memory/storage/records.pb.h"
+#include "event_index.h"
 
 namespace ella::engine {
 
@@ -19,6 +21,10 @@ struct AgentState {
   std::mutex mu;
   ella::memory::storage::AgentRecord record;  ///< guarded by mu; as committed to RocksDB
   bool deleted = false;                       ///< guarded by mu
+
+  /// The in-memory search index, filled from RocksDB at start-up. Writers hold `mu` and then
+  /// index->mutex() exclusively around their RocksDB write (see EventIndex).
+  std::unique_ptr<EventIndex> index;
 };
 
 /// NOT_FOUND for an agent that does not exist (or was deleted meanwhile).

@@ -1,5 +1,8 @@
 #include "ella/engine/engine.h"
 
+#include <algorithm>
+#include <thread>
+
 #include "rocks_storage.h"
 
 namespace ella::engine {
@@ -24,8 +27,12 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   engine->agents_ =
       std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits);
   if (absl::Status s = engine->agents_->Load(); !s.ok()) return s;
+  const size_t threads = config.search_threads != 0
+                             ? config.search_threads
+                             : std::max(1u, std::thread::hardware_concurrency());
   engine->episodic_ = std::make_unique<EpisodicStore>(engine->storage_.get(), engine->agents_.get(),
-                                                      &engine->config_.limits);
+                                                      &engine->config_.limits, threads);
+  if (absl::Status s = engine->episodic_->LoadIndexes(); !s.ok()) return s;
   return engine;
 }
 

@@ -3,18 +3,23 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <mutex>
 #include <set>
+#include <shared_mutex>
 
 #include "absl/strings/str_cat.h"
 #include "agent_state.h"
 #include "candidate_set.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/image_descriptor.h"
+#include "event_index.h"
 #include "event_reader.h"
+#include "exact_search.h"
 #include "key_codec.h"
 #include "record_codec.h"
 #include "rocks_storage.h"
+#include "search_pool.h"
 #include "validation.h"
 
 namespace ella::engine {
@@ -149,8 +154,83 @@ absl::Status ValidateQuery(const RetrievalQuery& query, const EmbeddingSpec& spe
 }  // namespace
 
 EpisodicStore::EpisodicStore(RocksStorage* storage, const AgentRegistry* registry,
-                             const EngineLimits* limits)
-    : storage_(storage), registry_(registry), limits_(limits) {}
+                             const EngineLimits* limits, size_t search_threads)
+    : storage_(storage),
+      registry_(registry),
+      limits_(limits),
+      pool_(std::make_unique<SearchPool>(std::max<size_t>(1, search_threads))) {}
+
+EpisodicStore::~EpisodicStore() = default;
+
+absl::Status EpisodicStore::LoadIndexes() {
+  for (const std::shared_ptr<AgentState>& agent : registry_->States()) {
+    if (absl::Status s = LoadIndex(*agent); !s.ok()) return s;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
+  EventIndex& index = *agent.index;
+  std::unique_lock lock(index.mutex());
+  EventReader reader(storage_, agent.internal_id);
+  // Events are read in id order, encoded in parallel a batch at a time, appended in order.
+  struct Pending {
+    uint64_t event_id = 0;
+    EventRecord record;
+    TimeMicros last_accessed_at = 0;
+    std::vector<float> text, image;
+  };
+  constexpr size_t kBatch = EventIndex::kChunkEvents;
+  std::vector<Pending> batch;
+  std::vector<EventIndex::Entry> entries;
+  const auto flush = [&] {
+    entries.resize(batch.size());
+    pool_->ParallelFor(batch.size(), [&](size_t i) {
+      Pending& p = batch[i];
+      const EventRecord& r = p.record;
+      std::optional<Vec3> location;
+      if (r.has_location()) location = Vec3{r.x(), r.y(), r.z()};
+      entries[i] = index.MakeEntry(p.event_id, r.created_at_us(), p.last_accessed_at, location,
+                                   r.place(), r.kind(), {r.names().begin(), r.names().end()},
+                                   p.text, p.image);
+    });
+    for (EventIndex::Entry& e : entries) index.Append(std::move(e));
+    batch.clear();
+  };
+  absl::Status read_status;
+  const auto read_vector = [&](uint64_t id, keys::Modality modality, uint32_t dim,
+                               std::vector<float>& out) {
+    absl::StatusOr<rocksdb::Slice> bytes = reader.VectorBytes(id, modality);
+    if (!bytes.ok()) return bytes.status();
+    if (bytes->size() != size_t{dim} * sizeof(float)) {
+      return absl::DataLossError(absl::StrCat("vector of event ", id, " has ",
+                                              bytes->size() / sizeof(float), " values, not ", dim));
+    }
+    out.resize(dim);
+    std::memcpy(out.data(), bytes->data(), bytes->size());
+    return absl::OkStatus();
+  };
+  absl::Status scan = reader.Scan(0, [&](const EventReader::ScanItem& item) {
+    Pending& p = batch.emplace_back();
+    p.event_id = item.event_id;
+    p.record = *item.record;
+    p.last_accessed_at = item.last_accessed_at;
+    if (p.record.has_text_embedding()) {
+      read_status.Update(read_vector(item.event_id, keys::Modality::kText,
+                                     agent.embedding.text_dim, p.text));
+    }
+    if (p.record.has_image_embedding()) {
+      read_status.Update(read_vector(item.event_id, keys::Modality::kImage,
+                                     agent.embedding.image_dim, p.image));
+    }
+    if (batch.size() == kBatch) flush();
+    return read_status.ok();
+  });
+  if (!scan.ok()) return scan;
+  if (!read_status.ok()) return read_status;
+  flush();
+  return absl::OkStatus();
+}
 
 absl::Status EpisodicStore::PrepareEvent(const AgentState& agent, Event& event,
                                          absl::string_view field) const {
@@ -220,6 +300,15 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
     }
   }
 
+  // So is encoding the index entries; ids are filled in under the lock.
+  std::vector<EventIndex::Entry> entries;
+  entries.reserve(events.size());
+  for (const Event& e : events) {
+    entries.push_back(agent.index->MakeEntry(0, e.created_at, e.last_accessed_at, e.location,
+                                             e.place, e.kind, e.names, e.text_embedding,
+                                             e.image_embedding));
+  }
+
   std::lock_guard lock(agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
   ella::memory::storage::AgentRecord record = agent.record;
@@ -247,7 +336,12 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   }
   record.set_event_count(record.event_count() + events.size());
   batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());
+  std::unique_lock index_lock(agent.index->mutex());
   if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    entries[i].event_id = ids[i];
+    agent.index->Append(std::move(entries[i]));
+  }
   agent.record = std::move(record);
   return ids;
 }
@@ -332,7 +426,10 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
   ella::memory::storage::AgentRecord record = agent.record;
   record.set_event_count(record.event_count() - deleted);
   batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());
+  std::unique_lock index_lock(agent.index->mutex());
   if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  for (uint64_t id : unique) agent.index->Remove(id);
+  agent.index->MaybeCompact();
   agent.record = std::move(record);
   return deleted;
 }
@@ -358,35 +455,12 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
     return s;
   }
 
-  // Step 1: candidates that pass the filter, read from one snapshot.
-  EventReader reader(storage_, agent.internal_id);
-  const uint64_t event_count = [&] {
-    std::lock_guard lock(agent.mu);
-    return agent.record.event_count();
-  }();
-  CandidateSet candidates(!text_embedding.empty(), agent.embedding.text_dim,
-                          !image_embedding.empty(), agent.embedding.image_dim, event_count);
-  const auto accept = [&](const EventRecord& r) { return MatchesFilter(r, query.filter); };
-  if (absl::Status s = candidates.Load(reader, accept); !s.ok()) return s;
-
-  // Steps 2-5: the reference scorer.
-  ScoringQuery scoring{query.time,      query.location, text_embedding,
-                       image_embedding, query.top_k,    query.params};
-  absl::StatusOr<Ranking> ranking = ScoreReference(scoring, candidates.View());
-  if (!ranking.ok()) return ranking.status();
-
   RetrievalResult result;
-  result.candidates = candidates.size();
-  result.proximity_used = ranking->proximity_used;
-  result.relevance_used = ranking->relevance_used;
-  result.results.reserve(ranking->top.size());
-  for (RankedCandidate& ranked : ranking->top) {
-    absl::StatusOr<std::optional<Event>> event = reader.Load(ranked.scored.event.event_id);
-    if (!event.ok()) return event.status();
-    if (!event->has_value()) return absl::InternalError("ranked event vanished from snapshot");
-    ranked.scored.event = **std::move(event);
-    result.results.push_back(std::move(ranked.scored));
-  }
+  const absl::Status ranked =
+      query.mode == RetrievalMode::kReference
+          ? RankReference(agent, query, text_embedding, image_embedding, result)
+          : RankIndexed(agent, query, text_embedding, image_embedding, result);
+  if (!ranked.ok()) return ranked;
   if (!query.read_only) {
     if (absl::Status s = TouchResults(agent, query.time, result); !s.ok()) return s;
   }
@@ -394,6 +468,71 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
                                                 std::chrono::steady_clock::now() - start)
                                                 .count());
   return result;
+}
+
+namespace {
+
+/// Replaces each ranked event id by the full event from the ranking's snapshot.
+absl::Status FillResults(const EventReader& reader, Ranking& ranking, RetrievalResult& result) {
+  result.proximity_used = ranking.proximity_used;
+  result.relevance_used = ranking.relevance_used;
+  result.results.reserve(ranking.top.size());
+  for (RankedCandidate& ranked : ranking.top) {
+    absl::StatusOr<std::optional<Event>> event = reader.Load(ranked.scored.event.event_id);
+    if (!event.ok()) return event.status();
+    if (!event->has_value()) return absl::InternalError("ranked event vanished from snapshot");
+    ranked.scored.event = **std::move(event);
+    result.results.push_back(std::move(ranked.scored));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status EpisodicStore::RankReference(AgentState& agent, const RetrievalQuery& query,
+                                          std::span<const float> text,
+                                          std::span<const float> image, RetrievalResult& result) {
+  // Step 1: candidates that pass the filter, read from one snapshot.
+  EventReader reader(storage_, agent.internal_id);
+  const uint64_t event_count = [&] {
+    std::lock_guard lock(agent.mu);
+    return agent.record.event_count();
+  }();
+  CandidateSet candidates(!text.empty(), agent.embedding.text_dim, !image.empty(),
+                          agent.embedding.image_dim, event_count);
+  const auto accept = [&](const EventRecord& r) { return MatchesFilter(r, query.filter); };
+  if (absl::Status s = candidates.Load(reader, accept); !s.ok()) return s;
+
+  // Steps 2-5: the reference scorer.
+  ScoringQuery scoring{query.time, query.location, text, image, query.top_k, query.params};
+  absl::StatusOr<Ranking> ranking = ScoreReference(scoring, candidates.View());
+  if (!ranking.ok()) return ranking.status();
+  result.candidates = candidates.size();
+  result.rescored = candidates.size();
+  return FillResults(reader, *ranking, result);
+}
+
+absl::Status EpisodicStore::RankIndexed(const AgentState& agent, const RetrievalQuery& query,
+                                        std::span<const float> text,
+                                        std::span<const float> image, RetrievalResult& result) {
+  const EventIndex& index = *agent.index;
+  // The snapshot is taken under the index's shared lock: both show the same writes.
+  std::shared_lock lock(index.mutex());
+  EventReader reader(storage_, agent.internal_id);
+  IndexQuery indexed{query.time,  query.location, text,
+                     image,       query.top_k,    query.params,
+                     index.Compile(query.filter)};
+  const FullVectorReader read = [&](uint64_t id, bool t, bool i, std::vector<float>& text_out,
+                                    std::vector<float>& image_out) {
+    return reader.ReadVectors(id, t, i, text_out, image_out);
+  };
+  SearchStats stats;
+  absl::StatusOr<Ranking> ranking = SearchExact(index, indexed, read, pool_.get(), &stats);
+  lock.unlock();
+  if (!ranking.ok()) return ranking.status();
+  result.candidates = stats.candidates;
+  result.rescored = stats.exact;
+  return FillResults(reader, *ranking, result);
 }
 
 absl::Status EpisodicStore::TouchResults(AgentState& agent, TimeMicros time,
@@ -414,8 +553,12 @@ absl::Status EpisodicStore::TouchResults(AgentState& agent, TimeMicros time,
     touched.push_back(&scored);
   }
   if (touched.empty()) return absl::OkStatus();
+  std::unique_lock index_lock(agent.index->mutex());
   if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
-  for (ScoredEvent* scored : touched) scored->event.last_accessed_at = time;
+  for (ScoredEvent* scored : touched) {
+    scored->event.last_accessed_at = time;
+    agent.index->Touch(scored->event.event_id, time);
+  }
   return absl::OkStatus();
 }
 

@@ -60,24 +60,9 @@ absl::StatusOr<Event> EventReader::Complete(uint64_t event_id,
   const std::string key = keys::EventKey(agent_, event_id);
   Event event = FromEventRecord(record, event_id);
   event.last_accessed_at = last_accessed_at;
-  const auto load_vector = [&](bool present, keys::Modality modality,
-                               std::vector<float>& out) -> absl::Status {
-    if (!present) return absl::OkStatus();
-    absl::StatusOr<std::optional<std::string>> bytes =
-        storage_->Get(Family::kVectors, keys::VectorKey(agent_, event_id, modality), snapshot_);
-    if (!bytes.ok()) return bytes.status();
-    if (!bytes->has_value() || !DecodeVector(**bytes, out)) {
-      return absl::DataLossError(absl::StrCat("missing or malformed vector of event ", event_id));
-    }
-    return absl::OkStatus();
-  };
-  if (absl::Status s =
-          load_vector(record.has_text_embedding(), keys::Modality::kText, event.text_embedding);
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          load_vector(record.has_image_embedding(), keys::Modality::kImage, event.image_embedding);
+  if (absl::Status s = ReadVectors(event_id, record.has_text_embedding(),
+                                   record.has_image_embedding(), event.text_embedding,
+                                   event.image_embedding);
       !s.ok()) {
     return s;
   }
@@ -91,6 +76,27 @@ absl::StatusOr<Event> EventReader::Complete(uint64_t event_id,
     event.image = std::move(**image);
   }
   return event;
+}
+
+absl::Status EventReader::ReadVector(uint64_t event_id, keys::Modality modality,
+                                     std::vector<float>& out) const {
+  absl::StatusOr<std::optional<std::string>> bytes =
+      storage_->Get(Family::kVectors, keys::VectorKey(agent_, event_id, modality), snapshot_);
+  if (!bytes.ok()) return bytes.status();
+  if (!bytes->has_value() || !DecodeVector(**bytes, out)) {
+    return absl::DataLossError(absl::StrCat("missing or malformed vector of event ", event_id));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status EventReader::ReadVectors(uint64_t event_id, bool text, bool image,
+                                      std::vector<float>& text_out,
+                                      std::vector<float>& image_out) const {
+  if (text) {
+    if (absl::Status s = ReadVector(event_id, keys::Modality::kText, text_out); !s.ok()) return s;
+  }
+  if (image) return ReadVector(event_id, keys::Modality::kImage, image_out);
+  return absl::OkStatus();
 }
 
 absl::Status EventReader::Scan(uint64_t after_event_id,

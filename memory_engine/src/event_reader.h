@@ -31,6 +31,11 @@ class EventReader {
                                  const ella::memory::storage::EventRecord& record,
                                  TimeMicros last_accessed_at) const;
 
+  /// The event's stored embeddings for the modalities asked for (left empty otherwise);
+  /// DATA_LOSS when a vector promised by the record is missing.
+  absl::Status ReadVectors(uint64_t event_id, bool text, bool image, std::vector<float>& text_out,
+                           std::vector<float>& image_out) const;
+
   /// What Scan passes per event: metadata and the last access time.
   struct ScanItem {
     uint64_t event_id = 0;
@@ -46,6 +51,8 @@ class EventReader {
   absl::StatusOr<rocksdb::Slice> VectorBytes(uint64_t event_id, keys::Modality modality);
 
  private:
+  absl::Status ReadVector(uint64_t event_id, keys::Modality modality,
+                          std::vector<float>& out) const;
   std::unique_ptr<rocksdb::Iterator> NewPrefixIterator(Family family) const;
 
   RocksStorage* storage_;

@@ -154,6 +154,16 @@ absl::StatusOr<engine::RetrievalQuery> FromProto(const v1::RetrieveRequest& requ
   if (!v1::RetrieveMode_IsValid(request.mode())) {
     return absl::InvalidArgumentError(absl::StrCat("mode: unknown value ", request.mode()));
   }
+  switch (request.mode()) {
+    case v1::RETRIEVE_MODE_APPROXIMATE:
+      query.mode = engine::RetrievalMode::kApproximate;
+      break;
+    case v1::RETRIEVE_MODE_REFERENCE:
+      query.mode = engine::RetrievalMode::kReference;
+      break;
+    default:
+      query.mode = engine::RetrievalMode::kExact;
+  }
 
   engine::RetrievalParams& params = query.params;
   const v1::RetrievalWeights& w = request.weights();
@@ -197,6 +207,7 @@ void ToProto(const engine::RetrievalResult& result, v1::RetrieveResponse& out) {
   stats->set_elapsed_us(result.elapsed_us);
   stats->set_proximity_used(result.proximity_used);
   stats->set_relevance_used(result.relevance_used);
+  stats->set_rescored(result.rescored);
 }
 
 }  // namespace ella::server

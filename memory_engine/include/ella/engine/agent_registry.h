@@ -33,6 +33,8 @@ class AgentRegistry {
   absl::StatusOr<AgentInfo> Get(absl::string_view agent_id) const;
   /// All agents, ordered by agent_id.
   std::vector<AgentInfo> List() const;
+  /// Every agent's in-memory state (engine internal), ordered by agent_id.
+  std::vector<std::shared_ptr<AgentState>> States() const;
   /// Deletes the agent and every record under it in one batch; NOT_FOUND if absent.
   absl::Status Delete(absl::string_view agent_id);
 

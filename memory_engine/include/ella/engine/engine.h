@@ -22,10 +22,13 @@ class Engine {
     bool sync_writes = false;  ///< fsync the WAL before acknowledging (survives power loss)
     size_t block_cache_bytes = 64u << 20;  ///< RocksDB block cache shared by all families
     EngineLimits limits;                   ///< request size limits
+    /// Threads (the calling one included) that work on one large retrieval; 0 = one per core.
+    size_t search_threads = 0;
   };
 
-  /// Opens (or creates) the database and loads the agent registry. FAILED_PRECONDITION when the
-  /// directory is used by another process or has another schema version.
+  /// Opens (or creates) the database, loads the agent registry and builds every agent's search
+  /// index from RocksDB. FAILED_PRECONDITION when the directory is used by another process or
+  /// has another schema version.
   static absl::StatusOr<std::unique_ptr<Engine>> Open(const Config& config);
   ~Engine();
 

@@ -18,13 +18,22 @@ namespace ella::engine {
 
 class AgentRegistry;
 class RocksStorage;
+class SearchPool;
 struct AgentState;
+struct Ranking;
 
-/// Spatiotemporal episodic memory (paper section 4.2): events stored per agent in RocksDB and
-/// ranked by the reference scorer. Every write is one WriteBatch: all of a request or nothing.
+/// Spatiotemporal episodic memory (paper section 4.2): events stored per agent in RocksDB, with
+/// an in-memory index per agent for fast exact retrieval. Every write is one WriteBatch: all of a
+/// request or nothing.
 class EpisodicStore {
  public:
-  EpisodicStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits);
+  /// `search_threads` threads (the caller's included) work on one large query.
+  EpisodicStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits,
+                size_t search_threads);
+  ~EpisodicStore();
+
+  /// Builds every agent's index from RocksDB (at start-up, before serving).
+  absl::Status LoadIndexes();
 
   /// Validates the whole batch, embeds what lacks embeddings, then stores it atomically.
   /// Returns the assigned ids in input order.
@@ -46,17 +55,27 @@ class EpisodicStore {
   absl::StatusOr<uint64_t> DeleteEvents(absl::string_view agent_id,
                                         std::span<const uint64_t> event_ids);
 
-  /// Ranks the agent's events with the reference scorer and, unless read_only, durably sets
-  /// last_accessed_at = query.time on the results.
+  /// Ranks the agent's events as DESIGN section 5 prescribes (query.mode picks how) and, unless
+  /// read_only, durably sets last_accessed_at = query.time on the results.
   absl::StatusOr<RetrievalResult> Retrieve(absl::string_view agent_id, const RetrievalQuery& query);
 
  private:
   absl::Status PrepareEvent(const AgentState& agent, Event& event, absl::string_view field) const;
   absl::Status TouchResults(AgentState& agent, TimeMicros time, RetrievalResult& result);
+  absl::Status LoadIndex(AgentState& agent);
+  /// Ranks with the reference scorer (mode kReference) or the index; fills `result` and
+  /// loads the full ranked events from `reader`'s snapshot.
+  absl::Status RankReference(AgentState& agent, const RetrievalQuery& query,
+                             std::span<const float> text, std::span<const float> image,
+                             RetrievalResult& result);
+  absl::Status RankIndexed(const AgentState& agent, const RetrievalQuery& query,
+                           std::span<const float> text, std::span<const float> image,
+                           RetrievalResult& result);
 
   RocksStorage* storage_;
   const AgentRegistry* registry_;
   const EngineLimits* limits_;
+  std::unique_ptr<SearchPool> pool_;
 };
 
 }  // namespace ella::engine

@@ -34,6 +34,13 @@ struct EventFilter {
   std::vector<std::string> names;  ///< the event involves at least one of these names
 };
 
+/// How a retrieval is answered.
+enum class RetrievalMode {
+  kExact,        ///< the reference scorer's exact answer, found with bounded search (default)
+  kApproximate,  ///< may miss results for speed; recall is measured by ella-bench
+  kReference,    ///< the brute-force reference scorer itself, for verification
+};
+
 /// A retrieval query as the engine sees it. Text and image are embedded with the agent's models
 /// when their embeddings are not given.
 struct RetrievalQuery {
@@ -47,6 +54,7 @@ struct RetrievalQuery {
   RetrievalParams params;
   EventFilter filter;
   bool read_only = false;  ///< do not set last_accessed_at = time on the results
+  RetrievalMode mode = RetrievalMode::kExact;
 };
 
 /// One ranked event with the components of its score.
@@ -67,6 +75,7 @@ struct RetrievalResult {
   bool proximity_used = false;
   bool relevance_used = false;
   uint64_t elapsed_us = 0;
+  uint64_t rescored = 0;  ///< candidates re-scored from their full vectors
 };
 
 // ---- The reference scorer: DESIGN section 5 by brute force, the baseline of every fast path.

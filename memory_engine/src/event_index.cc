@@ -1,0 +1,250 @@
+#include "event_index.h"
+
+#include <algorithm>
+
+namespace ella::engine {
+namespace {
+
+bool InCreatedRange(TimeMicros t, const TimeRange& range) {
+  return (!range.created_after || t >= *range.created_after) &&
+         (!range.created_before || t < *range.created_before);
+}
+
+bool Contains(const std::vector<uint32_t>& set, uint32_t v) {
+  return std::find(set.begin(), set.end(), v) != set.end();
+}
+
+/// One modality of a slot being appended: pointers into an Entry or into another chunk.
+struct CodeSource {
+  const CodeParams* params = nullptr;  ///< null: the event lacks the modality
+  const uint8_t* nibbles = nullptr;
+  const int8_t* residual = nullptr;
+};
+
+CodeSource SourceOf(const EventIndex::Codes& codes, const CodeLayout& layout, uint32_t row) {
+  if (row == EventIndex::kNoRow) return {};
+  return CodeSource{&codes.params[row], codes.nibbles.data() + row * layout.nibble_bytes(),
+                    codes.residual.data() + row * layout.residual_bytes()};
+}
+
+}  // namespace
+
+EventIndex::EventIndex(uint32_t text_dim, uint32_t image_dim)
+    : text_layout_(text_dim), image_layout_(image_dim) {}
+
+EventIndex::Entry EventIndex::MakeEntry(uint64_t event_id, TimeMicros created_at,
+                                        TimeMicros last_accessed_at,
+                                        const std::optional<Vec3>& location, std::string place,
+                                        std::string kind, std::vector<std::string> names,
+                                        std::span<const float> text,
+                                        std::span<const float> image) const {
+  Entry e;
+  e.event_id = event_id;
+  e.created_at = created_at;
+  e.last_accessed_at = last_accessed_at;
+  e.location = location;
+  e.place = std::move(place);
+  e.kind = std::move(kind);
+  e.names = std::move(names);
+  if (!text.empty()) {
+    e.text_nibbles.resize(text_layout_.nibble_bytes());
+    e.text_residual.resize(text_layout_.residual_bytes());
+    e.text_params =
+        EncodeVector(text_layout_, text, e.text_nibbles.data(), e.text_residual.data());
+  }
+  if (!image.empty()) {
+    e.image_nibbles.resize(image_layout_.nibble_bytes());
+    e.image_residual.resize(image_layout_.residual_bytes());
+    e.image_params =
+        EncodeVector(image_layout_, image, e.image_nibbles.data(), e.image_residual.data());
+  }
+  return e;
+}
+
+void EventIndex::AppendCodes(Codes& codes, const CodeLayout& layout, const CodeParams& params,
+                             const uint8_t* nibbles, const int8_t* residual) {
+  codes.params.push_back(params);
+  codes.nibbles.insert(codes.nibbles.end(), nibbles, nibbles + layout.nibble_bytes());
+  codes.residual.insert(codes.residual.end(), residual, residual + layout.residual_bytes());
+}
+
+uint32_t EventIndex::Intern(const std::string& s) {
+  const auto [it, inserted] = strings_.try_emplace(s, static_cast<uint32_t>(strings_.size()));
+  return it->second;
+}
+
+uint32_t EventIndex::Lookup(const std::string& s) const {
+  const auto it = strings_.find(s);
+  return it == strings_.end() ? kNoString : it->second;
+}
+
+namespace {
+
+/// Appends one slot to `chunk`; shared by Append and compaction.
+void AppendSlot(EventIndex::Chunk& chunk, const CodeLayout& text_layout,
+                const CodeLayout& image_layout, uint64_t id, TimeMicros created,
+                TimeMicros last_access, uint8_t flags, double x, double y, double z,
+                uint32_t place, uint32_t kind, std::span<const uint32_t> names,
+                const CodeSource& text, const CodeSource& image,
+                void (*append_codes)(EventIndex::Codes&, const CodeLayout&, const CodeParams&,
+                                     const uint8_t*, const int8_t*)) {
+  if (chunk.names_begin.empty()) chunk.names_begin.push_back(0);
+  chunk.ids.push_back(id);
+  chunk.created_at.push_back(created);
+  chunk.last_accessed_at.push_back(last_access);
+  chunk.x.push_back(x);
+  chunk.y.push_back(y);
+  chunk.z.push_back(z);
+  chunk.flags.push_back(flags);
+  chunk.place.push_back(place);
+  chunk.kind.push_back(kind);
+  chunk.names.insert(chunk.names.end(), names.begin(), names.end());
+  chunk.names_begin.push_back(static_cast<uint32_t>(chunk.names.size()));
+  const auto add = [&](EventIndex::Codes& codes, const CodeLayout& layout,
+                       const CodeSource& source, std::vector<uint32_t>& rows) {
+    if (source.params == nullptr) {
+      rows.push_back(EventIndex::kNoRow);
+      return;
+    }
+    rows.push_back(static_cast<uint32_t>(codes.params.size()));
+    append_codes(codes, layout, *source.params, source.nibbles, source.residual);
+  };
+  add(chunk.text, text_layout, text, chunk.text_row);
+  add(chunk.image, image_layout, image, chunk.image_row);
+  if (flags & EventIndex::kLive) ++chunk.live;
+}
+
+}  // namespace
+
+void EventIndex::Append(Entry entry) {
+  if (chunks_.empty() || chunks_.back()->size() == kChunkEvents) {
+    chunks_.push_back(std::make_unique<Chunk>());
+  }
+  std::vector<uint32_t> names;
+  names.reserve(entry.names.size());
+  for (const std::string& name : entry.names) {
+    const uint32_t id = Intern(name);
+    if (!Contains(names, id)) names.push_back(id);
+  }
+  const Vec3 at = entry.location.value_or(Vec3{});
+  const uint8_t flags = kLive | (entry.location ? kHasLocation : 0);
+  const CodeSource text = entry.text_params ? CodeSource{&*entry.text_params,
+                                                         entry.text_nibbles.data(),
+                                                         entry.text_residual.data()}
+                                            : CodeSource{};
+  const CodeSource image = entry.image_params ? CodeSource{&*entry.image_params,
+                                                           entry.image_nibbles.data(),
+                                                           entry.image_residual.data()}
+                                              : CodeSource{};
+  AppendSlot(*chunks_.back(), text_layout_, image_layout_, entry.event_id, entry.created_at,
+             entry.last_accessed_at, flags, at.x, at.y, at.z, Intern(entry.place),
+             Intern(entry.kind), names, text, image, &AppendCodes);
+  ++live_;
+  ++slots_;
+}
+
+std::optional<std::pair<size_t, uint32_t>> EventIndex::Find(uint64_t event_id) const {
+  // Chunks are in id order: the last chunk whose first id is <= event_id.
+  const auto it = std::upper_bound(
+      chunks_.begin(), chunks_.end(), event_id,
+      [](uint64_t id, const std::unique_ptr<Chunk>& c) { return id < c->ids.front(); });
+  if (it == chunks_.begin()) return std::nullopt;
+  const Chunk& chunk = **(it - 1);
+  const auto pos = std::lower_bound(chunk.ids.begin(), chunk.ids.end(), event_id);
+  if (pos == chunk.ids.end() || *pos != event_id) return std::nullopt;
+  return std::pair{static_cast<size_t>(it - 1 - chunks_.begin()),
+                   static_cast<uint32_t>(pos - chunk.ids.begin())};
+}
+
+bool EventIndex::Remove(uint64_t event_id) {
+  const auto found = Find(event_id);
+  if (!found) return false;
+  Chunk& chunk = *chunks_[found->first];
+  uint8_t& flags = chunk.flags[found->second];
+  if (!(flags & kLive)) return false;
+  flags &= static_cast<uint8_t>(~kLive);
+  --chunk.live;
+  --live_;
+  return true;
+}
+
+bool EventIndex::Touch(uint64_t event_id, TimeMicros time) {
+  const auto found = Find(event_id);
+  if (!found) return false;
+  Chunk& chunk = *chunks_[found->first];
+  if (!(chunk.flags[found->second] & kLive)) return false;
+  chunk.last_accessed_at[found->second] = time;
+  return true;
+}
+
+void EventIndex::MaybeCompact() {
+  const uint64_t dead = slots_ - live_;
+  if (dead < kChunkEvents / 4 || dead * 4 < slots_) return;
+  std::vector<std::unique_ptr<Chunk>> old = std::move(chunks_);
+  chunks_.clear();
+  for (const std::unique_ptr<Chunk>& from : old) {
+    for (uint32_t s = 0; s < from->size(); ++s) {
+      if (!(from->flags[s] & kLive)) continue;
+      if (chunks_.empty() || chunks_.back()->size() == kChunkEvents) {
+        chunks_.push_back(std::make_unique<Chunk>());
+      }
+      const std::span<const uint32_t> names(from->names.data() + from->names_begin[s],
+                                            from->names_begin[s + 1] - from->names_begin[s]);
+      AppendSlot(*chunks_.back(), text_layout_, image_layout_, from->ids[s], from->created_at[s],
+                 from->last_accessed_at[s], from->flags[s], from->x[s], from->y[s], from->z[s],
+                 from->place[s], from->kind[s], names,
+                 SourceOf(from->text, text_layout_, from->text_row[s]),
+                 SourceOf(from->image, image_layout_, from->image_row[s]), &AppendCodes);
+    }
+  }
+  slots_ = live_;
+}
+
+size_t EventIndex::MemoryBytes() const {
+  size_t bytes = 0;
+  for (const auto& c : chunks_) {
+    bytes += c->ids.capacity() * (3 * sizeof(uint64_t) + 3 * sizeof(double) + 1 +
+                                  4 * sizeof(uint32_t));
+    bytes += (c->names.capacity() + c->names_begin.capacity()) * sizeof(uint32_t);
+    for (const Codes* codes : {&c->text, &c->image}) {
+      bytes += codes->nibbles.capacity() + codes->residual.capacity() +
+               codes->params.capacity() * sizeof(CodeParams);
+    }
+  }
+  return bytes;
+}
+
+EventIndex::CompiledFilter EventIndex::Compile(const EventFilter& filter) const {
+  CompiledFilter c;
+  c.created = filter.created;
+  const auto translate = [&](const std::vector<std::string>& in, std::vector<uint32_t>& out,
+                             bool& active) {
+    active = !in.empty();
+    for (const std::string& s : in) {
+      const uint32_t id = Lookup(s);
+      if (id != kNoString && !Contains(out, id)) out.push_back(id);
+    }
+    // A list of values no event has matches no event.
+    if (active && out.empty()) c.matches_nothing = true;
+  };
+  translate(filter.places, c.places, c.filter_places);
+  translate(filter.kinds, c.kinds, c.filter_kinds);
+  translate(filter.names, c.names, c.filter_names);
+  return c;
+}
+
+bool EventIndex::Matches(const CompiledFilter& f, const Chunk& chunk, uint32_t slot) {
+  if (!InCreatedRange(chunk.created_at[slot], f.created)) return false;
+  if (f.filter_places && !Contains(f.places, chunk.place[slot])) return false;
+  if (f.filter_kinds && !Contains(f.kinds, chunk.kind[slot])) return false;
+  if (f.filter_names) {
+    bool any = false;
+    for (uint32_t i = chunk.names_begin[slot]; i < chunk.names_begin[slot + 1] && !any; ++i) {
+      any = Contains(f.names, chunk.names[i]);
+    }
+    if (!any) return false;
+  }
+  return true;
+}
+
+}  // namespace ella::engine

@@ -1,0 +1,128 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <shared_mutex>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "ella/engine/retrieval.h"
+#include "ella/engine/types.h"
+#include "vector_code.h"
+
+namespace ella::engine {
+
+/// One agent's events as the fast search reads them, all in RAM: filter fields, last access,
+/// location and the compact codes of both embeddings (vector_code.h). The full vectors stay in
+/// RocksDB, the source of truth, from which the index is rebuilt at start-up.
+///
+/// Events live in chunks of kChunkEvents slots in event id order. Appends go to the last chunk,
+/// deletes leave tombstones, and Compact() drops them once they are a quarter of the slots.
+///
+/// Locking: readers hold mutex() shared for a whole search (and take their RocksDB snapshot
+/// under it); writers hold it exclusively while they write RocksDB and update the index, so a
+/// search always sees the index and its snapshot in the same state.
+class EventIndex {
+ public:
+  static constexpr uint32_t kChunkEvents = 4096;
+  static constexpr uint32_t kNoRow = UINT32_MAX;
+
+  enum Flag : uint8_t { kLive = 1, kHasLocation = 2 };
+
+  /// One modality's codes within a chunk: rows appended as events with that modality arrive.
+  struct Codes {
+    std::vector<uint8_t> nibbles;   ///< rows x layout.nibble_bytes()
+    std::vector<int8_t> residual;   ///< rows x layout.residual_bytes()
+    std::vector<CodeParams> params; ///< one per row
+  };
+
+  struct Chunk {
+    std::vector<uint64_t> ids;  ///< increasing
+    std::vector<TimeMicros> created_at;
+    std::vector<TimeMicros> last_accessed_at;
+    std::vector<double> x, y, z;
+    std::vector<uint8_t> flags;
+    std::vector<uint32_t> place, kind;  ///< interned strings
+    std::vector<uint32_t> names_begin;  ///< names of slot i: names[names_begin[i], [i + 1])
+    std::vector<uint32_t> names;
+    std::vector<uint32_t> text_row, image_row;  ///< kNoRow when the event lacks the modality
+    Codes text, image;
+    uint32_t live = 0;
+
+    uint32_t size() const { return static_cast<uint32_t>(ids.size()); }
+  };
+
+  /// An event ready to append: built outside any lock, because encoding takes time.
+  struct Entry {
+    uint64_t event_id = 0;
+    TimeMicros created_at = 0;
+    TimeMicros last_accessed_at = 0;
+    std::optional<Vec3> location;
+    std::string place, kind;
+    std::vector<std::string> names;
+    std::optional<CodeParams> text_params, image_params;
+    std::vector<uint8_t> text_nibbles, image_nibbles;
+    std::vector<int8_t> text_residual, image_residual;
+  };
+
+  /// A filter translated to interned ids; matches_nothing when a list names only unknown values.
+  struct CompiledFilter {
+    TimeRange created;
+    std::vector<uint32_t> places, kinds, names;
+    bool filter_places = false, filter_kinds = false, filter_names = false;
+    bool matches_nothing = false;
+  };
+
+  EventIndex(uint32_t text_dim, uint32_t image_dim);
+
+  /// Encodes an event's embeddings (empty spans: the event lacks that modality).
+  Entry MakeEntry(uint64_t event_id, TimeMicros created_at, TimeMicros last_accessed_at,
+                  const std::optional<Vec3>& location, std::string place, std::string kind,
+                  std::vector<std::string> names, std::span<const float> text,
+                  std::span<const float> image) const;
+
+  // ---- Writers: hold mutex() exclusively.
+  /// Ids must be larger than every id appended before.
+  void Append(Entry entry);
+  /// false when the id is absent or already removed.
+  bool Remove(uint64_t event_id);
+  /// Sets the last access time; false when the id is absent.
+  bool Touch(uint64_t event_id, TimeMicros time);
+  /// Rewrites the chunks without tombstones once they are a quarter of all slots.
+  void MaybeCompact();
+
+  // ---- Readers: hold mutex() shared.
+  const CodeLayout& text_layout() const { return text_layout_; }
+  const CodeLayout& image_layout() const { return image_layout_; }
+  size_t chunk_count() const { return chunks_.size(); }
+  const Chunk& chunk(size_t i) const { return *chunks_[i]; }
+  uint64_t live_events() const { return live_; }
+  uint64_t slots() const { return slots_; }
+  size_t MemoryBytes() const;
+  CompiledFilter Compile(const EventFilter& filter) const;
+  static bool Matches(const CompiledFilter& filter, const Chunk& chunk, uint32_t slot);
+
+  std::shared_mutex& mutex() const { return mu_; }
+
+ private:
+  static constexpr uint32_t kNoString = UINT32_MAX;
+
+  uint32_t Intern(const std::string& s);
+  uint32_t Lookup(const std::string& s) const;
+  /// The chunk and slot holding the id, if any (tombstones included).
+  std::optional<std::pair<size_t, uint32_t>> Find(uint64_t event_id) const;
+  static void AppendCodes(Codes& codes, const CodeLayout& layout, const CodeParams& params,
+                          const uint8_t* nibbles, const int8_t* residual);
+
+  CodeLayout text_layout_, image_layout_;
+  std::vector<std::unique_ptr<Chunk>> chunks_;
+  std::unordered_map<std::string, uint32_t> strings_;
+  uint64_t live_ = 0;
+  uint64_t slots_ = 0;
+  mutable std::shared_mutex mu_;
+};
+
+}  // namespace ella::engine
