@@ -21,8 +21,9 @@ target_include_directories(ella_memory_engine
   PUBLIC include
   PRIVATE src)
 # No implicit fused multiply-adds: the exact search must reproduce the reference scorer's
-# arithmetic bit for bit, whatever instructions a function is compiled for.
-target_compile_options(ella_memory_engine PRIVATE ${ELLA_WARNINGS} -ffp-contract=off)
+# arithmetic bit for bit, whatever instructions a function is compiled for. No errno from sqrt
+# (same results, but the loops over candidates can vectorise).
+target_compile_options(ella_memory_engine PRIVATE ${ELLA_WARNINGS} -ffp-contract=off -fno-math-errno)
 target_link_libraries(ella_memory_engine
   PUBLIC absl::status absl::statusor absl::strings
   PRIVATE ella_storage_proto RocksDB::rocksdb-shared OpenCVLite::OpenCVLite Threads::Threads)

@@ -190,9 +190,9 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
       const EventRecord& r = p.record;
       std::optional<Vec3> location;
       if (r.has_location()) location = Vec3{r.x(), r.y(), r.z()};
-      entries[i] = index.MakeEntry(p.event_id, r.created_at_us(), p.last_accessed_at, location,
-                                   r.place(), r.kind(), {r.names().begin(), r.names().end()},
-                                   p.text, p.image);
+      entries[i] =
+          index.MakeEntry(p.event_id, r.created_at_us(), p.last_accessed_at, location, r.place(),
+                          r.kind(), {r.names().begin(), r.names().end()}, p.text, p.image);
     });
     for (EventIndex::Entry& e : entries) index.Append(std::move(e));
     batch.clear();
@@ -216,12 +216,12 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
     p.record = *item.record;
     p.last_accessed_at = item.last_accessed_at;
     if (p.record.has_text_embedding()) {
-      read_status.Update(read_vector(item.event_id, keys::Modality::kText,
-                                     agent.embedding.text_dim, p.text));
+      read_status.Update(
+          read_vector(item.event_id, keys::Modality::kText, agent.embedding.text_dim, p.text));
     }
     if (p.record.has_image_embedding()) {
-      read_status.Update(read_vector(item.event_id, keys::Modality::kImage,
-                                     agent.embedding.image_dim, p.image));
+      read_status.Update(
+          read_vector(item.event_id, keys::Modality::kImage, agent.embedding.image_dim, p.image));
     }
     if (batch.size() == kBatch) flush();
     return read_status.ok();
@@ -490,8 +490,8 @@ absl::Status FillResults(const EventReader& reader, Ranking& ranking, RetrievalR
 }  // namespace
 
 absl::Status EpisodicStore::RankReference(AgentState& agent, const RetrievalQuery& query,
-                                          std::span<const float> text,
-                                          std::span<const float> image, RetrievalResult& result) {
+                                          std::span<const float> text, std::span<const float> image,
+                                          RetrievalResult& result) {
   // Step 1: candidates that pass the filter, read from one snapshot.
   EventReader reader(storage_, agent.internal_id);
   const uint64_t event_count = [&] {
@@ -513,14 +513,18 @@ absl::Status EpisodicStore::RankReference(AgentState& agent, const RetrievalQuer
 }
 
 absl::Status EpisodicStore::RankIndexed(const AgentState& agent, const RetrievalQuery& query,
-                                        std::span<const float> text,
-                                        std::span<const float> image, RetrievalResult& result) {
+                                        std::span<const float> text, std::span<const float> image,
+                                        RetrievalResult& result) {
   const EventIndex& index = *agent.index;
   // The snapshot is taken under the index's shared lock: both show the same writes.
   std::shared_lock lock(index.mutex());
   EventReader reader(storage_, agent.internal_id);
-  IndexQuery indexed{query.time,  query.location, text,
-                     image,       query.top_k,    query.params,
+  IndexQuery indexed{query.time,
+                     query.location,
+                     text,
+                     image,
+                     query.top_k,
+                     query.params,
                      index.Compile(query.filter)};
   const FullVectorReader read = [&](uint64_t id, bool t, bool i, std::vector<float>& text_out,
                                     std::vector<float>& image_out) {

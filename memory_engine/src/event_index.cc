@@ -17,14 +17,12 @@ bool Contains(const std::vector<uint32_t>& set, uint32_t v) {
 /// One modality of a slot being appended: pointers into an Entry or into another chunk.
 struct CodeSource {
   const CodeParams* params = nullptr;  ///< null: the event lacks the modality
-  const uint8_t* nibbles = nullptr;
-  const int8_t* residual = nullptr;
+  const int8_t* codes = nullptr;
 };
 
 CodeSource SourceOf(const EventIndex::Codes& codes, const CodeLayout& layout, uint32_t row) {
   if (row == EventIndex::kNoRow) return {};
-  return CodeSource{&codes.params[row], codes.nibbles.data() + row * layout.nibble_bytes(),
-                    codes.residual.data() + row * layout.residual_bytes()};
+  return CodeSource{&codes.params[row], codes.codes.data() + row * layout.code_bytes()};
 }
 
 }  // namespace
@@ -47,25 +45,14 @@ EventIndex::Entry EventIndex::MakeEntry(uint64_t event_id, TimeMicros created_at
   e.kind = std::move(kind);
   e.names = std::move(names);
   if (!text.empty()) {
-    e.text_nibbles.resize(text_layout_.nibble_bytes());
-    e.text_residual.resize(text_layout_.residual_bytes());
-    e.text_params =
-        EncodeVector(text_layout_, text, e.text_nibbles.data(), e.text_residual.data());
+    e.text_codes.resize(text_layout_.code_bytes());
+    e.text_params = EncodeVector(text_layout_, text, e.text_codes.data());
   }
   if (!image.empty()) {
-    e.image_nibbles.resize(image_layout_.nibble_bytes());
-    e.image_residual.resize(image_layout_.residual_bytes());
-    e.image_params =
-        EncodeVector(image_layout_, image, e.image_nibbles.data(), e.image_residual.data());
+    e.image_codes.resize(image_layout_.code_bytes());
+    e.image_params = EncodeVector(image_layout_, image, e.image_codes.data());
   }
   return e;
-}
-
-void EventIndex::AppendCodes(Codes& codes, const CodeLayout& layout, const CodeParams& params,
-                             const uint8_t* nibbles, const int8_t* residual) {
-  codes.params.push_back(params);
-  codes.nibbles.insert(codes.nibbles.end(), nibbles, nibbles + layout.nibble_bytes());
-  codes.residual.insert(codes.residual.end(), residual, residual + layout.residual_bytes());
 }
 
 uint32_t EventIndex::Intern(const std::string& s) {
@@ -83,11 +70,9 @@ namespace {
 /// Appends one slot to `chunk`; shared by Append and compaction.
 void AppendSlot(EventIndex::Chunk& chunk, const CodeLayout& text_layout,
                 const CodeLayout& image_layout, uint64_t id, TimeMicros created,
-                TimeMicros last_access, uint8_t flags, double x, double y, double z,
-                uint32_t place, uint32_t kind, std::span<const uint32_t> names,
-                const CodeSource& text, const CodeSource& image,
-                void (*append_codes)(EventIndex::Codes&, const CodeLayout&, const CodeParams&,
-                                     const uint8_t*, const int8_t*)) {
+                TimeMicros last_access, uint8_t flags, double x, double y, double z, uint32_t place,
+                uint32_t kind, std::span<const uint32_t> names, const CodeSource& text,
+                const CodeSource& image) {
   if (chunk.names_begin.empty()) chunk.names_begin.push_back(0);
   chunk.ids.push_back(id);
   chunk.created_at.push_back(created);
@@ -100,14 +85,15 @@ void AppendSlot(EventIndex::Chunk& chunk, const CodeLayout& text_layout,
   chunk.kind.push_back(kind);
   chunk.names.insert(chunk.names.end(), names.begin(), names.end());
   chunk.names_begin.push_back(static_cast<uint32_t>(chunk.names.size()));
-  const auto add = [&](EventIndex::Codes& codes, const CodeLayout& layout,
-                       const CodeSource& source, std::vector<uint32_t>& rows) {
+  const auto add = [&](EventIndex::Codes& codes, const CodeLayout& layout, const CodeSource& source,
+                       std::vector<uint32_t>& rows) {
     if (source.params == nullptr) {
       rows.push_back(EventIndex::kNoRow);
       return;
     }
     rows.push_back(static_cast<uint32_t>(codes.params.size()));
-    append_codes(codes, layout, *source.params, source.nibbles, source.residual);
+    codes.params.push_back(*source.params);
+    codes.codes.insert(codes.codes.end(), source.codes, source.codes + layout.code_bytes());
   };
   add(chunk.text, text_layout, text, chunk.text_row);
   add(chunk.image, image_layout, image, chunk.image_row);
@@ -128,17 +114,15 @@ void EventIndex::Append(Entry entry) {
   }
   const Vec3 at = entry.location.value_or(Vec3{});
   const uint8_t flags = kLive | (entry.location ? kHasLocation : 0);
-  const CodeSource text = entry.text_params ? CodeSource{&*entry.text_params,
-                                                         entry.text_nibbles.data(),
-                                                         entry.text_residual.data()}
-                                            : CodeSource{};
-  const CodeSource image = entry.image_params ? CodeSource{&*entry.image_params,
-                                                           entry.image_nibbles.data(),
-                                                           entry.image_residual.data()}
-                                              : CodeSource{};
+  const CodeSource text = entry.text_params
+                              ? CodeSource{&*entry.text_params, entry.text_codes.data()}
+                              : CodeSource{};
+  const CodeSource image = entry.image_params
+                               ? CodeSource{&*entry.image_params, entry.image_codes.data()}
+                               : CodeSource{};
   AppendSlot(*chunks_.back(), text_layout_, image_layout_, entry.event_id, entry.created_at,
              entry.last_accessed_at, flags, at.x, at.y, at.z, Intern(entry.place),
-             Intern(entry.kind), names, text, image, &AppendCodes);
+             Intern(entry.kind), names, text, image);
   ++live_;
   ++slots_;
 }
@@ -194,7 +178,7 @@ void EventIndex::MaybeCompact() {
                  from->last_accessed_at[s], from->flags[s], from->x[s], from->y[s], from->z[s],
                  from->place[s], from->kind[s], names,
                  SourceOf(from->text, text_layout_, from->text_row[s]),
-                 SourceOf(from->image, image_layout_, from->image_row[s]), &AppendCodes);
+                 SourceOf(from->image, image_layout_, from->image_row[s]));
     }
   }
   slots_ = live_;
@@ -203,12 +187,11 @@ void EventIndex::MaybeCompact() {
 size_t EventIndex::MemoryBytes() const {
   size_t bytes = 0;
   for (const auto& c : chunks_) {
-    bytes += c->ids.capacity() * (3 * sizeof(uint64_t) + 3 * sizeof(double) + 1 +
-                                  4 * sizeof(uint32_t));
+    bytes +=
+        c->ids.capacity() * (3 * sizeof(uint64_t) + 3 * sizeof(double) + 1 + 4 * sizeof(uint32_t));
     bytes += (c->names.capacity() + c->names_begin.capacity()) * sizeof(uint32_t);
     for (const Codes* codes : {&c->text, &c->image}) {
-      bytes += codes->nibbles.capacity() + codes->residual.capacity() +
-               codes->params.capacity() * sizeof(CodeParams);
+      bytes += codes->codes.capacity() + codes->params.capacity() * sizeof(CodeParams);
     }
   }
   return bytes;

@@ -34,9 +34,8 @@ class EventIndex {
 
   /// One modality's codes within a chunk: rows appended as events with that modality arrive.
   struct Codes {
-    std::vector<uint8_t> nibbles;   ///< rows x layout.nibble_bytes()
-    std::vector<int8_t> residual;   ///< rows x layout.residual_bytes()
-    std::vector<CodeParams> params; ///< one per row
+    std::vector<int8_t> codes;       ///< rows x layout.code_bytes()
+    std::vector<CodeParams> params;  ///< one per row
   };
 
   struct Chunk {
@@ -64,8 +63,7 @@ class EventIndex {
     std::string place, kind;
     std::vector<std::string> names;
     std::optional<CodeParams> text_params, image_params;
-    std::vector<uint8_t> text_nibbles, image_nibbles;
-    std::vector<int8_t> text_residual, image_residual;
+    std::vector<int8_t> text_codes, image_codes;
   };
 
   /// A filter translated to interned ids; matches_nothing when a list names only unknown values.
@@ -114,8 +112,6 @@ class EventIndex {
   uint32_t Lookup(const std::string& s) const;
   /// The chunk and slot holding the id, if any (tombstones included).
   std::optional<std::pair<size_t, uint32_t>> Find(uint64_t event_id) const;
-  static void AppendCodes(Codes& codes, const CodeLayout& layout, const CodeParams& params,
-                          const uint8_t* nibbles, const int8_t* residual);
 
   CodeLayout text_layout_, image_layout_;
   std::vector<std::unique_ptr<Chunk>> chunks_;

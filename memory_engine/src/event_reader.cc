@@ -60,9 +60,9 @@ absl::StatusOr<Event> EventReader::Complete(uint64_t event_id,
   const std::string key = keys::EventKey(agent_, event_id);
   Event event = FromEventRecord(record, event_id);
   event.last_accessed_at = last_accessed_at;
-  if (absl::Status s = ReadVectors(event_id, record.has_text_embedding(),
-                                   record.has_image_embedding(), event.text_embedding,
-                                   event.image_embedding);
+  if (absl::Status s =
+          ReadVectors(event_id, record.has_text_embedding(), record.has_image_embedding(),
+                      event.text_embedding, event.image_embedding);
       !s.ok()) {
     return s;
   }

@@ -25,9 +25,9 @@ struct IndexQuery {
 
 /// Reads an event's full embeddings (from the search's RocksDB snapshot) for exact re-scoring;
 /// fills only the modalities asked for.
-using FullVectorReader = std::function<absl::Status(uint64_t event_id, bool text, bool image,
-                                                    std::vector<float>& text_out,
-                                                    std::vector<float>& image_out)>;
+using FullVectorReader =
+    std::function<absl::Status(uint64_t event_id, bool text, bool image,
+                               std::vector<float>& text_out, std::vector<float>& image_out)>;
 
 /// How much work a search did, for RetrieveStats and the benchmark.
 struct SearchStats {

@@ -23,9 +23,9 @@ double CosineSimilarity(std::span<const float> a, std::span<const float> b) {
 absl::StatusOr<Ranking> ScoreReference(const ScoringQuery& query,
                                        std::span<const ScoringCandidate> candidates) {
   const RetrievalParams& p = query.params;
-  const criteria::Combination combination = criteria::Combination::Of(
-      p, query.location.has_value(),
-      !query.text_embedding.empty() || !query.image_embedding.empty());
+  const criteria::Combination combination =
+      criteria::Combination::Of(p, query.location.has_value(),
+                                !query.text_embedding.empty() || !query.image_embedding.empty());
   if (!(combination.weight_sum > 0.0)) {
     return absl::InvalidArgumentError("weights: every criterion present in the query has weight 0");
   }
@@ -41,8 +41,8 @@ absl::StatusOr<Ranking> ScoreReference(const ScoringQuery& query,
     const ScoringCandidate& c = candidates[i];
     if (combination.proximity_used) {
       // An event without a location is infinitely far away.
-      raw[i].proximity = c.location ? criteria::Proximity(*query.location, *c.location, p.epsilon_m)
-                                    : 0.0;
+      raw[i].proximity =
+          c.location ? criteria::Proximity(*query.location, *c.location, p.epsilon_m) : 0.0;
       ranges.proximity.Add(raw[i].proximity);
     }
     if (combination.relevance_used) {

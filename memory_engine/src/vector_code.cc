@@ -7,9 +7,7 @@
 namespace ella::engine {
 namespace {
 
-/// Margin for the rounding of the bound arithmetic itself (all in double over values <= a few
-/// thousand): far below any quantisation error, far above double rounding.
-constexpr double kSlack = 1e-9;
+constexpr double kSlack = kCosineSlack;
 
 /// A float no smaller than the (non-negative) double.
 float RoundUp(double v) {
@@ -17,26 +15,10 @@ float RoundUp(double v) {
   return static_cast<double>(f) >= v ? f : std::nextafter(f, INFINITY);
 }
 
-void SetNibble(uint8_t* codes, uint32_t i, uint8_t value) {
-  uint8_t& byte = codes[(i / kernels::kBlockDims) * (kernels::kBlockDims / 2) +
-                        (i % (kernels::kBlockDims / 2))];
-  if ((i % kernels::kBlockDims) < kernels::kBlockDims / 2) {
-    byte = static_cast<uint8_t>((byte & 0xF0) | value);
-  } else {
-    byte = static_cast<uint8_t>((byte & 0x0F) | (value << 4));
-  }
-}
-
 double ReferenceNorm(std::span<const float> x) {
   double sum = 0.0;
   for (float v : x) sum += static_cast<double>(v) * v;
   return std::sqrt(sum);
-}
-
-/// The rounding of the double arithmetic in the bounds (sums of up to 8192 terms, ~1e-12
-/// relative), generously: it is dwarfed by the quantisation error anyway.
-double ArithmeticSlack(const CodeQuery& q, const CodeParams& p) {
-  return 1e-9 * (std::abs(p.offset) * q.abs_sum + q.norm * (p.step4 * p.codes4_norm + p.norm));
 }
 
 /// cos(q, x) = q'.x / ||x|| + (q / ||q|| - q').x / ||x||, and the second term is at most
@@ -48,51 +30,43 @@ Bounds ToCosine(const CodeQuery& q, double dot, double error, double norm) {
   return Bounds{lo, hi};
 }
 
+/// The rounding of the double arithmetic in the bounds (~1e-13 relative), generously.
+double ArithmeticSlack(const CodeQuery& q, const CodeParams& p) {
+  return 1e-9 * q.norm * (p.step * p.codes_norm + p.norm);
+}
+
 }  // namespace
 
-CodeParams EncodeVector(const CodeLayout& layout, std::span<const float> x, uint8_t* nibbles,
-                        int8_t* residual) {
-  std::memset(nibbles, 0, layout.nibble_bytes());
-  std::memset(residual, 0, layout.residual_bytes());
+CodeParams EncodeVector(const CodeLayout& layout, std::span<const float> x, int8_t* codes) {
+  std::memset(codes, 0, layout.code_bytes());
   CodeParams p;
   p.norm = ReferenceNorm(x);
-  if (p.norm == 0.0 || x.empty()) return p;
-  const auto [min_it, max_it] = std::minmax_element(x.begin(), x.end());
-  p.offset = *min_it;
-  // In double: max - min of finite floats can overflow float.
-  p.step4 = static_cast<float>((static_cast<double>(*max_it) - *min_it) / 15.0);
-  std::vector<double> r(x.size());
-  double codes_norm = 0.0, error4 = 0.0, max_residual = 0.0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    int u = 0;
-    if (p.step4 > 0.0f) {
-      u = static_cast<int>(std::lround((static_cast<double>(x[i]) - p.offset) / p.step4));
-      u = std::clamp(u, 0, 15);
-    }
-    SetNibble(nibbles, static_cast<uint32_t>(i), static_cast<uint8_t>(u));
-    codes_norm += static_cast<double>(u) * u;
-    r[i] = static_cast<double>(x[i]) - (static_cast<double>(p.offset) +
-                                        static_cast<double>(p.step4) * u);
-    error4 += r[i] * r[i];
-    max_residual = std::max(max_residual, std::abs(r[i]));
+  if (p.norm == 0.0) return p;
+  p.inverse_norm = 1.0 / p.norm;
+  double max_abs = 0.0;
+  for (float v : x) max_abs = std::max(max_abs, std::abs(static_cast<double>(v)));
+  p.step = static_cast<float>(max_abs / 127.0);
+  if (p.step == 0.0f) {  // every value is subnormal: the codes stay 0, the error is all of x
+    p.error = RoundUp(p.norm * (1 + 1e-9) + 1e-300);
+    return p;
   }
-  p.codes4_norm = RoundUp(std::sqrt(codes_norm) * (1 + 1e-12));
-  p.error4 = RoundUp(std::sqrt(error4) * (1 + 1e-9) + 1e-30);
-  p.step8 = static_cast<float>(max_residual / 127.0);
-  double error8 = 0.0;
+  const double inverse = 1.0 / p.step;
+  double codes_norm = 0.0, error = 0.0;
   for (size_t i = 0; i < x.size(); ++i) {
-    int c = 0;
-    if (p.step8 > 0.0f) c = std::clamp(static_cast<int>(std::lround(r[i] / p.step8)), -127, 127);
-    residual[i] = static_cast<int8_t>(c);
-    const double e = r[i] - static_cast<double>(p.step8) * c;
-    error8 += e * e;
+    const double c = std::clamp(std::nearbyint(x[i] * inverse), -127.0, 127.0);
+    codes[i] = static_cast<int8_t>(c);
+    codes_norm += c * c;
+    const double e = static_cast<double>(x[i]) - static_cast<double>(p.step) * c;
+    error += e * e;
   }
-  p.error8 = RoundUp(std::sqrt(error8) * (1 + 1e-9) + 1e-30);
+  p.codes_norm = RoundUp(std::sqrt(codes_norm) * (1 + 1e-12));
+  p.error = RoundUp(std::sqrt(error) * (1 + 1e-9) + 1e-300);
   return p;
 }
 
 CodeQuery::CodeQuery(const CodeLayout& layout, std::span<const float> q)
     : values(layout.padded_dim, 0.0f), quantized(layout.padded_dim, 0) {
+  float_error_factor = kernels::FloatDotErrorFactor(layout.padded_dim);
   const double query_norm = ReferenceNorm(q);
   zero = query_norm == 0.0;
   if (zero) return;
@@ -102,47 +76,29 @@ CodeQuery::CodeQuery(const CodeLayout& layout, std::span<const float> q)
     const double exact = q[i] / query_norm;
     values[i] = static_cast<float>(exact);
     unit += (exact - values[i]) * (exact - values[i]);
+    max_abs = std::max(max_abs, std::abs(static_cast<double>(values[i])));
   }
-  unit_error = std::sqrt(unit) * (1 + 1e-9) + 1e-30;
-  for (float v : values) {
-    sum += v;
-    abs_sum += std::abs(static_cast<double>(v));
-    max_abs = std::max(max_abs, std::abs(static_cast<double>(v)));
-  }
+  unit_error = std::sqrt(unit) * (1 + 1e-9) + 1e-300;
   norm = ReferenceNorm(values);
   quant_step = max_abs / 127.0;
   double error = 0.0;
   for (size_t i = 0; i < values.size(); ++i) {
-    const long c = quant_step > 0.0 ? std::lround(values[i] / quant_step) : 0;
-    quantized[i] = static_cast<int8_t>(std::clamp(c, -127L, 127L));
-    const double e = values[i] - quant_step * quantized[i];
+    const double c = std::clamp(std::nearbyint(values[i] / quant_step), -127.0, 127.0);
+    quantized[i] = static_cast<int8_t>(c);
+    const double e = values[i] - quant_step * c;
     error += e * e;
   }
-  quant_error = std::sqrt(error) * (1 + 1e-9) + 1e-30;
-  float_error_factor = kernels::FloatDotErrorFactor(layout.padded_dim);
+  quant_error = std::sqrt(error) * (1 + 1e-9) + 1e-300;
 }
 
-Bounds Level1Bounds(const CodeQuery& q, const CodeParams& p, int32_t quantized_dot) {
+Bounds Level2Bounds(const CodeQuery& q, const CodeParams& p, const int8_t* codes) {
   if (p.norm == 0.0 || q.zero) return Bounds{0.0, 0.0};
-  // q.x4 = a * sum(q) + s * sum(q_i u_i), and sum(q_i u_i) = sigma * dot + sum(delta_i u_i).
-  const double dot = p.offset * q.sum + p.step4 * q.quant_step * quantized_dot;
-  const double error =
-      p.step4 * q.quant_error * p.codes4_norm + q.norm * p.error4 + ArithmeticSlack(q, p);
-  return ToCosine(q, dot, error, p.norm);
-}
-
-Bounds Level2Bounds(const CodeQuery& q, const CodeParams& p, const uint8_t* nibbles,
-                    const int8_t* residual) {
-  if (p.norm == 0.0 || q.zero) return Bounds{0.0, 0.0};
-  const kernels::FloatDots dots =
-      kernels::FloatDot()(nibbles, residual, q.values.data(), static_cast<uint32_t>(q.values.size()));
-  const double dot = p.offset * q.sum + p.step4 * dots.nibbles + p.step8 * dots.residual;
-  // Rounding of the float sums: at most factor * sum|term| <= factor * ||q|| * ||codes||, with
-  // ||c|| <= 127 * sqrt(dim).
-  const double rounding =
-      q.float_error_factor * q.norm *
-      (p.step4 * p.codes4_norm + p.step8 * 127.0 * std::sqrt(static_cast<double>(q.values.size())));
-  const double error = q.norm * p.error8 + rounding + ArithmeticSlack(q, p);
+  const double dot = static_cast<double>(p.step) *
+                     kernels::FloatDot()(codes, q.values.data(),
+                                         static_cast<uint32_t>(q.values.size()));
+  // The float sum's rounding: at most factor * sum |c_i q'_i| <= factor * ||c|| * ||q'||.
+  const double rounding = q.float_error_factor * p.step * p.codes_norm * q.norm;
+  const double error = q.norm * p.error + rounding + ArithmeticSlack(q, p);
   return ToCosine(q, dot, error, p.norm);
 }
 

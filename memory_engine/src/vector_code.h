@@ -1,13 +1,14 @@
 #pragma once
 
 // Compact in-memory codes of embedding vectors with provable error bounds (DESIGN section 5).
-// A vector x is stored as
-//   level 1: 4-bit codes u with a per-vector offset a and step s: x4_i = a + s * u_i
-//   level 2: int8 codes c of the residual with step s8:          x8_i = x4_i + s8 * c_i
-// plus ||x|| and upper bounds on ||x - x4|| and ||x - x8||. By Cauchy-Schwarz, q.x lies within
-// ||q|| * ||x - xL|| of q.xL, so a scan of level-1 codes brackets every cosine, level 2 narrows
-// the few brackets that matter, and only events that can still change the answer are read in
-// full. Level 1 costs dim / 2 bytes per vector, level 2 dim bytes.
+// A vector x is stored as int8 codes c with a per-vector step s (x ~ s * c), together with ||x||
+// and an upper bound on ||x - s * c||. By Cauchy-Schwarz q.x lies within ||q|| * ||x - s * c|| of
+// s * (q.c), so a scan of the codes brackets every cosine, and only events whose bracket can
+// still change the answer are read in full from RocksDB. Codes cost one byte per dimension.
+//
+// Two brackets come from the same codes:
+//   level 1: the query quantised to int8 too, integer SIMD dot products (the bulk scan);
+//   level 2: the float query, which removes the query's quantisation error (a few candidates).
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -18,13 +19,11 @@ namespace ella::engine {
 
 /// Per-vector parameters of the codes.
 struct CodeParams {
-  float offset = 0.0f;  ///< a
-  float step4 = 0.0f;   ///< s
-  float step8 = 0.0f;   ///< s8
-  float codes4_norm = 0.0f;  ///< >= ||u||, bounds the query quantisation error
-  double norm = 0.0;    ///< ||x|| computed as the reference scorer does (0: cosine is 0)
-  float error4 = 0.0f;  ///< >= ||x - x4||
-  float error8 = 0.0f;  ///< >= ||x - x8||
+  float step = 0.0f;        ///< s: x_i ~ s * c_i
+  float codes_norm = 0.0f;  ///< >= ||c||
+  float error = 0.0f;       ///< >= ||x - s * c||
+  double norm = 0.0;        ///< ||x|| computed as the reference scorer does (0: cosine is 0)
+  double inverse_norm = 0.0;  ///< 1 / norm (0 when norm is 0)
 };
 
 /// Bytes per vector of one modality.
@@ -33,27 +32,24 @@ struct CodeLayout {
   uint32_t padded_dim = 0;  ///< dim rounded up to kernels::kBlockDims
 
   explicit CodeLayout(uint32_t d = 0)
-      : dim(d), padded_dim((d + kernels::kBlockDims - 1) / kernels::kBlockDims * kernels::kBlockDims) {}
-  size_t nibble_bytes() const { return padded_dim / 2; }
-  size_t residual_bytes() const { return padded_dim; }
+      : dim(d),
+        padded_dim((d + kernels::kBlockDims - 1) / kernels::kBlockDims * kernels::kBlockDims) {}
+  size_t code_bytes() const { return padded_dim; }
 };
 
-/// Encodes `x` (layout.dim values) into nibbles (nibble_bytes) and residual (residual_bytes).
-CodeParams EncodeVector(const CodeLayout& layout, std::span<const float> x, uint8_t* nibbles,
-                        int8_t* residual);
+/// Encodes `x` (layout.dim values) into `codes` (layout.code_bytes()).
+CodeParams EncodeVector(const CodeLayout& layout, std::span<const float> x, int8_t* codes);
 
 /// A query vector prepared for the kernels of one modality: q' = q / ||q|| in float.
 struct CodeQuery {
-  std::vector<float> values;  ///< q', padded with zeros
-  std::vector<int8_t> quantized;  ///< round(values / quant_step), for level-1 scans
+  std::vector<float> values;      ///< q', padded with zeros
+  std::vector<int8_t> quantized;  ///< round(q' / quant_step), for level-1 scans
   double quant_step = 0.0;        ///< sigma
-  double quant_error = 0.0;       ///< >= ||values - sigma * quantized||
-  double sum = 0.0;               ///< sum of values
-  double abs_sum = 0.0;           ///< sum of |values|
+  double quant_error = 0.0;       ///< >= ||q' - sigma * quantized||
   double norm = 0.0;              ///< ||q'||, 1 up to rounding
   double unit_error = 0.0;        ///< >= ||q / ||q|| - q'||
   double float_error_factor = 0.0;
-  bool zero = false;              ///< q = 0: every cosine is 0
+  bool zero = false;  ///< q = 0: every cosine is 0
 
   CodeQuery(const CodeLayout& layout, std::span<const float> q);
 };
@@ -64,10 +60,25 @@ struct Bounds {
   double hi = 0.0;
 };
 
-/// Cosine bounds from the level-1 integer dot product sum(u_i * quantized_i).
-Bounds Level1Bounds(const CodeQuery& q, const CodeParams& p, int32_t quantized_dot);
-/// Cosine bounds from level 2: reads the vector's codes (tighter than level 1).
-Bounds Level2Bounds(const CodeQuery& q, const CodeParams& p, const uint8_t* nibbles,
-                    const int8_t* residual);
+/// Margin for the rounding of the bound arithmetic itself and of the reference scorer's own
+/// cosine: far below any quantisation error, far above double rounding.
+inline constexpr double kCosineSlack = 1e-9;
+
+/// Level-1 cosine bounds from the integer dot product quantized . c (inline: the bulk scan
+/// calls it once per candidate and modality).
+inline Bounds Level1Bounds(const CodeQuery& q, const CodeParams& p, int32_t quantized_dot) {
+  if (p.norm == 0.0 || q.zero) return Bounds{0.0, 0.0};
+  // q'.(s c) = s * (sigma * dot + delta . c) with |delta . c| <= ||delta|| * ||c||, and
+  // |q'.(x - s c)| <= ||q'|| * error. Multiplying by 1 / ||x|| instead of dividing moves the
+  // result by ~1e-16, inside kCosineSlack.
+  const double step = p.step;
+  const double dot = step * q.quant_step * quantized_dot * p.inverse_norm;
+  const double error =
+      (step * q.quant_error * p.codes_norm + q.norm * p.error) * p.inverse_norm * (1 + 1e-9) +
+      q.unit_error + kCosineSlack;
+  return Bounds{dot - error, dot + error};
+}
+/// Level-2 cosine bounds: reads the codes again with the float query (tighter than level 1).
+Bounds Level2Bounds(const CodeQuery& q, const CodeParams& p, const int8_t* codes);
 
 }  // namespace ella::engine

@@ -16,7 +16,7 @@ using ::ella::testing::EngineTest;
 using ::ella::testing::kDay1;
 using ::ella::testing::kHour;
 
-constexpr uint32_t kTextDim = 48;   // not a multiple of the 64-dimension code blocks
+constexpr uint32_t kTextDim = 48;  // not a multiple of the 64-dimension code blocks
 constexpr uint32_t kImageDim = 20;
 constexpr int kPlaces = 6;
 const char* const kKinds[] = {"observation", "conversation", "plan"};
@@ -65,9 +65,9 @@ class ExactSearchTest : public EngineTest {
       }
       if (!Chance(0.1)) {
         const Vec3& c = centres_[place];
-        e.location = Chance(0.2) ? c
-                                 : Vec3{c.x + Pick(50) * 0.1, c.y - Pick(50) * 0.1,
-                                        Chance(0.1) ? 3.0 : 0.0};
+        e.location =
+            Chance(0.2) ? c
+                        : Vec3{c.x + Pick(50) * 0.1, c.y - Pick(50) * 0.1, Chance(0.1) ? 3.0 : 0.0};
       }
       if (!stored_text_.empty() && Chance(0.05)) {
         e.text_embedding = stored_text_[Pick(stored_text_.size())];  // exact duplicate
@@ -105,7 +105,8 @@ class ExactSearchTest : public EngineTest {
 
   RetrievalQuery RandomQuery() {
     RetrievalQuery q;
-    q.time = now_ - static_cast<TimeMicros>(Pick(4)) * kHour + static_cast<TimeMicros>(Pick(3)) * kHour;
+    q.time =
+        now_ - static_cast<TimeMicros>(Pick(4)) * kHour + static_cast<TimeMicros>(Pick(3)) * kHour;
     if (!Chance(0.2)) {
       q.location = !stored_locations_.empty() && Chance(0.3)
                        ? stored_locations_[Pick(stored_locations_.size())]
@@ -199,7 +200,7 @@ class ExactSearchTest : public EngineTest {
 };
 
 TEST_F(ExactSearchTest, MatchesTheReferenceOnRandomisedQueries) {
-  AddEvents(6000);  // two chunks of the index
+  AddEvents(6000);   // two chunks of the index
   DeleteSome(2200);  // enough tombstones to compact
   for (int i = 0; i < 1100; ++i) {
     RetrievalQuery q = RandomQuery();

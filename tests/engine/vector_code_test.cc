@@ -40,20 +40,19 @@ TEST(VectorCodeTest, BoundsContainTheReferenceCosine) {
   for (uint32_t dim : {1u, 16u, 48u, 64u, 100u, 384u, 1536u}) {
     const CodeLayout layout(dim);
     ASSERT_EQ(layout.padded_dim % kernels::kBlockDims, 0u);
-    std::vector<uint8_t> nibbles(layout.nibble_bytes());
-    std::vector<int8_t> residual(layout.residual_bytes());
+    std::vector<int8_t> codes(layout.code_bytes());
     for (int trial = 0; trial < 60; ++trial) {
       const std::vector<float> x = RandomVector(rng, dim, trial % 5);
       const std::vector<float> q = RandomVector(rng, dim, (trial / 5) % 5);
-      const CodeParams params = EncodeVector(layout, x, nibbles.data(), residual.data());
+      const CodeParams params = EncodeVector(layout, x, codes.data());
       const CodeQuery query(layout, q);
       int32_t dot = 0;
       const uint32_t row = 0;
-      kernels::NibbleDotBatch()(nibbles.data(), layout.nibble_bytes(), &row, 1,
-                                query.quantized.data(), layout.padded_dim, &dot);
+      kernels::Int8DotBatch()(codes.data(), layout.code_bytes(), &row, 1, query.quantized.data(),
+                              layout.padded_dim, &dot);
       const double cosine = CosineSimilarity(q, x);
       const Bounds level1 = Level1Bounds(query, params, dot);
-      const Bounds level2 = Level2Bounds(query, params, nibbles.data(), residual.data());
+      const Bounds level2 = Level2Bounds(query, params, codes.data());
       EXPECT_LE(level1.lo, cosine) << "dim " << dim << " trial " << trial;
       EXPECT_GE(level1.hi, cosine) << "dim " << dim << " trial " << trial;
       EXPECT_LE(level2.lo, cosine) << "dim " << dim << " trial " << trial;
@@ -62,64 +61,59 @@ TEST(VectorCodeTest, BoundsContainTheReferenceCosine) {
   }
 }
 
-TEST(VectorCodeTest, LevelTwoIsMuchTighterThanLevelOne) {
+TEST(VectorCodeTest, BracketsAreNarrowForUnitGaussians) {
   std::mt19937 rng(11);
   const CodeLayout layout(1536);
-  std::vector<uint8_t> nibbles(layout.nibble_bytes());
-  std::vector<int8_t> residual(layout.residual_bytes());
+  std::vector<int8_t> codes(layout.code_bytes());
   double width1 = 0, width2 = 0;
   for (int trial = 0; trial < 20; ++trial) {
     const std::vector<float> x = RandomVector(rng, 1536, 0);
     const std::vector<float> q = RandomVector(rng, 1536, 0);
-    const CodeParams params = EncodeVector(layout, x, nibbles.data(), residual.data());
+    const CodeParams params = EncodeVector(layout, x, codes.data());
     const CodeQuery query(layout, q);
     int32_t dot = 0;
     const uint32_t row = 0;
-    kernels::NibbleDotBatch()(nibbles.data(), layout.nibble_bytes(), &row, 1,
-                              query.quantized.data(), layout.padded_dim, &dot);
+    kernels::Int8DotBatch()(codes.data(), layout.code_bytes(), &row, 1, query.quantized.data(),
+                            layout.padded_dim, &dot);
     const Bounds b1 = Level1Bounds(query, params, dot);
-    const Bounds b2 = Level2Bounds(query, params, nibbles.data(), residual.data());
+    const Bounds b2 = Level2Bounds(query, params, codes.data());
     width1 += b1.hi - b1.lo;
     width2 += b2.hi - b2.lo;
   }
-  // Level 1 brackets a unit gaussian's cosine within about +-0.14, level 2 within +-0.002.
-  EXPECT_LT(width1 / 20, 0.4);
-  EXPECT_LT(width2 * 20, width1);
+  // int8 codes of a 1536-d gaussian: about +-0.016 with the int8 query, +-0.008 with the float
+  // query.
+  EXPECT_LT(width1 / 20, 0.05);
+  EXPECT_LT(width2, width1 * 0.75);
 }
 
 TEST(CodeKernelsTest, Avx2MatchesPortable) {
   if (!kernels::HasAvx2()) GTEST_SKIP() << "no AVX2 on this CPU";
   std::mt19937 rng(3);
-  for (uint32_t dim : {64u, 128u, 1536u}) {
-    const CodeLayout layout(dim);
+  for (uint32_t dim : {32u, 64u, 1536u}) {
     constexpr size_t kRows = 9;
-    std::vector<uint8_t> codes(kRows * layout.nibble_bytes());
-    std::vector<int8_t> residual(layout.residual_bytes());
+    std::vector<int8_t> codes(kRows * dim);
     std::vector<int8_t> query(dim);
     std::vector<float> fquery(dim);
-    for (uint8_t& b : codes) b = static_cast<uint8_t>(rng());
-    for (int8_t& r : residual) r = static_cast<int8_t>(static_cast<int>(rng() % 255) - 127);
+    // The extremes the kernels promise to handle: +-127 everywhere saturates nothing.
+    for (int8_t& c : codes) c = static_cast<int8_t>(static_cast<int>(rng() % 255) - 127);
+    for (size_t i = 0; i < dim; ++i) codes[i] = 127;
+    for (size_t i = dim; i < 2 * dim; ++i) codes[i] = -127;
     for (int8_t& q : query) q = static_cast<int8_t>(static_cast<int>(rng() % 255) - 127);
+    query[0] = -127;
     std::normal_distribution<float> gauss;
     for (float& f : fquery) f = gauss(rng);
-    const std::vector<uint32_t> rows = {8, 0, 3, 3, 1};
+    const std::vector<uint32_t> rows = {8, 0, 1, 3, 3};
     std::vector<int32_t> portable(rows.size()), avx2(rows.size());
-    kernels::NibbleDotBatchPortable(codes.data(), layout.nibble_bytes(), rows.data(), rows.size(),
-                                    query.data(), dim, portable.data());
-    kernels::NibbleDotBatchAvx2(codes.data(), layout.nibble_bytes(), rows.data(), rows.size(),
-                                query.data(), dim, avx2.data());
+    kernels::Int8DotBatchPortable(codes.data(), dim, rows.data(), rows.size(), query.data(), dim,
+                                  portable.data());
+    kernels::Int8DotBatchAvx2(codes.data(), dim, rows.data(), rows.size(), query.data(), dim,
+                              avx2.data());
     EXPECT_EQ(portable, avx2);
-    const kernels::FloatDots p =
-        kernels::FloatDotPortable(codes.data(), residual.data(), fquery.data(), dim);
-    const kernels::FloatDots a =
-        kernels::FloatDotAvx2(codes.data(), residual.data(), fquery.data(), dim);
-    double abs_nibbles = 0, abs_residual = 0;
-    for (uint32_t i = 0; i < dim; ++i) {
-      abs_nibbles += 15.0 * std::abs(fquery[i]);
-      abs_residual += 127.0 * std::abs(fquery[i]);
-    }
-    EXPECT_NEAR(p.nibbles, a.nibbles, kernels::FloatDotErrorFactor(dim) * abs_nibbles);
-    EXPECT_NEAR(p.residual, a.residual, kernels::FloatDotErrorFactor(dim) * abs_residual);
+    double magnitude = 0;
+    for (uint32_t i = 0; i < dim; ++i) magnitude += std::abs(codes[i] * fquery[i]);
+    EXPECT_NEAR(kernels::FloatDotPortable(codes.data(), fquery.data(), dim),
+                kernels::FloatDotAvx2(codes.data(), fquery.data(), dim),
+                kernels::FloatDotErrorFactor(dim) * magnitude);
   }
 }
 

@@ -74,8 +74,10 @@ absl::StatusOr<Timing> Measure(const Method& method,
                                const std::vector<v1::RetrieveRequest>& queries,
                                const BenchConfig& config, const std::string& label) {
   Timing timing;
+  const Clock::time_point warmup_start = Clock::now();
   for (size_t i = 0; i < std::min(config.warmup_queries, queries.size()); ++i) {
     if (absl::Status s = method(queries[i]).status(); !s.ok()) return s;
+    if (Seconds(warmup_start) > config.max_seconds_per_method / 4) break;
   }
   const Clock::time_point start = Clock::now();
   for (size_t i = 0; i < queries.size(); ++i) {
@@ -199,59 +201,71 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       queries.push_back(town.MakeQuery(kAgent, config.top_k));
 
     engine::Engine& engine = (*server)->engine();
-    const Method in_process =
-        [&](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
-      absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(q);
-      if (!query.ok()) return query.status();
-      absl::StatusOr<engine::RetrievalResult> result = engine.episodic().Retrieve(kAgent, *query);
-      if (!result.ok()) return result.status();
-      std::vector<uint64_t> ids;
-      for (const engine::ScoredEvent& s : result->results) ids.push_back(s.event.event_id);
-      return ids;
+    const auto with_mode = [](v1::RetrieveRequest q, v1::RetrieveMode mode) {
+      q.set_mode(mode);
+      return q;
     };
-    const Method over_grpc =
-        [&](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
-      absl::StatusOr<v1::RetrieveResponse> response = client->Retrieve(q);
-      if (!response.ok()) return response.status();
-      return Ids(*response);
+    const auto in_process = [&](v1::RetrieveMode mode) -> Method {
+      return [&, mode](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
+        absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(with_mode(q, mode));
+        if (!query.ok()) return query.status();
+        absl::StatusOr<engine::RetrievalResult> result = engine.episodic().Retrieve(kAgent, *query);
+        if (!result.ok()) return result.status();
+        std::vector<uint64_t> ids;
+        for (const engine::ScoredEvent& s : result->results) ids.push_back(s.event.event_id);
+        return ids;
+      };
     };
-    // The comparison baseline: the same data as float32 matrices in RAM, scanned in full.
+    const auto over_grpc = [&](v1::RetrieveMode mode) -> Method {
+      return [&, mode](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
+        absl::StatusOr<v1::RetrieveResponse> response = client->Retrieve(with_mode(q, mode));
+        if (!response.ok()) return response.status();
+        return Ids(*response);
+      };
+    };
+    // The comparison baseline: the same data as float32 matrices in RAM, scanned in full, with
+    // one thread and with as many as exact mode uses.
     absl::StatusOr<FloatScanBaseline> float_scan = FloatScanBaseline::Load(engine, kAgent);
     if (!float_scan.ok()) return float_scan.status();
-    const Method full_scan =
-        [&](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
-      absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(q);
-      if (!query.ok()) return query.status();
-      return float_scan->Retrieve(*query);
+    const auto full_scan = [&](size_t threads) -> Method {
+      return [&, threads](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
+        absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(q);
+        if (!query.ok()) return query.status();
+        return float_scan->Retrieve(*query, threads);
+      };
     };
-    // Exact and approximate modes join this list as they are built; each is compared with
-    // the reference for recall.
+    const size_t cores = std::max(1u, std::thread::hardware_concurrency());
     const std::vector<std::pair<std::string, Method>> methods = {
-        {"reference in-process", in_process},
-        {"reference gRPC", over_grpc},
-        {"float32 full scan in RAM", full_scan}};
-    // Recall@k of every method against the reference scorer, on the first queries (at most
-    // kRecallQueries, and no longer than one method's time budget for the reference).
-    constexpr size_t kRecallQueries = 20;
+        {"reference in-process", in_process(v1::RETRIEVE_MODE_REFERENCE)},
+        {"exact in-process", in_process(v1::RETRIEVE_MODE_EXACT)},
+        {"exact gRPC", over_grpc(v1::RETRIEVE_MODE_EXACT)},
+        {"approximate in-process", in_process(v1::RETRIEVE_MODE_APPROXIMATE)},
+        {"approximate gRPC", over_grpc(v1::RETRIEVE_MODE_APPROXIMATE)},
+        {"float32 full scan, 1 thread", full_scan(1)},
+        {absl::StrCat("float32 full scan, ", cores, " threads"), full_scan(cores)}};
+    // Every method's results are compared with exact mode's, which the tests prove equal to
+    // the reference scorer's: recall@k and the share of identical rankings (order included).
     std::vector<std::vector<uint64_t>> expected;
-    const Clock::time_point recall_start = Clock::now();
-    for (size_t i = 0; i < std::min(queries.size(), kRecallQueries); ++i) {
-      absl::StatusOr<std::vector<uint64_t>> ids = in_process(queries[i]);
+    for (const v1::RetrieveRequest& q : queries) {
+      absl::StatusOr<std::vector<uint64_t>> ids = in_process(v1::RETRIEVE_MODE_EXACT)(q);
       if (!ids.ok()) return ids.status();
       expected.push_back(*std::move(ids));
-      Progress(absl::StrCat("N=", n, ": reference results for recall ", i + 1));
-      if (Seconds(recall_start) > config.max_seconds_per_method) break;
     }
-    const size_t recall_queries = expected.size();
     for (const auto& [name, method] : methods) {
-      size_t hits = 0, wanted = 0;
-      for (size_t i = 0; i < recall_queries; ++i) {
+      // A slow method is compared on the first queries that fit in its time budget.
+      size_t hits = 0, wanted = 0, identical = 0, compared = 0;
+      const Clock::time_point compare_start = Clock::now();
+      for (size_t i = 0; i < queries.size(); ++i) {
         absl::StatusOr<std::vector<uint64_t>> ids = method(queries[i]);
         if (!ids.ok()) return ids.status();
         for (uint64_t id : expected[i]) {
           hits += std::find(ids->begin(), ids->end(), id) != ids->end();
         }
         wanted += expected[i].size();
+        identical += *ids == expected[i];
+        ++compared;
+        Progress(absl::StrCat("N=", n, " ", name, ": comparing results ", i + 1));
+        if (Seconds(compare_start) > config.max_seconds_per_method / 4) break;
       }
       absl::StatusOr<Timing> timing =
           Measure(method, queries, config, absl::StrCat("N=", n, " ", name));
@@ -266,6 +280,8 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       row.qps_1_thread = timing->qps_1;
       row.qps_2_threads = timing->qps_2;
       row.recall_at_k = wanted == 0 ? 1.0 : static_cast<double>(hits) / wanted;
+      row.identical_share = static_cast<double>(identical) / static_cast<double>(compared);
+      row.compared_queries = compared;
       row.ingest_events_per_s = ingest_rate;
       row.rss_bytes_per_event = rss_per_event;
       row.disk_bytes_per_event = disk_per_event;

@@ -28,7 +28,9 @@ struct BenchRow {
   size_t queries = 0;  ///< measured
   double p50_ms = 0, p95_ms = 0, p99_ms = 0;
   double qps_1_thread = 0, qps_2_threads = 0;
-  double recall_at_k = 1.0;  ///< against the reference scorer's result
+  double recall_at_k = 1.0;      ///< of exact mode's top k (exact mode equals the reference)
+  double identical_share = 1.0;  ///< queries ranked exactly as exact mode ranks them
+  size_t compared_queries = 0;   ///< queries the two figures above are taken over
   double ingest_events_per_s = 0;
   double rss_bytes_per_event = 0;
   double disk_bytes_per_event = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "ella/engine/image_descriptor.h"
 #include "ella/engine/text_embedder.h"
@@ -64,7 +65,7 @@ absl::StatusOr<FloatScanBaseline> FloatScanBaseline::Load(engine::Engine& engine
 }
 
 absl::StatusOr<std::vector<uint64_t>> FloatScanBaseline::Retrieve(
-    const engine::RetrievalQuery& query) const {
+    const engine::RetrievalQuery& query, size_t threads) const {
   std::vector<float> text_query, image_query;
   if (!query.text_embedding.empty()) {
     AppendNormalised(query.text_embedding, text_dim_, text_query);
@@ -84,30 +85,40 @@ absl::StatusOr<std::vector<uint64_t>> FloatScanBaseline::Retrieve(
   const bool use_rel = !text_query.empty() || !image_query.empty();
   const engine::RetrievalParams& p = query.params;
   std::vector<double> prox(n), rel(n), rec(n);
-  for (size_t i = 0; i < n; ++i) {
-    if (use_prox && has_location_[i]) {
-      const double dx = x_[i] - query.location->x, dy = y_[i] - query.location->y,
-                   dz = z_[i] - query.location->z;
-      prox[i] = 1.0 / (std::sqrt(dx * dx + dy * dy + dz * dz) + p.epsilon_m);
-    }
-    if (use_rel) {
-      float sum = 0;
-      int shared = 0;
-      if (!text_query.empty() && has_text_[i]) {
-        sum += Dot(text_query.data(), &text_[i * text_dim_], text_dim_);
-        ++shared;
+  const auto scan_range = [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      if (use_prox && has_location_[i]) {
+        const double dx = x_[i] - query.location->x, dy = y_[i] - query.location->y,
+                     dz = z_[i] - query.location->z;
+        prox[i] = 1.0 / (std::sqrt(dx * dx + dy * dy + dz * dz) + p.epsilon_m);
       }
-      if (!image_query.empty() && has_image_[i]) {
-        sum += Dot(image_query.data(), &image_[i * image_dim_], image_dim_);
-        ++shared;
+      if (use_rel) {
+        float sum = 0;
+        int shared = 0;
+        if (!text_query.empty() && has_text_[i]) {
+          sum += Dot(text_query.data(), &text_[i * text_dim_], text_dim_);
+          ++shared;
+        }
+        if (!image_query.empty() && has_image_[i]) {
+          sum += Dot(image_query.data(), &image_[i * image_dim_], image_dim_);
+          ++shared;
+        }
+        rel[i] = shared == 0 ? 0.0 : sum / shared;
       }
-      rel[i] = shared == 0 ? 0.0 : sum / shared;
+      const double hours =
+          std::max<double>(0.0, static_cast<double>(query.time - last_accessed_[i])) /
+          engine::kMicrosPerHour;
+      rec[i] = std::exp(-p.recency_decay_per_hour * hours);
     }
-    const double hours =
-        std::max<double>(0.0, static_cast<double>(query.time - last_accessed_[i])) /
-        engine::kMicrosPerHour;
-    rec[i] = std::exp(-p.recency_decay_per_hour * hours);
+  };
+  std::vector<std::thread> helpers;
+  const size_t per_thread = (n + threads - 1) / std::max<size_t>(1, threads);
+  for (size_t t = 1; t < threads; ++t) {
+    helpers.emplace_back(scan_range, std::min(n, t * per_thread),
+                         std::min(n, (t + 1) * per_thread));
   }
+  scan_range(0, std::min(n, per_thread));
+  for (std::thread& h : helpers) h.join();
   const auto normaliser = [](const std::vector<double>& v) {
     const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
     const double min = v.empty() ? 0 : *lo, max = v.empty() ? 0 : *hi;

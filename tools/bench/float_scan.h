@@ -17,8 +17,10 @@ class FloatScanBaseline {
   /// Copies every event of the agent out of the engine.
   static absl::StatusOr<FloatScanBaseline> Load(engine::Engine& engine, const std::string& agent);
 
-  /// Top-k ids by the paper's formula, with float32 dot products for relevance.
-  absl::StatusOr<std::vector<uint64_t>> Retrieve(const engine::RetrievalQuery& query) const;
+  /// Top-k ids by the paper's formula, with float32 dot products for relevance; the scan is
+  /// split over `threads` threads.
+  absl::StatusOr<std::vector<uint64_t>> Retrieve(const engine::RetrievalQuery& query,
+                                                 size_t threads = 1) const;
 
   size_t size() const { return ids_.size(); }
 

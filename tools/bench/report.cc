@@ -22,12 +22,14 @@ absl::Status Written(const std::ofstream& out, const std::string& path) {
 absl::Status WriteCsv(const std::vector<BenchRow>& rows, const std::string& path) {
   std::ofstream out(path);
   out << "n,method,queries,p50_ms,p95_ms,p99_ms,qps_1_thread,qps_2_threads,recall_at_k,"
-         "ingest_events_per_s,rss_bytes_per_event,disk_bytes_per_event,startup_ms\n";
+         "identical_share,compared_queries,ingest_events_per_s,rss_bytes_per_event,"
+         "disk_bytes_per_event,startup_ms\n";
   for (const BenchRow& r : rows) {
-    out << absl::StrFormat("%d,%s,%d,%.4f,%.4f,%.4f,%.1f,%.1f,%.4f,%.0f,%.1f,%.1f,%.1f\n", r.n,
-                           r.method, r.queries, r.p50_ms, r.p95_ms, r.p99_ms, r.qps_1_thread,
-                           r.qps_2_threads, r.recall_at_k, r.ingest_events_per_s,
-                           r.rss_bytes_per_event, r.disk_bytes_per_event, r.startup_ms);
+    out << absl::StrFormat("%d,%s,%d,%.4f,%.4f,%.4f,%.1f,%.1f,%.4f,%.4f,%d,%.0f,%.1f,%.1f,%.1f\n",
+                           r.n, r.method, r.queries, r.p50_ms, r.p95_ms, r.p99_ms, r.qps_1_thread,
+                           r.qps_2_threads, r.recall_at_k, r.identical_share, r.compared_queries,
+                           r.ingest_events_per_s, r.rss_bytes_per_event, r.disk_bytes_per_event,
+                           r.startup_ms);
   }
   return Written(out, path);
 }
@@ -37,13 +39,14 @@ absl::Status WriteMarkdown(const std::vector<BenchRow>& rows, const std::string&
   std::ofstream out(path);
   out << header << "\n\n"
       << "| N | method | p50 ms | p95 ms | p99 ms | QPS 1 thr | QPS 2 thr | recall@k | "
-         "ingest ev/s | RSS B/ev | disk B/ev | start-up ms |\n"
-      << "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "identical | ingest ev/s | RSS B/ev | disk B/ev | start-up ms |\n"
+      << "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const BenchRow& r : rows) {
     out << absl::StrFormat(
-        "| %d | %s | %.3f | %.3f | %.3f | %.0f | %.0f | %.3f | %.0f | %.0f | "
+        "| %d | %s | %.3f | %.3f | %.3f | %.0f | %.0f | %.3f | %.0f/%d | %.0f | %.0f | "
         "%.0f | %.1f |\n",
         r.n, r.method, r.p50_ms, r.p95_ms, r.p99_ms, r.qps_1_thread, r.qps_2_threads, r.recall_at_k,
+        r.identical_share * static_cast<double>(r.compared_queries), r.compared_queries,
         r.ingest_events_per_s, r.rss_bytes_per_event, r.disk_bytes_per_event, r.startup_ms);
   }
   return Written(out, path);
