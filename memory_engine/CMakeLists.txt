@@ -1,5 +1,6 @@
 add_library(ella_memory_engine
   src/agent_registry.cc
+  src/approximate_search.cc
   src/candidate_set.cc
   src/code_kernels.cc
   src/engine.cc

@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "agent_state.h"
+#include "approximate_search.h"
 #include "candidate_set.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/image_descriptor.h"
@@ -531,7 +532,10 @@ absl::Status EpisodicStore::RankIndexed(const AgentState& agent, const Retrieval
     return reader.ReadVectors(id, t, i, text_out, image_out);
   };
   SearchStats stats;
-  absl::StatusOr<Ranking> ranking = SearchExact(index, indexed, read, pool_.get(), &stats);
+  absl::StatusOr<Ranking> ranking =
+      query.mode == RetrievalMode::kApproximate
+          ? SearchApproximate(index, indexed, read, pool_.get(), &stats)
+          : SearchExact(index, indexed, read, pool_.get(), &stats);
   lock.unlock();
   if (!ranking.ok()) return ranking.status();
   result.candidates = stats.candidates;

@@ -114,17 +114,36 @@ void EventIndex::Append(Entry entry) {
   }
   const Vec3 at = entry.location.value_or(Vec3{});
   const uint8_t flags = kLive | (entry.location ? kHasLocation : 0);
-  const CodeSource text = entry.text_params
-                              ? CodeSource{&*entry.text_params, entry.text_codes.data()}
-                              : CodeSource{};
+  const CodeSource text =
+      entry.text_params ? CodeSource{&*entry.text_params, entry.text_codes.data()} : CodeSource{};
   const CodeSource image = entry.image_params
                                ? CodeSource{&*entry.image_params, entry.image_codes.data()}
                                : CodeSource{};
+  const size_t chunk = chunks_.size() - 1;
   AppendSlot(*chunks_.back(), text_layout_, image_layout_, entry.event_id, entry.created_at,
              entry.last_accessed_at, flags, at.x, at.y, at.z, Intern(entry.place),
              Intern(entry.kind), names, text, image);
   ++live_;
   ++slots_;
+  if (entry.location) IndexLocation(chunk, chunks_[chunk]->size() - 1);
+}
+
+void EventIndex::IndexLocation(size_t chunk, uint32_t slot) {
+  const Chunk& c = *chunks_[chunk];
+  const Vec3 p{c.x[slot], c.y[slot], c.z[slot]};
+  grid_[CellKey(CellCoordinate(p.x), CellCoordinate(p.y))].push_back(Global(chunk, slot));
+  if (!has_box_) {
+    box_min_ = box_max_ = p;
+    has_box_ = true;
+    return;
+  }
+  box_min_ = Vec3{std::min(box_min_.x, p.x), std::min(box_min_.y, p.y), std::min(box_min_.z, p.z)};
+  box_max_ = Vec3{std::max(box_max_.x, p.x), std::max(box_max_.y, p.y), std::max(box_max_.z, p.z)};
+}
+
+const std::vector<uint32_t>* EventIndex::Cell(int64_t cx, int64_t cy) const {
+  const auto it = grid_.find(CellKey(cx, cy));
+  return it == grid_.end() ? nullptr : &it->second;
 }
 
 std::optional<std::pair<size_t, uint32_t>> EventIndex::Find(uint64_t event_id) const {
@@ -158,6 +177,8 @@ bool EventIndex::Touch(uint64_t event_id, TimeMicros time) {
   Chunk& chunk = *chunks_[found->first];
   if (!(chunk.flags[found->second] & kLive)) return false;
   chunk.last_accessed_at[found->second] = time;
+  touched_.push_back(Global(found->first, found->second));
+  if (touched_.size() > kTouchedKept) touched_.pop_front();
   return true;
 }
 
@@ -166,6 +187,9 @@ void EventIndex::MaybeCompact() {
   if (dead < kChunkEvents / 4 || dead * 4 < slots_) return;
   std::vector<std::unique_ptr<Chunk>> old = std::move(chunks_);
   chunks_.clear();
+  grid_.clear();
+  touched_.clear();  // slot numbers change
+  has_box_ = false;
   for (const std::unique_ptr<Chunk>& from : old) {
     for (uint32_t s = 0; s < from->size(); ++s) {
       if (!(from->flags[s] & kLive)) continue;
@@ -179,6 +203,8 @@ void EventIndex::MaybeCompact() {
                  from->place[s], from->kind[s], names,
                  SourceOf(from->text, text_layout_, from->text_row[s]),
                  SourceOf(from->image, image_layout_, from->image_row[s]));
+      if (from->flags[s] & kHasLocation)
+        IndexLocation(chunks_.size() - 1, chunks_.back()->size() - 1);
     }
   }
   slots_ = live_;

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <shared_mutex>
@@ -105,6 +107,25 @@ class EventIndex {
 
   std::shared_mutex& mutex() const { return mu_; }
 
+  // ---- What approximate mode reads (also under the shared lock).
+  /// Grid cell edge for the spatial lookup, in metres.
+  static constexpr double kCellMetres = 8.0;
+  /// Slots are numbered chunk * kChunkEvents + slot.
+  static uint32_t Global(size_t chunk, uint32_t slot) {
+    return static_cast<uint32_t>(chunk) * kChunkEvents + slot;
+  }
+  static int64_t CellCoordinate(double metres) {
+    return static_cast<int64_t>(std::floor(metres / kCellMetres));
+  }
+  /// Slots (tombstones included) with a location in grid cell (cx, cy); null if none.
+  const std::vector<uint32_t>* Cell(int64_t cx, int64_t cy) const;
+  /// The bounding box of every location appended (deletes do not shrink it).
+  bool has_locations() const { return has_box_; }
+  const Vec3& box_min() const { return box_min_; }
+  const Vec3& box_max() const { return box_max_; }
+  /// The slots most recently touched by retrievals, newest last.
+  const std::deque<uint32_t>& recently_touched() const { return touched_; }
+
  private:
   static constexpr uint32_t kNoString = UINT32_MAX;
 
@@ -116,8 +137,18 @@ class EventIndex {
   CodeLayout text_layout_, image_layout_;
   std::vector<std::unique_ptr<Chunk>> chunks_;
   std::unordered_map<std::string, uint32_t> strings_;
+  void IndexLocation(size_t chunk, uint32_t slot);
+  static uint64_t CellKey(int64_t cx, int64_t cy) {
+    return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint32_t>(cy);
+  }
+
   uint64_t live_ = 0;
   uint64_t slots_ = 0;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> grid_;
+  bool has_box_ = false;
+  Vec3 box_min_, box_max_;
+  std::deque<uint32_t> touched_;  ///< at most kTouchedKept
+  static constexpr size_t kTouchedKept = 1024;
   mutable std::shared_mutex mu_;
 };
 

@@ -166,8 +166,7 @@ void Search::ScanChunk(size_t c) {
   part.Reset(chunk.size());
   const RetrievalParams& p = q_.params;
   const bool filtered = q_.filter.created.created_after || q_.filter.created.created_before ||
-                        q_.filter.filter_places || q_.filter.filter_kinds ||
-                        q_.filter.filter_names;
+                        q_.filter.filter_places || q_.filter.filter_kinds || q_.filter.filter_names;
   for (uint32_t s = 0; s < chunk.size(); ++s) {
     if (!(chunk.flags[s] & EventIndex::kLive)) continue;
     if (filtered && !EventIndex::Matches(q_.filter, chunk, s)) continue;
@@ -187,8 +186,8 @@ void Search::ScanChunk(size_t c) {
     }
   }
   for (uint32_t j = 0; j < n; ++j) {
-    const double rec = criteria::Recency(q_.time, chunk.last_accessed_at[part.slot[j]],
-                                         p.recency_decay_per_hour);
+    const double rec =
+        criteria::Recency(q_.time, chunk.last_accessed_at[part.slot[j]], p.recency_decay_per_hour);
     part.recency[j] = rec;
     part.recency_range.Add(rec);
   }

@@ -93,9 +93,9 @@ CodeQuery::CodeQuery(const CodeLayout& layout, std::span<const float> q)
 
 Bounds Level2Bounds(const CodeQuery& q, const CodeParams& p, const int8_t* codes) {
   if (p.norm == 0.0 || q.zero) return Bounds{0.0, 0.0};
-  const double dot = static_cast<double>(p.step) *
-                     kernels::FloatDot()(codes, q.values.data(),
-                                         static_cast<uint32_t>(q.values.size()));
+  const double dot =
+      static_cast<double>(p.step) *
+      kernels::FloatDot()(codes, q.values.data(), static_cast<uint32_t>(q.values.size()));
   // The float sum's rounding: at most factor * sum |c_i q'_i| <= factor * ||c|| * ||q'||.
   const double rounding = q.float_error_factor * p.step * p.codes_norm * q.norm;
   const double error = q.norm * p.error + rounding + ArithmeticSlack(q, p);

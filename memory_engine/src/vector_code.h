@@ -19,10 +19,10 @@ namespace ella::engine {
 
 /// Per-vector parameters of the codes.
 struct CodeParams {
-  float step = 0.0f;        ///< s: x_i ~ s * c_i
-  float codes_norm = 0.0f;  ///< >= ||c||
-  float error = 0.0f;       ///< >= ||x - s * c||
-  double norm = 0.0;        ///< ||x|| computed as the reference scorer does (0: cosine is 0)
+  float step = 0.0f;          ///< s: x_i ~ s * c_i
+  float codes_norm = 0.0f;    ///< >= ||c||
+  float error = 0.0f;         ///< >= ||x - s * c||
+  double norm = 0.0;          ///< ||x|| computed as the reference scorer does (0: cosine is 0)
   double inverse_norm = 0.0;  ///< 1 / norm (0 when norm is 0)
 };
 

@@ -36,6 +36,8 @@ ABSL_FLAG(uint64_t, max_image_bytes, kDefaultLimits.max_image_bytes,
 ABSL_FLAG(uint64_t, max_image_pixels, kDefaultLimits.max_image_pixels,
           "largest decoded image, width x height");
 ABSL_FLAG(uint64_t, block_cache_mb, 64, "RocksDB block cache in MiB");
+ABSL_FLAG(uint32_t, search_threads, 0,
+          "threads that work on one large retrieval, the calling one included; 0 = one per core");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error or off");
 
 int main(int argc, char** argv) {
@@ -73,6 +75,7 @@ int main(int argc, char** argv) {
   config.engine.data_dir = absl::GetFlag(FLAGS_data_dir);
   config.engine.sync_writes = absl::GetFlag(FLAGS_sync_writes);
   config.engine.block_cache_bytes = absl::GetFlag(FLAGS_block_cache_mb) << 20;
+  config.engine.search_threads = absl::GetFlag(FLAGS_search_threads);
   ella::engine::EngineLimits& limits = config.engine.limits;
   limits.max_events_per_batch = absl::GetFlag(FLAGS_max_events_per_batch);
   limits.max_top_k = absl::GetFlag(FLAGS_max_top_k);

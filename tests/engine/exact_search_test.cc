@@ -243,3 +243,58 @@ TEST_F(ExactSearchTest, FiltersNeverReturnFewerThanKWhenKCandidatesExist) {
 
 }  // namespace
 }  // namespace ella::engine
+
+namespace ella::engine {
+namespace {
+
+TEST_F(ExactSearchTest, ApproximateModeFindsMostOfTheExactTopK) {
+  AddEvents(6000);
+  size_t hits = 0, wanted = 0;
+  for (int i = 0; i < 100; ++i) {
+    RetrievalQuery q = RandomQuery();
+    q.filter = {};
+    q.location = centres_[Pick(kPlaces)];
+    q.top_k = 10;
+    q.mode = RetrievalMode::kExact;
+    absl::StatusOr<RetrievalResult> exact = engine_->episodic().Retrieve("ella", q);
+    q.mode = RetrievalMode::kApproximate;
+    absl::StatusOr<RetrievalResult> approximate = engine_->episodic().Retrieve("ella", q);
+    ASSERT_EQ(exact.status().code(), approximate.status().code());
+    if (!exact.ok()) continue;
+    ASSERT_EQ(approximate->results.size(), exact->results.size());
+    for (const ScoredEvent& e : exact->results) {
+      for (const ScoredEvent& a : approximate->results)
+        hits += a.event.event_id == e.event.event_id;
+    }
+    wanted += exact->results.size();
+  }
+  // The shortlist holds the events near the query and the recent ones: most of the top 10.
+  EXPECT_GE(static_cast<double>(hits), 0.8 * static_cast<double>(wanted));
+}
+
+TEST_F(ExactSearchTest, ApproximateModeWithoutLocationOrWithANarrowFilterIsExact) {
+  AddEvents(3000);
+  for (int i = 0; i < 30; ++i) {
+    RetrievalQuery q = RandomQuery();
+    if (i % 2 == 0) {
+      q.location.reset();
+    } else {
+      q.filter.created.created_after = now_ - 20 * 1000000;  // a handful of events
+      q.top_k = 50;
+    }
+    q.mode = RetrievalMode::kApproximate;
+    absl::StatusOr<RetrievalResult> approximate = engine_->episodic().Retrieve("ella", q);
+    q.mode = RetrievalMode::kReference;
+    absl::StatusOr<RetrievalResult> reference = engine_->episodic().Retrieve("ella", q);
+    ASSERT_EQ(reference.status().code(), approximate.status().code());
+    if (!reference.ok()) continue;
+    ASSERT_EQ(reference->results.size(), approximate->results.size()) << "query " << i;
+    for (size_t r = 0; r < reference->results.size(); ++r) {
+      EXPECT_EQ(reference->results[r].event.event_id, approximate->results[r].event.event_id);
+      EXPECT_DOUBLE_EQ(reference->results[r].score, approximate->results[r].score);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ella::engine

@@ -135,6 +135,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
   server::ServerConfig server_config;
   server_config.listen = "127.0.0.1:0";
   server_config.engine.data_dir = data_dir;
+  server_config.engine.search_threads = config.search_threads;
   server_config.engine.limits.max_events_per_batch = std::max<size_t>(1000, config.ingest_batch);
   auto start_server = [&]() { return server::MemoryServer::Start(server_config); };
   absl::StatusOr<std::unique_ptr<server::MemoryServer>> server = start_server();
@@ -234,7 +235,9 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
         return float_scan->Retrieve(*query, threads);
       };
     };
-    const size_t cores = std::max(1u, std::thread::hardware_concurrency());
+    const size_t cores = config.search_threads != 0
+                             ? config.search_threads
+                             : std::max<size_t>(1, std::thread::hardware_concurrency());
     const std::vector<std::pair<std::string, Method>> methods = {
         {"reference in-process", in_process(v1::RETRIEVE_MODE_REFERENCE)},
         {"exact in-process", in_process(v1::RETRIEVE_MODE_EXACT)},
@@ -252,6 +255,11 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       expected.push_back(*std::move(ids));
     }
     for (const auto& [name, method] : methods) {
+      if (!config.methods.empty() &&
+          std::none_of(config.methods.begin(), config.methods.end(),
+                       [&](const std::string& word) { return name.find(word) != name.npos; })) {
+        continue;
+      }
       // A slow method is compared on the first queries that fit in its time budget.
       size_t hits = 0, wanted = 0, identical = 0, compared = 0;
       const Clock::time_point compare_start = Clock::now();

@@ -21,18 +21,23 @@ constexpr char kUsage[] =
     "clustered at places, an event every few seconds of 9-hour days).\n\n"
     "Usage: ella-bench [--sizes 1000,10000,100000] [--queries 200] [--top-k 10] [--paper-dims]\n"
     "                  [--max-seconds 20] [--seed 1] [--out ella-bench-out] [--work-dir DIR]\n"
-    "                  [--quick]\n\n"
+    "                  [--methods exact,float] [--search-threads N] [--quick]\n\n"
     "  --sizes        N values (events in memory), grown in one store\n"
     "  --queries      measured queries per method and N (after 10 warm-up queries)\n"
     "  --paper-dims   1536-d text + 512-d image vectors from the client (the paper's models)\n"
     "                 instead of the server's built-in 384-d embedders\n"
     "  --max-seconds  stop measuring one method at one N after this long\n"
+    "  --methods      only the methods whose name contains one of these words (reference,\n"
+    "                 exact, approximate, gRPC, in-process, float32)\n"
+    "  --search-threads  the server's threads per retrieval (default: one per core); the\n"
+    "                 multi-threaded float32 scan uses as many\n"
     "  --quick        small sizes and few queries: proves the tool works in seconds\n"
     "  --out          folder for results.csv, results.md and latency.png\n";
 
 int Main(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
-  const OptionSpec spec{{"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir"},
+  const OptionSpec spec{{"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir",
+                         "methods", "search-threads"},
                         {"paper-dims", "quick", "help"}};
   absl::StatusOr<Args> args = Args::Parse(words, spec);
   if (!args.ok() || !args->positional().empty()) {
@@ -89,6 +94,16 @@ int Main(int argc, char** argv) {
   }
   config.paper_dims = args->Has("paper-dims");
   config.work_dir = args->Get("work-dir").value_or("");
+  if (std::optional<std::string> v = args->Get("search-threads")) {
+    absl::StatusOr<uint64_t> n = ParseUint(*v, "search-threads");
+    if (!n.ok() || *n == 0 || *n > 256) {
+      return fail(absl::InvalidArgumentError("--search-threads: 1..256"));
+    }
+    config.search_threads = *n;
+  }
+  if (std::optional<std::string> v = args->Get("methods")) {
+    config.methods = absl::StrSplit(*v, ',', absl::SkipEmpty());
+  }
   const std::string out = args->Get("out").value_or("ella-bench-out");
 
   spdlog::set_level(spdlog::level::warn);  // the in-process server's info lines would interleave
