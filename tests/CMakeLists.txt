@@ -55,3 +55,8 @@ add_test(NAME ella_bench_quick
   COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:ella-bench>
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ella-bench-quick -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bench_quick.cmake)
 set_tests_properties(ella_bench_quick PROPERTIES TIMEOUT 300)
+
+# The portable (non-SIMD) kernels through the same exactness tests.
+add_test(NAME exact_search_portable_kernels
+  COMMAND ella_engine_tests --gtest_filter=ExactSearchTest.*:VectorCodeTest.*)
+set_tests_properties(exact_search_portable_kernels PROPERTIES ENVIRONMENT ELLA_DISABLE_SIMD=1)

@@ -40,32 +40,59 @@ bool HasAvx2() {
   return has;
 }
 
+namespace {
+
+/// |c| times q with c's sign, summed in pairs: maddubs wants one unsigned operand. |values| <=
+/// 127, so a 16-bit pair sum is at most 32258 and never saturates.
+__attribute__((target("avx2"))) inline __m256i DotStep(__m256i acc, const int8_t* codes,
+                                                       __m256i q) {
+  const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(codes));
+  const __m256i pairs = _mm256_maddubs_epi16(_mm256_abs_epi8(c), _mm256_sign_epi8(q, c));
+  return _mm256_add_epi32(acc, _mm256_madd_epi16(pairs, _mm256_set1_epi16(1)));
+}
+
+__attribute__((target("avx2"))) inline int32_t Sum(__m256i acc) {
+  const __m128i sum4 = _mm_add_epi32(_mm256_castsi256_si128(acc), _mm256_extracti128_si256(acc, 1));
+  const __m128i sum2 = _mm_add_epi32(sum4, _mm_unpackhi_epi64(sum4, sum4));
+  return _mm_cvtsi128_si32(_mm_add_epi32(sum2, _mm_shuffle_epi32(sum2, 1)));
+}
+
+}  // namespace
+
 __attribute__((target("avx2"))) void Int8DotBatchAvx2(const int8_t* codes, size_t stride,
                                                       const uint32_t* rows, size_t count,
                                                       const int8_t* query, uint32_t padded_dim,
                                                       int32_t* out) {
-  const __m256i ones = _mm256_set1_epi16(1);
   const uint32_t blocks = padded_dim / kBlockDims;
-  for (size_t r = 0; r < count; ++r) {
-    const int8_t* v = codes + rows[r] * stride;
-    if (r + 2 < count) {
-      _mm_prefetch(reinterpret_cast<const char*>(codes + rows[r + 2] * stride), _MM_HINT_T0);
+  size_t r = 0;
+  // Four rows at a time share every query load and hide each other's latency.
+  for (; r + 4 <= count; r += 4) {
+    const int8_t* v0 = codes + rows[r] * stride;
+    const int8_t* v1 = codes + rows[r + 1] * stride;
+    const int8_t* v2 = codes + rows[r + 2] * stride;
+    const int8_t* v3 = codes + rows[r + 3] * stride;
+    __m256i a0 = _mm256_setzero_si256(), a1 = a0, a2 = a0, a3 = a0;
+    for (uint32_t b = 0; b < blocks; ++b) {
+      const size_t at = size_t{b} * kBlockDims;
+      const __m256i q = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(query + at));
+      a0 = DotStep(a0, v0 + at, q);
+      a1 = DotStep(a1, v1 + at, q);
+      a2 = DotStep(a2, v2 + at, q);
+      a3 = DotStep(a3, v3 + at, q);
     }
+    out[r] = Sum(a0);
+    out[r + 1] = Sum(a1);
+    out[r + 2] = Sum(a2);
+    out[r + 3] = Sum(a3);
+  }
+  for (; r < count; ++r) {
+    const int8_t* v = codes + rows[r] * stride;
     __m256i acc = _mm256_setzero_si256();
     for (uint32_t b = 0; b < blocks; ++b) {
-      const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + b * kBlockDims));
-      const __m256i q =
-          _mm256_loadu_si256(reinterpret_cast<const __m256i*>(query + b * kBlockDims));
-      // maddubs wants one unsigned operand: |c| times q with c's sign. |values| <= 127, so a
-      // 16-bit pair sum is at most 32258 and never saturates.
-      const __m256i pairs = _mm256_maddubs_epi16(_mm256_abs_epi8(c), _mm256_sign_epi8(q, c));
-      acc = _mm256_add_epi32(acc, _mm256_madd_epi16(pairs, ones));
+      const size_t at = size_t{b} * kBlockDims;
+      acc = DotStep(acc, v + at, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(query + at)));
     }
-    const __m128i sum4 =
-        _mm_add_epi32(_mm256_castsi256_si128(acc), _mm256_extracti128_si256(acc, 1));
-    const __m128i sum2 = _mm_add_epi32(sum4, _mm_unpackhi_epi64(sum4, sum4));
-    const __m128i sum1 = _mm_add_epi32(sum2, _mm_shuffle_epi32(sum2, 1));
-    out[r] = _mm_cvtsi128_si32(sum1);
+    out[r] = Sum(acc);
   }
 }
 

@@ -24,7 +24,9 @@ inline double Proximity(const Vec3& q, const Vec3& e, double epsilon_m) {
 inline double Recency(TimeMicros query_time, TimeMicros last_accessed_at, double decay_per_hour) {
   const double hours =
       std::max<double>(0.0, static_cast<double>(query_time - last_accessed_at)) / kMicrosPerHour;
-  return std::exp(-decay_per_hour * hours);
+  const double exponent = -decay_per_hour * hours;
+  // exp underflows to exactly +0 below -745.2; skipping the call changes no result.
+  return exponent < -746.0 ? 0.0 : std::exp(exponent);
 }
 
 /// Mean of the cosines over the modalities both sides have; 0 when they share none.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <queue>
 #include <unordered_map>
 
@@ -9,6 +10,10 @@
 
 namespace ella::engine {
 namespace {
+
+/// Below this many chunks a search runs on the calling thread alone: waking a helper costs
+/// more than it saves (about 30k events).
+constexpr uint32_t kMinChunksForHelpers = 8;
 
 /// Margin on score bounds for the rounding of their own arithmetic (scores are in [0, 1]).
 constexpr double kScoreSlack = 1e-12;
@@ -116,9 +121,29 @@ class Search {
   absl::StatusOr<double> RefineExact(Ref ref);
   absl::Status FindRelevanceExtremes();
   void ScoreBounds(Part& part, uint32_t j) const;
+  void ParallelFor(size_t count, const std::function<void(size_t)>& task) {
+    if (num_parts_ < kMinChunksForHelpers) {
+      for (size_t i = 0; i < count; ++i) task(i);
+    } else {
+      pool_->ParallelFor(count, task);
+    }
+  }
+  /// The candidates that satisfy `keep`, in part order, collected in parallel.
+  template <typename Keep>
+  std::vector<Ref> Collect(const Keep& keep) {
+    std::vector<std::vector<Ref>> found(num_parts_);
+    ForEachPart([&](Part& part, uint32_t pi) {
+      for (uint32_t j = 0; j < part.n; ++j) {
+        if (keep(part, j)) found[pi].push_back({pi, j});
+      }
+    });
+    std::vector<Ref> all;
+    for (const std::vector<Ref>& f : found) all.insert(all.end(), f.begin(), f.end());
+    return all;
+  }
   template <typename Fn>
   void ForEachPart(Fn&& fn) {
-    pool_->ParallelFor(num_parts_, [&](size_t i) { fn(parts_[i], static_cast<uint32_t>(i)); });
+    ParallelFor(num_parts_, [&](size_t i) { fn(parts_[i], static_cast<uint32_t>(i)); });
   }
 
   const EventIndex& index_;
@@ -262,13 +287,9 @@ absl::Status Search::FindRelevanceExtremes() {
     for (uint32_t pi = 0; pi < num_parts_; ++pi) {
       bound = want_max ? std::max(bound, parts_[pi].max_lo) : std::min(bound, parts_[pi].min_hi);
     }
-    std::vector<Ref> reach;
-    for (uint32_t pi = 0; pi < num_parts_; ++pi) {
-      const Part& part = parts_[pi];
-      for (uint32_t j = 0; j < part.n; ++j) {
-        if (want_max ? part.hi[j] >= bound : part.lo[j] <= bound) reach.push_back({pi, j});
-      }
-    }
+    const std::vector<Ref> reach = Collect([&](const Part& part, uint32_t j) {
+      return want_max ? part.hi[j] >= bound : part.lo[j] <= bound;
+    });
     for (Ref ref : reach) {
       RefineLevel2(ref);
       const Part& part = parts_[ref.part];
@@ -317,7 +338,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   // proximity and recency, and level-1 relevance brackets. The thread's scratch may hold more
   // parts, left from a larger agent: only the first num_parts_ belong to this search.
   if (parts_.size() < num_parts_) parts_.resize(num_parts_);
-  pool_->ParallelFor(num_parts_, [&](size_t c) { ScanChunk(c); });
+  ParallelFor(num_parts_, [&](size_t c) { ScanChunk(c); });
   uint64_t candidates = 0;
   for (uint32_t i = 0; i < num_parts_; ++i) {
     candidates += parts_[i].n;
@@ -350,13 +371,8 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
     part_threshold[pi] = kth.Value();
   });
   const double threshold = *std::max_element(part_threshold.begin(), part_threshold.end());
-  std::vector<Ref> survivors;
-  for (uint32_t pi = 0; pi < num_parts_; ++pi) {
-    const Part& part = parts_[pi];
-    for (uint32_t j = 0; j < part.n; ++j) {
-      if (part.score_hi[j] >= threshold) survivors.push_back({pi, j});
-    }
-  }
+  const std::vector<Ref> survivors =
+      Collect([&](const Part& part, uint32_t j) { return part.score_hi[j] >= threshold; });
   KthLargest narrowed(k);
   for (Ref ref : survivors) {
     if (combination_.relevance_used) RefineLevel2(ref);

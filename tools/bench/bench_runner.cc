@@ -129,6 +129,9 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
   if (config.work_dir.empty() && ::mkdtemp(work.data()) == nullptr) {
     return absl::InternalError("cannot create a temp dir");
   }
+  std::error_code ec;
+  std::filesystem::create_directories(work, ec);
+  if (ec) return absl::InvalidArgumentError(absl::StrCat("--work-dir ", work, ": ", ec.message()));
   const std::string data_dir = work + "/data";
   std::filesystem::remove_all(data_dir);
 

@@ -77,6 +77,18 @@ absl::Status Retrieve(const Args& args, CommandContext& ctx) {
     }
   }
   request.set_read_only(args.Has("read-only"));
+  if (std::optional<std::string> mode = args.Get("mode")) {
+    if (*mode == "exact") {
+      request.set_mode(v1::RETRIEVE_MODE_EXACT);
+    } else if (*mode == "approximate") {
+      request.set_mode(v1::RETRIEVE_MODE_APPROXIMATE);
+    } else if (*mode == "reference") {
+      request.set_mode(v1::RETRIEVE_MODE_REFERENCE);
+    } else {
+      return UsageError(
+          absl::StrCat("--mode: exact, approximate or reference, not \"", *mode, "\""));
+    }
+  }
 
   absl::StatusOr<v1::RetrieveResponse> response = ctx.client->Retrieve(request);
   if (!response.ok()) return response.status();
@@ -108,7 +120,8 @@ absl::Status Retrieve(const Args& args, CommandContext& ctx) {
                   Truncate(s.event().description(), kDescriptionColumnChars)});
   }
   table.Print(*ctx.out);
-  *ctx.out << stats.candidates() << " candidates, " << stats.elapsed_us() << " us on the server"
+  *ctx.out << stats.candidates() << " candidates, " << stats.rescored()
+           << " re-scored from full vectors, " << stats.elapsed_us() << " us on the server"
            << (request.read_only() ? " (read-only)" : "") << "; raw (normalised) criteria\n";
   return absl::OkStatus();
 }
@@ -119,10 +132,11 @@ std::vector<Command> RetrieveCommands() {
   return {{"retrieve",
            "AGENT_ID --time T [--text TEXT] [--image FILE] [--location X,Y,Z] [-k N] "
            "[--place P]... [--kind K]... [--name N]... [--after T] [--before T] "
-           "[--weights P,R,T] [--epsilon M] [--decay PER_HOUR] [--read-only]",
+           "[--weights P,R,T] [--epsilon M] [--decay PER_HOUR] [--mode exact|approximate|"
+           "reference] [--read-only]",
            "rank events by proximity, relevance and recency (the paper's formula)",
            {{"time", "text", "image", "location", "k", "weights", "epsilon", "decay", "place",
-             "kind", "name", "after", "before"},
+             "kind", "name", "after", "before", "mode"},
             {"read-only"}},
            Retrieve}};
 }
