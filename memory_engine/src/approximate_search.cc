@@ -132,19 +132,11 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
                           : 0.0;
     e.raw.recency = criteria::Recency(q.time, chunk.last_accessed_at[s], p.recency_decay_per_hour);
     if (combination.relevance_used) {
-      double sum = 0.0;
-      int shared = 0;
-      const auto add = [&](const std::optional<CodeQuery>& query, const EventIndex::Codes& codes,
-                           uint32_t row, const CodeLayout& layout) {
-        if (!query || row == EventIndex::kNoRow) return;
-        const Bounds b =
-            Level2Bounds(*query, codes.params[row], codes.codes.data() + row * layout.code_bytes());
-        sum += (b.lo + b.hi) / 2;
-        ++shared;
-      };
-      add(text, chunk.text, chunk.text_row[s], index.text_layout());
-      add(image, chunk.image, chunk.image_row[s], index.image_layout());
-      e.raw.relevance = shared == 0 ? 0.0 : sum / shared;
+      // The bracket's middle: within a few thousandths of the cosine.
+      const std::optional<Bounds> level2 =
+          Level2Relevance(index, slots[i] / EventIndex::kChunkEvents, s, text ? &*text : nullptr,
+                          image ? &*image : nullptr);
+      e.raw.relevance = level2 ? (level2->lo + level2->hi) / 2 : 0.0;
       ranges.relevance.Add(e.raw.relevance);
     }
     ranges.proximity.Add(e.raw.proximity);

@@ -520,13 +520,10 @@ absl::Status EpisodicStore::RankIndexed(const AgentState& agent, const Retrieval
   // The snapshot is taken under the index's shared lock: both show the same writes.
   std::shared_lock lock(index.mutex());
   EventReader reader(storage_, agent.internal_id);
-  IndexQuery indexed{query.time,
-                     query.location,
-                     text,
-                     image,
-                     query.top_k,
-                     query.params,
-                     index.Compile(query.filter)};
+  IndexQuery indexed;
+  static_cast<ScoringQuery&>(indexed) =
+      ScoringQuery{query.time, query.location, text, image, query.top_k, query.params};
+  indexed.filter = index.Compile(query.filter);
   const FullVectorReader read = [&](uint64_t id, bool t, bool i, std::vector<float>& text_out,
                                     std::vector<float>& image_out) {
     return reader.ReadVectors(id, t, i, text_out, image_out);

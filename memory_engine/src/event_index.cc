@@ -256,4 +256,24 @@ bool EventIndex::Matches(const CompiledFilter& f, const Chunk& chunk, uint32_t s
   return true;
 }
 
+std::optional<Bounds> Level2Relevance(const EventIndex& index, size_t chunk, uint32_t slot,
+                                      const CodeQuery* text, const CodeQuery* image) {
+  const EventIndex::Chunk& c = index.chunk(chunk);
+  Bounds sum;
+  int shared = 0;
+  const auto add = [&](const CodeQuery* query, const EventIndex::Codes& codes, uint32_t row,
+                       const CodeLayout& layout) {
+    if (query == nullptr || row == EventIndex::kNoRow) return;
+    const Bounds b =
+        Level2Bounds(*query, codes.params[row], codes.codes.data() + row * layout.code_bytes());
+    sum.lo += b.lo;
+    sum.hi += b.hi;
+    ++shared;
+  };
+  add(text, c.text, c.text_row[slot], index.text_layout());
+  add(image, c.image, c.image_row[slot], index.image_layout());
+  if (shared == 0) return std::nullopt;
+  return Bounds{sum.lo / shared, sum.hi / shared};
+}
+
 }  // namespace ella::engine

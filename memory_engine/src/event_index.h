@@ -152,4 +152,9 @@ class EventIndex {
   mutable std::shared_mutex mu_;
 };
 
+/// The mean of the level-2 cosine brackets over the modalities an event shares with the query
+/// (a null query: the query lacks that modality); nullopt when it shares none.
+std::optional<Bounds> Level2Relevance(const EventIndex& index, size_t chunk, uint32_t slot,
+                                      const CodeQuery* text, const CodeQuery* image);
+
 }  // namespace ella::engine

@@ -239,25 +239,12 @@ void Search::RefineLevel2(Ref ref) {
   level = 2;
   ++level2_count_;
   Part& part = parts_[ref.part];
-  const EventIndex::Chunk& chunk = index_.chunk(ref.part);
-  const uint32_t s = part.slot[ref.pos];
-  double lo = 0.0, hi = 0.0;
-  int shared = 0;
-  const auto add = [&](const std::optional<CodeQuery>& query, const EventIndex::Codes& codes,
-                       uint32_t row, const CodeLayout& layout) {
-    if (!query || row == EventIndex::kNoRow) return;
-    const Bounds b =
-        Level2Bounds(*query, codes.params[row], codes.codes.data() + row * layout.code_bytes());
-    lo += b.lo;
-    hi += b.hi;
-    ++shared;
-  };
-  add(text_, chunk.text, chunk.text_row[s], index_.text_layout());
-  add(image_, chunk.image, chunk.image_row[s], index_.image_layout());
-  if (shared == 0) return;
+  const std::optional<Bounds> level2 = Level2Relevance(
+      index_, ref.part, part.slot[ref.pos], text_ ? &*text_ : nullptr, image_ ? &*image_ : nullptr);
+  if (!level2) return;
   // Both brackets hold, so their intersection does.
-  part.lo[ref.pos] = std::max(part.lo[ref.pos], lo / shared);
-  part.hi[ref.pos] = std::min(part.hi[ref.pos], hi / shared);
+  part.lo[ref.pos] = std::max(part.lo[ref.pos], level2->lo);
+  part.hi[ref.pos] = std::min(part.hi[ref.pos], level2->hi);
 }
 
 absl::StatusOr<double> Search::RefineExact(Ref ref) {

@@ -12,14 +12,8 @@
 
 namespace ella::engine {
 
-/// A query against one agent's EventIndex.
-struct IndexQuery {
-  TimeMicros time = 0;
-  std::optional<Vec3> location;
-  std::span<const float> text_embedding;   ///< empty = no text content
-  std::span<const float> image_embedding;  ///< empty = no image content
-  uint32_t top_k = 10;
-  RetrievalParams params;
+/// A query against one agent's EventIndex: the scorer's query plus the filter.
+struct IndexQuery : ScoringQuery {
   EventIndex::CompiledFilter filter;
 };
 

@@ -35,24 +35,29 @@ std::vector<float> RandomVector(std::mt19937& rng, uint32_t dim, int shape) {
   return v;
 }
 
+/// Both brackets of cos(q, x), through the kernels the search uses.
+std::pair<Bounds, Bounds> Brackets(const CodeLayout& layout, const std::vector<float>& x,
+                                   const std::vector<float>& q) {
+  std::vector<int8_t> codes(layout.code_bytes());
+  const CodeParams params = EncodeVector(layout, x, codes.data());
+  const CodeQuery query(layout, q);
+  int32_t dot = 0;
+  const uint32_t row = 0;
+  kernels::Int8DotBatch()(codes.data(), layout.code_bytes(), &row, 1, query.quantized.data(),
+                          layout.padded_dim, &dot);
+  return {Level1Bounds(query, params, dot), Level2Bounds(query, params, codes.data())};
+}
+
 TEST(VectorCodeTest, BoundsContainTheReferenceCosine) {
   std::mt19937 rng(7);
   for (uint32_t dim : {1u, 16u, 48u, 64u, 100u, 384u, 1536u}) {
     const CodeLayout layout(dim);
     ASSERT_EQ(layout.padded_dim % kernels::kBlockDims, 0u);
-    std::vector<int8_t> codes(layout.code_bytes());
     for (int trial = 0; trial < 60; ++trial) {
       const std::vector<float> x = RandomVector(rng, dim, trial % 5);
       const std::vector<float> q = RandomVector(rng, dim, (trial / 5) % 5);
-      const CodeParams params = EncodeVector(layout, x, codes.data());
-      const CodeQuery query(layout, q);
-      int32_t dot = 0;
-      const uint32_t row = 0;
-      kernels::Int8DotBatch()(codes.data(), layout.code_bytes(), &row, 1, query.quantized.data(),
-                              layout.padded_dim, &dot);
       const double cosine = CosineSimilarity(q, x);
-      const Bounds level1 = Level1Bounds(query, params, dot);
-      const Bounds level2 = Level2Bounds(query, params, codes.data());
+      const auto [level1, level2] = Brackets(layout, x, q);
       EXPECT_LE(level1.lo, cosine) << "dim " << dim << " trial " << trial;
       EXPECT_GE(level1.hi, cosine) << "dim " << dim << " trial " << trial;
       EXPECT_LE(level2.lo, cosine) << "dim " << dim << " trial " << trial;
@@ -64,19 +69,9 @@ TEST(VectorCodeTest, BoundsContainTheReferenceCosine) {
 TEST(VectorCodeTest, BracketsAreNarrowForUnitGaussians) {
   std::mt19937 rng(11);
   const CodeLayout layout(1536);
-  std::vector<int8_t> codes(layout.code_bytes());
   double width1 = 0, width2 = 0;
   for (int trial = 0; trial < 20; ++trial) {
-    const std::vector<float> x = RandomVector(rng, 1536, 0);
-    const std::vector<float> q = RandomVector(rng, 1536, 0);
-    const CodeParams params = EncodeVector(layout, x, codes.data());
-    const CodeQuery query(layout, q);
-    int32_t dot = 0;
-    const uint32_t row = 0;
-    kernels::Int8DotBatch()(codes.data(), layout.code_bytes(), &row, 1, query.quantized.data(),
-                            layout.padded_dim, &dot);
-    const Bounds b1 = Level1Bounds(query, params, dot);
-    const Bounds b2 = Level2Bounds(query, params, codes.data());
+    const auto [b1, b2] = Brackets(layout, RandomVector(rng, 1536, 0), RandomVector(rng, 1536, 0));
     width1 += b1.hi - b1.lo;
     width2 += b2.hi - b2.lo;
   }
