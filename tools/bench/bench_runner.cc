@@ -57,6 +57,14 @@ double Percentile(std::vector<double> values, double p) {
   return values[index];
 }
 
+/// "label [#####-----] done/total" on one refreshed stderr line.
+std::string Bar(const std::string& label, size_t done, size_t total) {
+  constexpr size_t kWidth = 30;
+  const size_t filled = total == 0 ? kWidth : std::min(kWidth, done * kWidth / total);
+  return absl::StrCat(label, " [", std::string(filled, '#'), std::string(kWidth - filled, '-'),
+                      "] ", done, "/", total);
+}
+
 void Progress(const std::string& line) {
   std::fprintf(stderr, "\r\033[K%s", line.c_str());
   std::fflush(stderr);
@@ -84,7 +92,7 @@ absl::StatusOr<Timing> Measure(const Method& method,
     const Clock::time_point t = Clock::now();
     if (absl::Status s = method(queries[i]).status(); !s.ok()) return s;
     timing.latencies_ms.push_back(Seconds(t) * 1000);
-    if (i % 10 == 0) Progress(absl::StrCat(label, ": query ", i + 1, "/", queries.size()));
+    if (i % 10 == 0) Progress(Bar(label, i + 1, queries.size()));
     if (Seconds(start) > config.max_seconds_per_method) break;
   }
   timing.qps_1 = static_cast<double>(timing.latencies_ms.size()) / Seconds(start);
@@ -182,7 +190,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       if (!ids.ok()) return ids.status();
       stored += batch;
       if (stored % 10000 < batch) {
-        Progress(absl::StrCat("N=", n, ": ingest ", stored, "/", n));
+        Progress(Bar(absl::StrCat("N=", n, " ingest"), stored, n));
       }
     }
     const double ingest_rate = static_cast<double>(to_add) / ingest_seconds;
@@ -275,7 +283,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
         wanted += expected[i].size();
         identical += *ids == expected[i];
         ++compared;
-        Progress(absl::StrCat("N=", n, " ", name, ": comparing results ", i + 1));
+        Progress(Bar(absl::StrCat("N=", n, " ", name, " vs exact"), i + 1, queries.size()));
         if (Seconds(compare_start) > config.max_seconds_per_method / 4) break;
       }
       absl::StatusOr<Timing> timing =
