@@ -59,24 +59,47 @@ void AddNearest(const EventIndex& index, const Vec3& at, Shortlist& list) {
     for (int64_t dx = -r; dx <= r; ++dx) {
       for (int64_t dy = -r; dy <= r; ++dy) {
         if (std::max(std::abs(dx), std::abs(dy)) != r) continue;  // the ring only
-        if (const std::vector<uint32_t>* cell = index.Cell(cx + dx, cy + dy)) {
-          for (uint32_t g : *cell) list.Add(g);
+        if (const EventIndex::GridCell* cell = index.Cell(cx + dx, cy + dy)) {
+          for (uint32_t g : cell->slots) list.Add(g);
         }
       }
     }
   }
 }
 
-double Farthest(const EventIndex& index, const Vec3& at) {
-  double far = 0.0;
-  for (double x : {index.box_min().x, index.box_max().x}) {
-    for (double y : {index.box_min().y, index.box_max().y}) {
-      for (double z : {index.box_min().z, index.box_max().z}) {
-        far = std::max(far, std::hypot(x - at.x, y - at.y, z - at.z));
+/// The smallest proximity of any live event: the farthest one's, found cell by cell in
+/// decreasing order of the cells' farthest corners (0 when an event has no location).
+double MinimumProximity(const EventIndex& index, const Vec3& at, double epsilon_m) {
+  if (index.live_without_location() > 0) return 0.0;
+  const auto farthest_corner = [&](const EventIndex::GridCell& cell) {
+    const double dx = std::max(std::abs(cell.min.x - at.x), std::abs(cell.max.x - at.x));
+    const double dy = std::max(std::abs(cell.min.y - at.y), std::abs(cell.max.y - at.y));
+    const double dz = std::max(std::abs(cell.min.z - at.z), std::abs(cell.max.z - at.z));
+    return dx * dx + dy * dy + dz * dz;
+  };
+  std::vector<std::pair<double, const EventIndex::GridCell*>> cells;
+  cells.reserve(index.cells().size());
+  for (const auto& [key, cell] : index.cells()) cells.emplace_back(farthest_corner(cell), &cell);
+  std::sort(cells.begin(), cells.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  double farthest = -1.0;
+  std::optional<Vec3> where;
+  for (const auto& [bound, cell] : cells) {
+    if (bound <= farthest) break;
+    for (uint32_t g : cell->slots) {
+      const EventIndex::Chunk& chunk = index.chunk(g / EventIndex::kChunkEvents);
+      const uint32_t s = g % EventIndex::kChunkEvents;
+      if (!(chunk.flags[s] & EventIndex::kLive)) continue;
+      const Vec3 p{chunk.x[s], chunk.y[s], chunk.z[s]};
+      const double d =
+          (p.x - at.x) * (p.x - at.x) + (p.y - at.y) * (p.y - at.y) + (p.z - at.z) * (p.z - at.z);
+      if (d > farthest) {
+        farthest = d;
+        where = p;
       }
     }
   }
-  return far;
+  return where ? criteria::Proximity(at, *where, epsilon_m) : 0.0;
 }
 
 }  // namespace
@@ -142,8 +165,8 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
     ranges.proximity.Add(e.raw.proximity);
     ranges.recency.Add(e.raw.recency);
   }
-  // The farthest event is at most as far as the farthest corner of the bounding box.
-  ranges.proximity.Add(1.0 / (Farthest(index, *q.location) + p.epsilon_m));
+  // The nearest events are in the shortlist; the farthest one is found from the grid.
+  ranges.proximity.Add(MinimumProximity(index, *q.location, p.epsilon_m));
 
   const auto rank = [&](size_t keep) {
     for (Scored& e : scored) e.score = criteria::ScoreOf(p, combination, ranges, e.raw);

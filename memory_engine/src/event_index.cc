@@ -125,13 +125,21 @@ void EventIndex::Append(Entry entry) {
              Intern(entry.kind), names, text, image);
   ++live_;
   ++slots_;
-  if (entry.location) IndexLocation(chunk, chunks_[chunk]->size() - 1);
+  if (entry.location) {
+    IndexLocation(chunk, chunks_[chunk]->size() - 1);
+  } else {
+    ++live_without_location_;
+  }
 }
 
 void EventIndex::IndexLocation(size_t chunk, uint32_t slot) {
   const Chunk& c = *chunks_[chunk];
   const Vec3 p{c.x[slot], c.y[slot], c.z[slot]};
-  grid_[CellKey(CellCoordinate(p.x), CellCoordinate(p.y))].push_back(Global(chunk, slot));
+  GridCell& cell = grid_[CellKey(CellCoordinate(p.x), CellCoordinate(p.y))];
+  if (cell.slots.empty()) cell.min = cell.max = p;
+  cell.slots.push_back(Global(chunk, slot));
+  cell.min = Vec3{std::min(cell.min.x, p.x), std::min(cell.min.y, p.y), std::min(cell.min.z, p.z)};
+  cell.max = Vec3{std::max(cell.max.x, p.x), std::max(cell.max.y, p.y), std::max(cell.max.z, p.z)};
   if (!has_box_) {
     box_min_ = box_max_ = p;
     has_box_ = true;
@@ -141,7 +149,7 @@ void EventIndex::IndexLocation(size_t chunk, uint32_t slot) {
   box_max_ = Vec3{std::max(box_max_.x, p.x), std::max(box_max_.y, p.y), std::max(box_max_.z, p.z)};
 }
 
-const std::vector<uint32_t>* EventIndex::Cell(int64_t cx, int64_t cy) const {
+const EventIndex::GridCell* EventIndex::Cell(int64_t cx, int64_t cy) const {
   const auto it = grid_.find(CellKey(cx, cy));
   return it == grid_.end() ? nullptr : &it->second;
 }
@@ -166,6 +174,7 @@ bool EventIndex::Remove(uint64_t event_id) {
   uint8_t& flags = chunk.flags[found->second];
   if (!(flags & kLive)) return false;
   flags &= static_cast<uint8_t>(~kLive);
+  if (!(flags & kHasLocation)) --live_without_location_;
   --chunk.live;
   --live_;
   return true;

@@ -117,8 +117,16 @@ class EventIndex {
   static int64_t CellCoordinate(double metres) {
     return static_cast<int64_t>(std::floor(metres / kCellMetres));
   }
-  /// Slots (tombstones included) with a location in grid cell (cx, cy); null if none.
-  const std::vector<uint32_t>* Cell(int64_t cx, int64_t cy) const;
+  /// A grid cell: its slots with a location (tombstones included) and their bounding box.
+  struct GridCell {
+    std::vector<uint32_t> slots;
+    Vec3 min, max;
+  };
+  /// Grid cell (cx, cy); null if no event was ever located there.
+  const GridCell* Cell(int64_t cx, int64_t cy) const;
+  const std::unordered_map<uint64_t, GridCell>& cells() const { return grid_; }
+  /// Live events without a location (their proximity is 0).
+  uint64_t live_without_location() const { return live_without_location_; }
   /// The bounding box of every location appended (deletes do not shrink it).
   bool has_locations() const { return has_box_; }
   const Vec3& box_min() const { return box_min_; }
@@ -144,7 +152,8 @@ class EventIndex {
 
   uint64_t live_ = 0;
   uint64_t slots_ = 0;
-  std::unordered_map<uint64_t, std::vector<uint32_t>> grid_;
+  std::unordered_map<uint64_t, GridCell> grid_;
+  uint64_t live_without_location_ = 0;
   bool has_box_ = false;
   Vec3 box_min_, box_max_;
   std::deque<uint32_t> touched_;  ///< at most kTouchedKept
