@@ -180,18 +180,25 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
   rank(kRescoreFactor * q.top_k);
   uint64_t rescored = 0;
   if (combination.relevance_used) {
+    std::vector<Scored*> pending;
+    std::vector<VectorRequest> requests;
     for (Scored& e : scored) {
       const EventIndex::Chunk& chunk = index.chunk(e.global / EventIndex::kChunkEvents);
       const uint32_t s = e.global % EventIndex::kChunkEvents;
       const bool t = text && chunk.text_row[s] != EventIndex::kNoRow;
       const bool i = image && chunk.image_row[s] != EventIndex::kNoRow;
       if (!t && !i) continue;
-      std::vector<float> tv, iv;
-      if (absl::Status st = read_vectors(e.id, t, i, tv, iv); !st.ok()) return st;
-      e.raw.relevance = criteria::Relevance(q.text_embedding, tv, q.image_embedding, iv);
-      ranges.relevance.Add(e.raw.relevance);
-      ++rescored;
+      pending.push_back(&e);
+      requests.push_back(VectorRequest{e.id, t, i});
     }
+    std::vector<FullVectors> vectors;
+    if (absl::Status st = read_vectors(requests, vectors); !st.ok()) return st;
+    for (size_t i = 0; i < pending.size(); ++i) {
+      pending[i]->raw.relevance = criteria::Relevance(q.text_embedding, vectors[i].text,
+                                                      q.image_embedding, vectors[i].image);
+      ranges.relevance.Add(pending[i]->raw.relevance);
+    }
+    rescored = pending.size();
   }
   rank(q.top_k);
 

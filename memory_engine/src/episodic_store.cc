@@ -524,9 +524,9 @@ absl::Status EpisodicStore::RankIndexed(const AgentState& agent, const Retrieval
   static_cast<ScoringQuery&>(indexed) =
       ScoringQuery{query.time, query.location, text, image, query.top_k, query.params};
   indexed.filter = index.Compile(query.filter);
-  const FullVectorReader read = [&](uint64_t id, bool t, bool i, std::vector<float>& text_out,
-                                    std::vector<float>& image_out) {
-    return reader.ReadVectors(id, t, i, text_out, image_out);
+  const FullVectorReader read = [&](std::span<const VectorRequest> requests,
+                                    std::vector<FullVectors>& out) {
+    return reader.ReadVectors(requests, out);
   };
   SearchStats stats;
   absl::StatusOr<Ranking> ranking =

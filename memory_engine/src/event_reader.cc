@@ -1,5 +1,7 @@
 #include "event_reader.h"
 
+#include <tuple>
+
 #include "absl/strings/str_cat.h"
 #include "record_codec.h"
 
@@ -96,6 +98,43 @@ absl::Status EventReader::ReadVectors(uint64_t event_id, bool text, bool image,
     if (absl::Status s = ReadVector(event_id, keys::Modality::kText, text_out); !s.ok()) return s;
   }
   if (image) return ReadVector(event_id, keys::Modality::kImage, image_out);
+  return absl::OkStatus();
+}
+
+absl::Status EventReader::ReadVectors(std::span<const VectorRequest> requests,
+                                      std::vector<FullVectors>& out) const {
+  out.assign(requests.size(), FullVectors{});
+  std::vector<std::string> keys;
+  std::vector<std::vector<float>*> targets;
+  std::vector<uint64_t> owners;
+  for (size_t i = 0; i < requests.size(); ++i) {
+    const VectorRequest& r = requests[i];
+    for (const auto& [wanted, modality, target] :
+         {std::tuple{r.text, keys::Modality::kText, &out[i].text},
+          std::tuple{r.image, keys::Modality::kImage, &out[i].image}}) {
+      if (!wanted) continue;
+      keys.push_back(keys::VectorKey(agent_, r.event_id, modality));
+      targets.push_back(target);
+      owners.push_back(r.event_id);
+    }
+  }
+  if (keys.empty()) return absl::OkStatus();
+  const std::vector<rocksdb::Slice> slices(keys.begin(), keys.end());
+  std::vector<rocksdb::PinnableSlice> values(keys.size());
+  std::vector<rocksdb::Status> statuses(keys.size());
+  rocksdb::ReadOptions options;
+  options.snapshot = snapshot_;
+  storage_->db()->MultiGet(options, storage_->handle(Family::kVectors), keys.size(), slices.data(),
+                           values.data(), statuses.data());
+  for (size_t k = 0; k < keys.size(); ++k) {
+    if (!statuses[k].ok() && !statuses[k].IsNotFound()) {
+      return FromRocks(statuses[k], "reading vectors");
+    }
+    if (statuses[k].IsNotFound() ||
+        !DecodeVector(std::string_view(values[k].data(), values[k].size()), *targets[k])) {
+      return absl::DataLossError(absl::StrCat("missing or malformed vector of event ", owners[k]));
+    }
+  }
   return absl::OkStatus();
 }
 

@@ -5,7 +5,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "ella/engine/types.h"
@@ -14,6 +16,18 @@
 #include "rocks_storage.h"
 
 namespace ella::engine {
+
+/// One event whose stored embeddings a search needs.
+struct VectorRequest {
+  uint64_t event_id = 0;
+  bool text = false;
+  bool image = false;
+};
+
+/// The embeddings read for one VectorRequest (empty where not asked for).
+struct FullVectors {
+  std::vector<float> text, image;
+};
 
 /// Reads one agent's events from a single RocksDB snapshot, so a scan sees either all or none of
 /// any concurrent batch.
@@ -35,6 +49,10 @@ class EventReader {
   /// DATA_LOSS when a vector promised by the record is missing.
   absl::Status ReadVectors(uint64_t event_id, bool text, bool image, std::vector<float>& text_out,
                            std::vector<float>& image_out) const;
+
+  /// The stored embeddings of many events in one batched read; out[i] answers requests[i].
+  absl::Status ReadVectors(std::span<const VectorRequest> requests,
+                           std::vector<FullVectors>& out) const;
 
   /// What Scan passes per event: metadata and the last access time.
   struct ScanItem {

@@ -117,8 +117,9 @@ class Search {
               const CodeQuery& query, const CodeLayout& layout);
   /// Narrows a candidate's relevance bracket with level 2 (once).
   void RefineLevel2(Ref ref);
-  /// The exact relevance from the full vectors (once).
-  absl::StatusOr<double> RefineExact(Ref ref);
+  /// The exact relevances from the full vectors, read in one batch (once per candidate).
+  absl::Status RefineExact(const std::vector<Ref>& refs);
+  void SetExact(Ref ref, double value);
   absl::Status FindRelevanceExtremes();
   void ScoreBounds(Part& part, uint32_t j) const;
   void ParallelFor(size_t count, const std::function<void(size_t)>& task) {
@@ -247,23 +248,36 @@ void Search::RefineLevel2(Ref ref) {
   part.hi[ref.pos] = std::min(part.hi[ref.pos], level2->hi);
 }
 
-absl::StatusOr<double> Search::RefineExact(Ref ref) {
-  if (const auto it = exact_.find(ref.Key()); it != exact_.end()) return it->second;
-  Part& part = parts_[ref.part];
-  const EventIndex::Chunk& chunk = index_.chunk(ref.part);
-  const uint32_t s = part.slot[ref.pos];
-  const bool text = text_ && chunk.text_row[s] != EventIndex::kNoRow;
-  const bool image = image_ && chunk.image_row[s] != EventIndex::kNoRow;
-  double value = 0.0;
-  if (text || image) {
-    std::vector<float> t, i;
-    if (absl::Status st = read_(chunk.ids[s], text, image, t, i); !st.ok()) return st;
-    value = criteria::Relevance(q_.text_embedding, t, q_.image_embedding, i);
+absl::Status Search::RefineExact(const std::vector<Ref>& refs) {
+  std::vector<Ref> pending;
+  std::vector<VectorRequest> requests;
+  for (Ref ref : refs) {
+    if (exact_.contains(ref.Key())) continue;
+    const EventIndex::Chunk& chunk = index_.chunk(ref.part);
+    const uint32_t s = parts_[ref.part].slot[ref.pos];
+    const bool text = text_ && chunk.text_row[s] != EventIndex::kNoRow;
+    const bool image = image_ && chunk.image_row[s] != EventIndex::kNoRow;
+    if (!text && !image) {
+      SetExact(ref, 0.0);  // no modality in common
+      continue;
+    }
+    pending.push_back(ref);
+    requests.push_back(VectorRequest{chunk.ids[s], text, image});
   }
+  if (requests.empty()) return absl::OkStatus();
+  std::vector<FullVectors> vectors;
+  if (absl::Status s = read_(requests, vectors); !s.ok()) return s;
+  for (size_t i = 0; i < pending.size(); ++i) {
+    SetExact(pending[i], criteria::Relevance(q_.text_embedding, vectors[i].text, q_.image_embedding,
+                                             vectors[i].image));
+  }
+  return absl::OkStatus();
+}
+
+void Search::SetExact(Ref ref, double value) {
   exact_.emplace(ref.Key(), value);
   level_[ref.Key()] = 3;
-  part.lo[ref.pos] = part.hi[ref.pos] = value;
-  return value;
+  parts_[ref.part].lo[ref.pos] = parts_[ref.part].hi[ref.pos] = value;
 }
 
 absl::Status Search::FindRelevanceExtremes() {
@@ -282,13 +296,16 @@ absl::Status Search::FindRelevanceExtremes() {
       const Part& part = parts_[ref.part];
       bound = want_max ? std::max(bound, part.lo[ref.pos]) : std::min(bound, part.hi[ref.pos]);
     }
-    double extreme = want_max ? -INFINITY : INFINITY;
+    std::vector<Ref> still;
     for (Ref ref : reach) {
       const Part& part = parts_[ref.part];
-      if (want_max ? part.hi[ref.pos] < bound : part.lo[ref.pos] > bound) continue;
-      absl::StatusOr<double> exact = RefineExact(ref);
-      if (!exact.ok()) return exact.status();
-      extreme = want_max ? std::max(extreme, *exact) : std::min(extreme, *exact);
+      if (want_max ? part.hi[ref.pos] >= bound : part.lo[ref.pos] <= bound) still.push_back(ref);
+    }
+    if (absl::Status s = RefineExact(still); !s.ok()) return s;
+    double extreme = want_max ? -INFINITY : INFINITY;
+    for (Ref ref : still) {
+      const double exact = exact_.at(ref.Key());
+      extreme = want_max ? std::max(extreme, exact) : std::min(extreme, exact);
     }
     (want_max ? ranges_.relevance.max : ranges_.relevance.min) = extreme;
   }
@@ -372,19 +389,21 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
     criteria::Raw raw;
     double score = 0.0;
   };
-  std::vector<Finalist> finalists;
+  std::vector<Ref> reaching;
   for (Ref ref : survivors) {
+    if (parts_[ref.part].score_hi[ref.pos] >= threshold2) reaching.push_back(ref);
+  }
+  if (combination_.relevance_used) {
+    if (absl::Status s = RefineExact(reaching); !s.ok()) return s;
+  }
+  std::vector<Finalist> finalists;
+  for (Ref ref : reaching) {
     const Part& part = parts_[ref.part];
-    if (part.score_hi[ref.pos] < threshold2) continue;
     Finalist f;
     f.id = index_.chunk(ref.part).ids[part.slot[ref.pos]];
     if (combination_.proximity_used) f.raw.proximity = part.proximity[ref.pos];
     f.raw.recency = part.recency[ref.pos];
-    if (combination_.relevance_used) {
-      absl::StatusOr<double> exact = RefineExact(ref);
-      if (!exact.ok()) return exact.status();
-      f.raw.relevance = *exact;
-    }
+    if (combination_.relevance_used) f.raw.relevance = exact_.at(ref.Key());
     f.score = criteria::ScoreOf(p, combination_, ranges_, f.raw);
     finalists.push_back(f);
   }

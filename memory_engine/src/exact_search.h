@@ -8,6 +8,7 @@
 #include "absl/status/statusor.h"
 #include "ella/engine/retrieval.h"
 #include "event_index.h"
+#include "event_reader.h"
 #include "search_pool.h"
 
 namespace ella::engine {
@@ -17,11 +18,10 @@ struct IndexQuery : ScoringQuery {
   EventIndex::CompiledFilter filter;
 };
 
-/// Reads an event's full embeddings (from the search's RocksDB snapshot) for exact re-scoring;
-/// fills only the modalities asked for.
-using FullVectorReader =
-    std::function<absl::Status(uint64_t event_id, bool text, bool image,
-                               std::vector<float>& text_out, std::vector<float>& image_out)>;
+/// Reads events' full embeddings (from the search's RocksDB snapshot) for exact re-scoring,
+/// many per call; out[i] answers requests[i].
+using FullVectorReader = std::function<absl::Status(std::span<const VectorRequest> requests,
+                                                    std::vector<FullVectors>& out)>;
 
 /// How much work a search did, for RetrieveStats and the benchmark.
 struct SearchStats {
