@@ -219,19 +219,6 @@ void EventIndex::MaybeCompact() {
   slots_ = live_;
 }
 
-size_t EventIndex::MemoryBytes() const {
-  size_t bytes = 0;
-  for (const auto& c : chunks_) {
-    bytes +=
-        c->ids.capacity() * (3 * sizeof(uint64_t) + 3 * sizeof(double) + 1 + 4 * sizeof(uint32_t));
-    bytes += (c->names.capacity() + c->names_begin.capacity()) * sizeof(uint32_t);
-    for (const Codes* codes : {&c->text, &c->image}) {
-      bytes += codes->codes.capacity() + codes->params.capacity() * sizeof(CodeParams);
-    }
-  }
-  return bytes;
-}
-
 EventIndex::CompiledFilter EventIndex::Compile(const EventFilter& filter) const {
   CompiledFilter c;
   c.created = filter.created;

@@ -99,9 +99,7 @@ class EventIndex {
   const CodeLayout& image_layout() const { return image_layout_; }
   size_t chunk_count() const { return chunks_.size(); }
   const Chunk& chunk(size_t i) const { return *chunks_[i]; }
-  uint64_t live_events() const { return live_; }
   uint64_t slots() const { return slots_; }
-  size_t MemoryBytes() const;
   CompiledFilter Compile(const EventFilter& filter) const;
   static bool Matches(const CompiledFilter& filter, const Chunk& chunk, uint32_t slot);
 
