@@ -113,9 +113,7 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
   const RetrievalParams& p = q.params;
   const criteria::Combination combination =
       criteria::Combination::Of(p, true, !q.text_embedding.empty() || !q.image_embedding.empty());
-  if (!(combination.weight_sum > 0.0)) {
-    return absl::InvalidArgumentError("weights: every criterion present in the query has weight 0");
-  }
+  if (absl::Status s = combination.Check(); !s.ok()) return s;
 
   // The shortlist.
   Shortlist list(index, q.filter);

@@ -8,6 +8,7 @@
 #include <limits>
 #include <span>
 
+#include "absl/status/status.h"
 #include "ella/engine/retrieval.h"
 
 namespace ella::engine::criteria {
@@ -71,6 +72,12 @@ struct Combination {
     c.weight_sum = (proximity_used ? p.proximity_weight : 0.0) +
                    (relevance_used ? p.relevance_weight : 0.0) + p.recency_weight;
     return c;
+  }
+
+  /// INVALID_ARGUMENT when the mean has nothing to divide by.
+  absl::Status Check() const {
+    if (weight_sum > 0.0) return absl::OkStatus();
+    return absl::InvalidArgumentError("weights: every criterion present in the query has weight 0");
   }
 };
 

@@ -5,6 +5,7 @@
 #include <functional>
 #include <queue>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "criteria.h"
 
@@ -157,9 +158,8 @@ class Search {
   std::optional<CodeQuery> text_, image_;
   criteria::Ranges ranges_;
   std::optional<Linear> proximity_linear_, relevance_linear_, recency_linear_;
-  std::unordered_map<uint64_t, int> level_;  ///< 2: level-2 bracket, 3: exact
+  std::unordered_set<uint64_t> narrowed_;  ///< candidates whose level-2 codes were read
   std::unordered_map<uint64_t, double> exact_;
-  uint64_t level2_count_ = 0;
 };
 
 void Search::Level1(Part& part, const EventIndex::Codes& codes,
@@ -235,10 +235,8 @@ void Search::ScanChunk(size_t c) {
 }
 
 void Search::RefineLevel2(Ref ref) {
-  int& level = level_[ref.Key()];
-  if (level >= 2) return;
-  level = 2;
-  ++level2_count_;
+  // Once exact, or once narrowed, there is nothing left to narrow.
+  if (exact_.contains(ref.Key()) || !narrowed_.insert(ref.Key()).second) return;
   Part& part = parts_[ref.part];
   const std::optional<Bounds> level2 = Level2Relevance(
       index_, ref.part, part.slot[ref.pos], text_ ? &*text_ : nullptr, image_ ? &*image_ : nullptr);
@@ -276,7 +274,6 @@ absl::Status Search::RefineExact(const std::vector<Ref>& refs) {
 
 void Search::SetExact(Ref ref, double value) {
   exact_.emplace(ref.Key(), value);
-  level_[ref.Key()] = 3;
   parts_[ref.part].lo[ref.pos] = parts_[ref.part].hi[ref.pos] = value;
 }
 
@@ -330,9 +327,7 @@ void Search::ScoreBounds(Part& part, uint32_t j) const {
 
 absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   const RetrievalParams& p = q_.params;
-  if (!(combination_.weight_sum > 0.0)) {
-    return absl::InvalidArgumentError("weights: every criterion present in the query has weight 0");
-  }
+  if (absl::Status s = combination_.Check(); !s.ok()) return s;
   Ranking ranking;
   ranking.proximity_used = combination_.proximity_used;
   ranking.relevance_used = combination_.relevance_used;
@@ -417,7 +412,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
         0, criteria::MakeScored(finalists[r].id, p, combination_, ranges_, finalists[r].raw)});
   }
   if (stats) {
-    stats->level2 = level2_count_;
+    stats->level2 = narrowed_.size();
     stats->exact = exact_.size();
   }
   return ranking;

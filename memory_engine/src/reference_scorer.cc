@@ -26,9 +26,7 @@ absl::StatusOr<Ranking> ScoreReference(const ScoringQuery& query,
   const criteria::Combination combination =
       criteria::Combination::Of(p, query.location.has_value(),
                                 !query.text_embedding.empty() || !query.image_embedding.empty());
-  if (!(combination.weight_sum > 0.0)) {
-    return absl::InvalidArgumentError("weights: every criterion present in the query has weight 0");
-  }
+  if (absl::Status s = combination.Check(); !s.ok()) return s;
   Ranking ranking;
   ranking.proximity_used = combination.proximity_used;
   ranking.relevance_used = combination.relevance_used;
