@@ -1,4 +1,5 @@
 add_library(ella_memory_engine
+  src/access_tokens.cc
   src/agent_registry.cc
   src/approximate_search.cc
   src/candidate_set.cc
@@ -12,6 +13,7 @@ add_library(ella_memory_engine
   src/key_codec.cc
   src/record_codec.cc
   src/reference_scorer.cc
+  src/relevance_clusters.cc
   src/rocks_storage.cc
   src/search_pool.cc
   src/text_embedder.cc
@@ -27,7 +29,8 @@ target_include_directories(ella_memory_engine
 target_compile_options(ella_memory_engine PRIVATE ${ELLA_WARNINGS} -ffp-contract=off -fno-math-errno)
 target_link_libraries(ella_memory_engine
   PUBLIC absl::status absl::statusor absl::strings
-  PRIVATE ella_storage_proto RocksDB::rocksdb-shared OpenCVLite::OpenCVLite Threads::Threads)
+  PRIVATE ella_storage_proto RocksDB::rocksdb-shared OpenCVLite::OpenCVLite Threads::Threads
+    OpenSSL::Crypto)
 
 # Tests reach the internals (key codec, storage) through this interface target.
 add_library(ella_memory_engine_internal INTERFACE)

@@ -14,7 +14,7 @@ packages=(
   # image decoding and the built-in image descriptor
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   # common libraries
-  libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
+  libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl
   # tests
   libgtest-dev libgmock-dev
   # cross-language API test: a Python client generated from the unchanged proto

@@ -1,5 +1,7 @@
 add_library(ella_server
+  src/admin_service.cc
   src/agent_registry_service.cc
+  src/authorizer.cc
   src/episodic_memory_service.cc
   src/memory_server.cc
   src/proto_convert.cc

@@ -14,6 +14,7 @@ add_executable(ella_engine_tests
   engine/image_descriptor_test.cc
   engine/key_codec_test.cc
   engine/reference_scorer_test.cc
+  engine/relevance_clusters_test.cc
   engine/text_embedder_test.cc
   engine/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
@@ -22,6 +23,8 @@ target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella
 gtest_discover_tests(ella_engine_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(ella_server_tests
+  server/auth_test.cc
+  server/tls_test.cc
   server/proto_convert_test.cc
   server/server_integration_test.cc)
 target_compile_options(ella_server_tests PRIVATE ${ELLA_WARNINGS})

@@ -1,5 +1,6 @@
 # Command-line tools built on client/: ellactl now; ella-bench and the simulator later.
 add_library(ella_tools
+  ellactl/admin_commands.cc
   ellactl/agent_commands.cc
   ellactl/args.cc
   ellactl/event_commands.cc

@@ -2,7 +2,44 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <fstream>
+#include <sstream>
+
 namespace ella::client {
+namespace {
+
+absl::StatusOr<std::string> ReadPem(const std::string& path, const char* field) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::InvalidArgumentError(std::string(field) + ": cannot read " + path);
+  std::stringstream contents;
+  contents << in.rdbuf();
+  return contents.str();
+}
+
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> Credentials(const ClientConfig& c) {
+  if (!c.tls) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions options;
+  if (!c.tls_ca_file.empty()) {
+    absl::StatusOr<std::string> ca = ReadPem(c.tls_ca_file, "tls_ca_file");
+    if (!ca.ok()) return ca.status();
+    options.pem_root_certs = *ca;
+  }
+  if (c.tls_client_cert_file.empty() != c.tls_client_key_file.empty()) {
+    return absl::InvalidArgumentError(
+        "tls_client_cert_file and tls_client_key_file: both or neither");
+  }
+  if (!c.tls_client_cert_file.empty()) {
+    absl::StatusOr<std::string> cert = ReadPem(c.tls_client_cert_file, "tls_client_cert_file");
+    if (!cert.ok()) return cert.status();
+    absl::StatusOr<std::string> key = ReadPem(c.tls_client_key_file, "tls_client_key_file");
+    if (!key.ok()) return key.status();
+    options.pem_cert_chain = *cert;
+    options.pem_private_key = *key;
+  }
+  return grpc::SslCredentials(options);
+}
+
+}  // namespace
 
 absl::Status FromGrpcStatus(const grpc::Status& status) {
   if (status.ok()) return absl::OkStatus();
@@ -15,13 +52,20 @@ MemoryClient::MemoryClient(const ClientConfig& config) : config_(config) {
   const int max_bytes = static_cast<int>(std::min<size_t>(config.max_message_bytes, INT32_MAX));
   args.SetMaxReceiveMessageSize(max_bytes);
   args.SetMaxSendMessageSize(max_bytes);
-  channel_ = grpc::CreateCustomChannel(config.target, grpc::InsecureChannelCredentials(), args);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials = Credentials(config);
+  if (!credentials.ok()) {
+    setup_ = credentials.status();
+    credentials = grpc::InsecureChannelCredentials();  // never used: every call fails first
+  }
+  channel_ = grpc::CreateCustomChannel(config.target, *credentials, args);
   agents_ = v1::AgentRegistry::NewStub(channel_);
   episodic_ = v1::EpisodicMemory::NewStub(channel_);
+  admin_ = v1::Admin::NewStub(channel_);
 }
 
 void MemoryClient::PrepareContext(grpc::ClientContext& context) const {
   context.set_deadline(std::chrono::system_clock::now() + config_.deadline);
+  if (!config_.token.empty()) context.AddMetadata("authorization", "Bearer " + config_.token);
 }
 
 absl::Status MemoryClient::WaitForReady(std::chrono::milliseconds timeout) {
@@ -35,6 +79,7 @@ template <typename Stub, typename Request, typename Response>
 absl::StatusOr<Response> MemoryClient::Unary(
     Stub& stub, grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
     const Request& request) const {
+  if (!setup_.ok()) return setup_;
   grpc::ClientContext context;
   PrepareContext(context);
   Response response;
@@ -87,6 +132,7 @@ absl::StatusOr<v1::Event> MemoryClient::GetEvent(const std::string& agent_id, ui
 
 absl::Status MemoryClient::ListEvents(const v1::ListEventsRequest& request,
                                       const std::function<bool(const v1::Event&)>& on_event) {
+  if (!setup_.ok()) return setup_;
   grpc::ClientContext context;
   PrepareContext(context);
   std::unique_ptr<grpc::ClientReader<v1::Event>> reader = episodic_->ListEvents(&context, request);
@@ -130,6 +176,34 @@ absl::StatusOr<uint64_t> MemoryClient::DeleteEvents(const std::string& agent_id,
 
 absl::StatusOr<v1::RetrieveResponse> MemoryClient::Retrieve(const v1::RetrieveRequest& request) {
   return Unary(*episodic_, &v1::EpisodicMemory::Stub::Retrieve, request);
+}
+
+}  // namespace ella::client
+
+namespace ella::client {
+
+absl::StatusOr<v1::CreateTokenResponse> MemoryClient::CreateToken(
+    const v1::CreateTokenRequest& request) {
+  return Unary(*admin_, &v1::Admin::Stub::CreateToken, request);
+}
+
+absl::StatusOr<std::vector<v1::AccessToken>> MemoryClient::ListTokens() {
+  absl::StatusOr<v1::ListTokensResponse> response =
+      Unary(*admin_, &v1::Admin::Stub::ListTokens, v1::ListTokensRequest());
+  if (!response.ok()) return response.status();
+  return std::vector<v1::AccessToken>(response->tokens().begin(), response->tokens().end());
+}
+
+absl::Status MemoryClient::RevokeToken(const std::string& token_id) {
+  v1::RevokeTokenRequest request;
+  request.set_token_id(token_id);
+  return Unary(*admin_, &v1::Admin::Stub::RevokeToken, request).status();
+}
+
+absl::StatusOr<v1::CheckpointResponse> MemoryClient::Checkpoint(const std::string& out_dir) {
+  v1::CheckpointRequest request;
+  request.set_out_dir(out_dir);
+  return Unary(*admin_, &v1::Admin::Stub::Checkpoint, request);
 }
 
 }  // namespace ella::client

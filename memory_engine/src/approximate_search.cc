@@ -8,10 +8,14 @@
 namespace ella::engine {
 namespace {
 
-constexpr size_t kNearest = 4096;  ///< events gathered around the query location, at least
-constexpr size_t kRecent = 4096;   ///< most recently created events
-constexpr size_t kSample = 4096;   ///< even sample of the whole memory
+constexpr size_t kNearest = 4096;       ///< events gathered around the query location, at least
+constexpr size_t kRecent = 4096;        ///< most recently created events
+constexpr size_t kSample = 2048;        ///< even sample of the whole memory
+constexpr size_t kNearClusters = 4096;  ///< members of the clusters most similar to the query
+constexpr size_t kFarClusters = 2048;   ///< members of the least similar clusters
 constexpr size_t kRescoreFactor = 4;
+/// Below this many chunks the scoring pass stays on the calling thread (about 30k events).
+constexpr size_t kMinChunksForHelpers = 8;
 
 struct Scored {
   uint32_t global = 0;
@@ -20,31 +24,93 @@ struct Scored {
   uint64_t id = 0;
 };
 
+/// The shortlist as one bit per global slot: adding is cheap and duplicates vanish, and the
+/// scoring pass reads the chunks in order.
 class Shortlist {
  public:
-  Shortlist(const EventIndex& index, const EventIndex::CompiledFilter& filter)
-      : index_(index), filter_(filter) {}
+  explicit Shortlist(const EventIndex& index)
+      : words_per_chunk_(EventIndex::kChunkEvents / 64),
+        bits_(index.chunk_count() * words_per_chunk_, 0) {}
 
-  bool Add(uint32_t global) {
-    const EventIndex::Chunk& chunk = index_.chunk(global / EventIndex::kChunkEvents);
-    const uint32_t slot = global % EventIndex::kChunkEvents;
-    if (!(chunk.flags[slot] & EventIndex::kLive)) return false;
-    if (!EventIndex::Matches(filter_, chunk, slot)) return false;
-    slots_.push_back(global);
-    return true;
-  }
-  std::vector<uint32_t> Take() {
-    std::sort(slots_.begin(), slots_.end());
-    slots_.erase(std::unique(slots_.begin(), slots_.end()), slots_.end());
-    return std::move(slots_);
-  }
-  size_t size() const { return slots_.size(); }
+  void Add(uint32_t global) { bits_[global / 64] |= uint64_t{1} << (global % 64); }
+  /// The chunk's words (kChunkEvents bits).
+  const uint64_t* chunk_bits(size_t chunk) const { return &bits_[chunk * words_per_chunk_]; }
+  size_t words_per_chunk() const { return words_per_chunk_; }
 
  private:
-  const EventIndex& index_;
-  const EventIndex::CompiledFilter& filter_;
-  std::vector<uint32_t> slots_;
+  size_t words_per_chunk_;
+  std::vector<uint64_t> bits_;
 };
+
+/// What the scoring pass found in one chunk.
+struct ChunkResult {
+  std::vector<Scored> scored;
+  criteria::Ranges ranges;
+};
+
+/// Scores the shortlisted, live, matching events of one chunk: exact proximity and recency,
+/// and for relevance the middle of the level-1 bracket (within a few thousandths).
+void ScoreChunk(const EventIndex& index, size_t c, const Shortlist& list, const IndexQuery& q,
+                const criteria::Combination& combination, const CodeQuery* text,
+                const CodeQuery* image, ChunkResult& out) {
+  const EventIndex::Chunk& chunk = index.chunk(c);
+  const uint64_t* bits = list.chunk_bits(c);
+  std::vector<uint32_t> slots;
+  for (size_t w = 0; w < list.words_per_chunk(); ++w) {
+    for (uint64_t word = bits[w]; word != 0; word &= word - 1) {
+      const uint32_t s = static_cast<uint32_t>(w * 64 + static_cast<size_t>(__builtin_ctzll(word)));
+      if (s >= chunk.size() || !(chunk.flags[s] & EventIndex::kLive)) continue;
+      if (EventIndex::Matches(q.filter, chunk, s)) slots.push_back(s);
+    }
+  }
+  if (slots.empty()) return;
+  std::vector<double> relevance_sum(slots.size(), 0.0);
+  std::vector<uint8_t> shared(slots.size(), 0);
+  std::vector<uint32_t> rows, owners;
+  std::vector<int32_t> dots;
+  const auto add_relevance = [&](const CodeQuery* query, const EventIndex::Codes& codes,
+                                 const std::vector<uint32_t>& row_of, const CodeLayout& layout) {
+    if (query == nullptr) return;
+    rows.clear();
+    owners.clear();
+    for (size_t i = 0; i < slots.size(); ++i) {
+      if (row_of[slots[i]] == EventIndex::kNoRow) continue;
+      rows.push_back(row_of[slots[i]]);
+      owners.push_back(static_cast<uint32_t>(i));
+    }
+    dots.resize(rows.size());
+    kernels::Int8DotBatch()(codes.codes.data(), layout.code_bytes(), rows.data(), rows.size(),
+                            query->quantized.data(), layout.padded_dim, dots.data());
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const Bounds b = Level1Bounds(*query, codes.params[rows[i]], dots[i]);
+      relevance_sum[owners[i]] += (b.lo + b.hi) / 2;
+      ++shared[owners[i]];
+    }
+  };
+  if (combination.relevance_used) {
+    add_relevance(text, chunk.text, chunk.text_row, index.text_layout());
+    add_relevance(image, chunk.image, chunk.image_row, index.image_layout());
+  }
+  const RetrievalParams& p = q.params;
+  out.scored.resize(slots.size());
+  for (size_t i = 0; i < slots.size(); ++i) {
+    const uint32_t s = slots[i];
+    Scored& e = out.scored[i];
+    e.global = EventIndex::Global(c, s);
+    e.id = chunk.ids[s];
+    e.raw.proximity = (chunk.flags[s] & EventIndex::kHasLocation)
+                          ? criteria::Proximity(
+                                *q.location, Vec3{chunk.x[s], chunk.y[s], chunk.z[s]}, p.epsilon_m)
+                          : 0.0;
+    e.raw.recency = criteria::Recency(q.time, chunk.last_accessed_at[s], p.recency_decay_per_hour);
+    out.ranges.proximity.Add(e.raw.proximity);
+    out.ranges.recency.Add(e.raw.recency);
+    if (combination.relevance_used) {
+      e.raw.relevance = shared[i] == 0 ? 0.0 : relevance_sum[i] / shared[i];
+      out.ranges.relevance.Add(e.raw.relevance);
+    }
+  }
+}
 
 /// Events in grid rings around the query until at least kNearest are found or the rings cover
 /// every location.
@@ -54,13 +120,14 @@ void AddNearest(const EventIndex& index, const Vec3& at, Shortlist& list) {
                                   std::abs(EventIndex::CellCoordinate(index.box_max().x) - cx),
                                   std::abs(EventIndex::CellCoordinate(index.box_min().y) - cy),
                                   std::abs(EventIndex::CellCoordinate(index.box_max().y) - cy)});
-  const size_t before = list.size();
-  for (int64_t r = 0; r <= reach && list.size() - before < kNearest; ++r) {
+  size_t added = 0;
+  for (int64_t r = 0; r <= reach && added < kNearest; ++r) {
     for (int64_t dx = -r; dx <= r; ++dx) {
       for (int64_t dy = -r; dy <= r; ++dy) {
         if (std::max(std::abs(dx), std::abs(dy)) != r) continue;  // the ring only
         if (const EventIndex::GridCell* cell = index.Cell(cx + dx, cy + dy)) {
           for (uint32_t g : cell->slots) list.Add(g);
+          added += cell->slots.size();
         }
       }
     }
@@ -102,6 +169,13 @@ double MinimumProximity(const EventIndex& index, const Vec3& at, double epsilon_
   return where ? criteria::Proximity(at, *where, epsilon_m) : 0.0;
 }
 
+/// The members of the clusters the query probes in one modality.
+void AddClusters(const RelevanceClusters& clusters, const CodeQuery& query, Shortlist& list) {
+  for (uint32_t c : clusters.Probe(query, kNearClusters, kFarClusters)) {
+    for (uint32_t g : clusters.members(c)) list.Add(g);
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQuery& q,
@@ -116,15 +190,26 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
   if (absl::Status s = combination.Check(); !s.ok()) return s;
 
   // The shortlist.
-  Shortlist list(index, q.filter);
+  Shortlist list(index);
   AddNearest(index, *q.location, list);
   size_t recent = 0;
   for (size_t c = index.chunk_count(); c-- > 0 && recent < kRecent;) {
-    for (uint32_t s = index.chunk(c).size(); s-- > 0 && recent < kRecent;) {
-      recent += list.Add(EventIndex::Global(c, s));
+    const EventIndex::Chunk& chunk = index.chunk(c);
+    for (uint32_t s = chunk.size(); s-- > 0 && recent < kRecent;) {
+      list.Add(EventIndex::Global(c, s));
+      recent += (chunk.flags[s] & EventIndex::kLive) && EventIndex::Matches(q.filter, chunk, s);
     }
   }
   for (uint32_t g : index.recently_touched()) list.Add(g);
+  std::optional<CodeQuery> text, image;
+  if (!q.text_embedding.empty()) {
+    text.emplace(index.text_layout(), q.text_embedding);
+    AddClusters(index.text_clusters(), *text, list);
+  }
+  if (!q.image_embedding.empty()) {
+    image.emplace(index.image_layout(), q.image_embedding);
+    AddClusters(index.image_clusters(), *image, list);
+  }
   const uint64_t stride = std::max<uint64_t>(1, index.slots() / kSample);
   for (size_t c = 0; c < index.chunk_count(); ++c) {
     for (uint32_t s = static_cast<uint32_t>((c * EventIndex::kChunkEvents) % stride);
@@ -132,37 +217,29 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
       list.Add(EventIndex::Global(c, s));
     }
   }
-  const std::vector<uint32_t> slots = list.Take();
-  if (slots.size() < q.top_k) return SearchExact(index, q, read_vectors, pool, stats);
 
-  // Exact proximity and recency, level-2 relevance estimates, and the extremes they show.
-  std::optional<CodeQuery> text, image;
-  if (!q.text_embedding.empty()) text.emplace(index.text_layout(), q.text_embedding);
-  if (!q.image_embedding.empty()) image.emplace(index.image_layout(), q.image_embedding);
-  criteria::Ranges ranges;
-  std::vector<Scored> scored(slots.size());
-  for (size_t i = 0; i < slots.size(); ++i) {
-    const EventIndex::Chunk& chunk = index.chunk(slots[i] / EventIndex::kChunkEvents);
-    const uint32_t s = slots[i] % EventIndex::kChunkEvents;
-    Scored& e = scored[i];
-    e.global = slots[i];
-    e.id = chunk.ids[s];
-    e.raw.proximity = (chunk.flags[s] & EventIndex::kHasLocation)
-                          ? criteria::Proximity(
-                                *q.location, Vec3{chunk.x[s], chunk.y[s], chunk.z[s]}, p.epsilon_m)
-                          : 0.0;
-    e.raw.recency = criteria::Recency(q.time, chunk.last_accessed_at[s], p.recency_decay_per_hour);
-    if (combination.relevance_used) {
-      // The bracket's middle: within a few thousandths of the cosine.
-      const std::optional<Bounds> level2 =
-          Level2Relevance(index, slots[i] / EventIndex::kChunkEvents, s, text ? &*text : nullptr,
-                          image ? &*image : nullptr);
-      e.raw.relevance = level2 ? (level2->lo + level2->hi) / 2 : 0.0;
-      ranges.relevance.Add(e.raw.relevance);
-    }
-    ranges.proximity.Add(e.raw.proximity);
-    ranges.recency.Add(e.raw.recency);
+  // Exact proximity and recency, relevance estimates, and the extremes they show: chunk by
+  // chunk, on every core when the memory is large.
+  std::vector<ChunkResult> parts(index.chunk_count());
+  const auto score_chunk = [&](size_t c) {
+    ScoreChunk(index, c, list, q, combination, text ? &*text : nullptr, image ? &*image : nullptr,
+               parts[c]);
+  };
+  if (pool != nullptr && parts.size() >= kMinChunksForHelpers) {
+    pool->ParallelFor(parts.size(), score_chunk);
+  } else {
+    for (size_t c = 0; c < parts.size(); ++c) score_chunk(c);
   }
+  criteria::Ranges ranges;
+  std::vector<Scored> scored;
+  for (ChunkResult& part : parts) {
+    ranges.proximity.Merge(part.ranges.proximity);
+    ranges.recency.Merge(part.ranges.recency);
+    ranges.relevance.Merge(part.ranges.relevance);
+    scored.insert(scored.end(), part.scored.begin(), part.scored.end());
+  }
+  const size_t candidates = scored.size();
+  if (candidates < q.top_k) return SearchExact(index, q, read_vectors, pool, stats);
   // The nearest events are in the shortlist; the farthest one is found from the grid.
   ranges.proximity.Add(MinimumProximity(index, *q.location, p.epsilon_m));
 
@@ -208,7 +285,7 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
         RankedCandidate{0, criteria::MakeScored(e.id, p, combination, ranges, e.raw)});
   }
   if (stats) {
-    stats->candidates = slots.size();
+    stats->candidates = candidates;
     stats->exact = rescored;
   }
   return ranking;

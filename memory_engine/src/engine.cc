@@ -1,8 +1,12 @@
 #include "ella/engine/engine.h"
 
+#include <rocksdb/utilities/checkpoint.h>
+
 #include <algorithm>
+#include <filesystem>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "rocks_storage.h"
 
 namespace ella::engine {
@@ -10,6 +14,7 @@ namespace ella::engine {
 Engine::Engine(const Config& config) : config_(config) {}
 
 Engine::~Engine() {
+  tokens_.reset();
   episodic_.reset();
   agents_.reset();
   storage_.reset();  // flushes and syncs
@@ -27,6 +32,8 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   engine->agents_ =
       std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits);
   if (absl::Status s = engine->agents_->Load(); !s.ok()) return s;
+  engine->tokens_ = std::make_unique<AccessTokens>(engine->storage_.get());
+  if (absl::Status s = engine->tokens_->Load(); !s.ok()) return s;
   const size_t threads = config.search_threads != 0
                              ? config.search_threads
                              : std::max(1u, std::thread::hardware_concurrency());
@@ -37,5 +44,39 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
 }
 
 absl::Status Engine::Flush() { return storage_->FlushAndSync(); }
+
+absl::StatusOr<uint64_t> Engine::Checkpoint(const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  if (out_dir.empty()) return absl::InvalidArgumentError("out_dir: must not be empty");
+  std::error_code error;
+  const fs::path path = fs::absolute(out_dir, error);
+  if (error) return absl::InvalidArgumentError(absl::StrCat("out_dir: ", error.message()));
+  if (fs::exists(path, error)) {
+    return absl::AlreadyExistsError(absl::StrCat("out_dir: ", path.string(), " already exists"));
+  }
+  if (!fs::is_directory(path.parent_path(), error)) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("out_dir: parent directory ", path.parent_path().string(), " does not exist"));
+  }
+  rocksdb::Checkpoint* raw = nullptr;
+  if (absl::Status s = FromRocks(rocksdb::Checkpoint::Create(storage_->db(), &raw), "checkpoint");
+      !s.ok()) {
+    return s;
+  }
+  const std::unique_ptr<rocksdb::Checkpoint> checkpoint(raw);
+  // Flushes the memtables first, so the copy needs no WAL replay.
+  if (absl::Status s = FromRocks(checkpoint->CreateCheckpoint(path.string()),
+                                 absl::StrCat("checkpoint to ", path.string()));
+      !s.ok()) {
+    return s;
+  }
+  uint64_t bytes = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(path, error)) {
+    std::error_code size_error;
+    const uintmax_t size = entry.file_size(size_error);
+    if (!size_error) bytes += size;
+  }
+  return bytes;
+}
 
 }  // namespace ella::engine

@@ -194,6 +194,7 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
       entries[i] =
           index.MakeEntry(p.event_id, r.created_at_us(), p.last_accessed_at, location, r.place(),
                           r.kind(), {r.names().begin(), r.names().end()}, p.text, p.image);
+      index.AssignClusters(entries[i]);  // safe: this thread pool is all that runs
     });
     for (EventIndex::Entry& e : entries) index.Append(std::move(e));
     batch.clear();

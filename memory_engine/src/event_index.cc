@@ -18,17 +18,22 @@ bool Contains(const std::vector<uint32_t>& set, uint32_t v) {
 struct CodeSource {
   const CodeParams* params = nullptr;  ///< null: the event lacks the modality
   const int8_t* codes = nullptr;
+  uint32_t cluster = RelevanceClusters::kNone;
 };
 
-CodeSource SourceOf(const EventIndex::Codes& codes, const CodeLayout& layout, uint32_t row) {
+CodeSource SourceOf(const EventIndex::Codes& codes, const CodeLayout& layout, uint32_t row,
+                    uint32_t cluster) {
   if (row == EventIndex::kNoRow) return {};
-  return CodeSource{&codes.params[row], codes.codes.data() + row * layout.code_bytes()};
+  return CodeSource{&codes.params[row], codes.codes.data() + row * layout.code_bytes(), cluster};
 }
 
 }  // namespace
 
 EventIndex::EventIndex(uint32_t text_dim, uint32_t image_dim)
-    : text_layout_(text_dim), image_layout_(image_dim) {}
+    : text_layout_(text_dim),
+      image_layout_(image_dim),
+      text_clusters_(text_layout_),
+      image_clusters_(image_layout_) {}
 
 EventIndex::Entry EventIndex::MakeEntry(uint64_t event_id, TimeMicros created_at,
                                         TimeMicros last_accessed_at,
@@ -53,6 +58,11 @@ EventIndex::Entry EventIndex::MakeEntry(uint64_t event_id, TimeMicros created_at
     e.image_params = EncodeVector(image_layout_, image, e.image_codes.data());
   }
   return e;
+}
+
+void EventIndex::AssignClusters(Entry& entry) const {
+  if (entry.text_params) entry.text_cluster = text_clusters_.Nearest(entry.text_codes.data());
+  if (entry.image_params) entry.image_cluster = image_clusters_.Nearest(entry.image_codes.data());
 }
 
 uint32_t EventIndex::Intern(const std::string& s) {
@@ -86,7 +96,8 @@ void AppendSlot(EventIndex::Chunk& chunk, const CodeLayout& text_layout,
   chunk.names.insert(chunk.names.end(), names.begin(), names.end());
   chunk.names_begin.push_back(static_cast<uint32_t>(chunk.names.size()));
   const auto add = [&](EventIndex::Codes& codes, const CodeLayout& layout, const CodeSource& source,
-                       std::vector<uint32_t>& rows) {
+                       std::vector<uint32_t>& rows, std::vector<uint32_t>& clusters) {
+    clusters.push_back(source.cluster);
     if (source.params == nullptr) {
       rows.push_back(EventIndex::kNoRow);
       return;
@@ -95,8 +106,8 @@ void AppendSlot(EventIndex::Chunk& chunk, const CodeLayout& text_layout,
     codes.params.push_back(*source.params);
     codes.codes.insert(codes.codes.end(), source.codes, source.codes + layout.code_bytes());
   };
-  add(chunk.text, text_layout, text, chunk.text_row);
-  add(chunk.image, image_layout, image, chunk.image_row);
+  add(chunk.text, text_layout, text, chunk.text_row, chunk.text_cluster);
+  add(chunk.image, image_layout, image, chunk.image_row, chunk.image_cluster);
   if (flags & EventIndex::kLive) ++chunk.live;
 }
 
@@ -114,21 +125,70 @@ void EventIndex::Append(Entry entry) {
   }
   const Vec3 at = entry.location.value_or(Vec3{});
   const uint8_t flags = kLive | (entry.location ? kHasLocation : 0);
+  const auto source = [](const std::optional<CodeParams>& params, const std::vector<int8_t>& codes,
+                         uint32_t cluster, const RelevanceClusters& clusters) {
+    if (!params) return CodeSource{};
+    return CodeSource{
+        &*params, codes.data(),
+        cluster != RelevanceClusters::kNone ? cluster : clusters.Nearest(codes.data())};
+  };
   const CodeSource text =
-      entry.text_params ? CodeSource{&*entry.text_params, entry.text_codes.data()} : CodeSource{};
-  const CodeSource image = entry.image_params
-                               ? CodeSource{&*entry.image_params, entry.image_codes.data()}
-                               : CodeSource{};
+      source(entry.text_params, entry.text_codes, entry.text_cluster, text_clusters_);
+  const CodeSource image =
+      source(entry.image_params, entry.image_codes, entry.image_cluster, image_clusters_);
   const size_t chunk = chunks_.size() - 1;
   AppendSlot(*chunks_.back(), text_layout_, image_layout_, entry.event_id, entry.created_at,
              entry.last_accessed_at, flags, at.x, at.y, at.z, Intern(entry.place),
              Intern(entry.kind), names, text, image);
+  const uint32_t global = Global(chunk, chunks_[chunk]->size() - 1);
+  if (text.params) {
+    text_clusters_.AddMember(text.cluster, global);
+    ++text_rows_;
+    MaybeTrain(text_modality());
+  }
+  if (image.params) {
+    image_clusters_.AddMember(image.cluster, global);
+    ++image_rows_;
+    MaybeTrain(image_modality());
+  }
   ++live_;
   ++slots_;
   if (entry.location) {
     IndexLocation(chunk, chunks_[chunk]->size() - 1);
   } else {
     ++live_without_location_;
+  }
+}
+
+void EventIndex::MaybeTrain(const Modality& m) {
+  if (!m.clusters->TrainingDue(*m.rows)) return;
+  // An even sample of the rows, tombstones included (they still show where vectors lie).
+  const uint64_t wanted = std::min<uint64_t>(m.clusters->SampleSize(), *m.rows);
+  const uint64_t stride = std::max<uint64_t>(1, *m.rows / wanted);
+  std::vector<RelevanceClusters::SampleRow> sample;
+  uint64_t position = 0;
+  const size_t bytes = m.layout->code_bytes();
+  for (const std::unique_ptr<Chunk>& chunk : chunks_) {
+    const Codes& codes = (*chunk).*m.codes;
+    for (size_t row = 0; row < codes.params.size(); ++row, ++position) {
+      if (position % stride == 0 && sample.size() < wanted) {
+        sample.push_back({codes.codes.data() + row * bytes, &codes.params[row]});
+      }
+    }
+  }
+  m.clusters->Train(sample, *m.rows);
+  // Rows appended before the first training join its clusters now.
+  for (size_t c = 0; c < chunks_.size(); ++c) {
+    Chunk& chunk = *chunks_[c];
+    const Codes& codes = chunk.*m.codes;
+    std::vector<uint32_t>& clusters = chunk.*m.cluster;
+    const std::vector<uint32_t>& rows = chunk.*m.row;
+    for (uint32_t s = 0; s < chunk.size(); ++s) {
+      if (rows[s] == kNoRow || clusters[s] != RelevanceClusters::kNone) continue;
+      clusters[s] = m.clusters->Nearest(codes.codes.data() + rows[s] * bytes);
+      m.clusters->AddMember(clusters[s], Global(c, s));
+      if (!(chunk.flags[s] & kLive)) m.clusters->RemoveMember(clusters[s]);
+    }
   }
 }
 
@@ -175,6 +235,8 @@ bool EventIndex::Remove(uint64_t event_id) {
   if (!(flags & kLive)) return false;
   flags &= static_cast<uint8_t>(~kLive);
   if (!(flags & kHasLocation)) --live_without_location_;
+  text_clusters_.RemoveMember(chunk.text_cluster[found->second]);
+  image_clusters_.RemoveMember(chunk.image_cluster[found->second]);
   --chunk.live;
   --live_;
   return true;
@@ -198,6 +260,8 @@ void EventIndex::MaybeCompact() {
   chunks_.clear();
   grid_.clear();
   touched_.clear();  // slot numbers change
+  text_clusters_.ClearMembers();
+  image_clusters_.ClearMembers();
   has_box_ = false;
   for (const std::unique_ptr<Chunk>& from : old) {
     for (uint32_t s = 0; s < from->size(); ++s) {
@@ -210,8 +274,11 @@ void EventIndex::MaybeCompact() {
       AppendSlot(*chunks_.back(), text_layout_, image_layout_, from->ids[s], from->created_at[s],
                  from->last_accessed_at[s], from->flags[s], from->x[s], from->y[s], from->z[s],
                  from->place[s], from->kind[s], names,
-                 SourceOf(from->text, text_layout_, from->text_row[s]),
-                 SourceOf(from->image, image_layout_, from->image_row[s]));
+                 SourceOf(from->text, text_layout_, from->text_row[s], from->text_cluster[s]),
+                 SourceOf(from->image, image_layout_, from->image_row[s], from->image_cluster[s]));
+      const uint32_t global = Global(chunks_.size() - 1, chunks_.back()->size() - 1);
+      text_clusters_.AddMember(from->text_cluster[s], global);
+      image_clusters_.AddMember(from->image_cluster[s], global);
       if (from->flags[s] & kHasLocation)
         IndexLocation(chunks_.size() - 1, chunks_.back()->size() - 1);
     }

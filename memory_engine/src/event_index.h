@@ -13,6 +13,7 @@
 
 #include "ella/engine/retrieval.h"
 #include "ella/engine/types.h"
+#include "relevance_clusters.h"
 #include "vector_code.h"
 
 namespace ella::engine {
@@ -50,6 +51,7 @@ class EventIndex {
     std::vector<uint32_t> names_begin;  ///< names of slot i: names[names_begin[i], [i + 1])
     std::vector<uint32_t> names;
     std::vector<uint32_t> text_row, image_row;  ///< kNoRow when the event lacks the modality
+    std::vector<uint32_t> text_cluster, image_cluster;  ///< RelevanceClusters::kNone: none yet
     Codes text, image;
     uint32_t live = 0;
 
@@ -66,6 +68,8 @@ class EventIndex {
     std::vector<std::string> names;
     std::optional<CodeParams> text_params, image_params;
     std::vector<int8_t> text_codes, image_codes;
+    /// Relevance clusters chosen ahead of Append (AssignClusters); kNone: Append chooses.
+    uint32_t text_cluster = RelevanceClusters::kNone, image_cluster = RelevanceClusters::kNone;
   };
 
   /// A filter translated to interned ids; matches_nothing when a list names only unknown values.
@@ -83,6 +87,10 @@ class EventIndex {
                   const std::optional<Vec3>& location, std::string place, std::string kind,
                   std::vector<std::string> names, std::span<const float> text,
                   std::span<const float> image) const;
+
+  /// Chooses the entry's relevance clusters, so that Append need not: for a caller that holds
+  /// mutex() exclusively and runs this on several threads before appending (start-up).
+  void AssignClusters(Entry& entry) const;
 
   // ---- Writers: hold mutex() exclusively.
   /// Ids must be larger than every id appended before.
@@ -131,6 +139,9 @@ class EventIndex {
   const Vec3& box_max() const { return box_max_; }
   /// The slots most recently touched by retrievals, newest last.
   const std::deque<uint32_t>& recently_touched() const { return touched_; }
+  /// The inverted files over each modality's codes.
+  const RelevanceClusters& text_clusters() const { return text_clusters_; }
+  const RelevanceClusters& image_clusters() const { return image_clusters_; }
 
  private:
   static constexpr uint32_t kNoString = UINT32_MAX;
@@ -148,8 +159,31 @@ class EventIndex {
     return (static_cast<uint64_t>(cx) << 32) ^ static_cast<uint32_t>(cy);
   }
 
+  /// One modality's codes and clusters, as the clustering code reads them.
+  struct Modality {
+    Codes Chunk::*codes;
+    std::vector<uint32_t> Chunk::*row;
+    std::vector<uint32_t> Chunk::*cluster;
+    const CodeLayout* layout;
+    RelevanceClusters* clusters;
+    uint64_t* rows;
+  };
+  Modality text_modality() {
+    return {&Chunk::text,  &Chunk::text_row, &Chunk::text_cluster,
+            &text_layout_, &text_clusters_,  &text_rows_};
+  }
+  Modality image_modality() {
+    return {&Chunk::image,  &Chunk::image_row, &Chunk::image_cluster,
+            &image_layout_, &image_clusters_,  &image_rows_};
+  }
+  /// Trains a new generation of the modality's clusters when its rows have grown enough, and
+  /// gives rows that have no cluster yet (those before the first training) one.
+  void MaybeTrain(const Modality& m);
+
   uint64_t live_ = 0;
   uint64_t slots_ = 0;
+  RelevanceClusters text_clusters_, image_clusters_;
+  uint64_t text_rows_ = 0, image_rows_ = 0;  ///< rows ever appended, per modality
   std::unordered_map<uint64_t, GridCell> grid_;
   uint64_t live_without_location_ = 0;
   bool has_box_ = false;

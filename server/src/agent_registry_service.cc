@@ -1,24 +1,16 @@
 #include "agent_registry_service.h"
 
-#include <chrono>
-
 #include "ella/server/proto_convert.h"
 #include "reactor_util.h"
 
 namespace ella::server {
-namespace {
-
-engine::TimeMicros WallClockNow() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-}  // namespace
 
 grpc::ServerUnaryReactor* AgentRegistryService::CreateAgent(grpc::CallbackServerContext* context,
                                                             const v1::CreateAgentRequest* request,
                                                             v1::Agent* response) {
+  if (absl::Status s = auth_->CheckAdmin(*context); !s.ok()) {
+    return FinishUnary(context, "CreateAgent", s);
+  }
   absl::StatusOr<engine::AgentInfo> info =
       engine_->agents().Create(FromProto(*request), WallClockNow());
   if (info.ok()) {
@@ -31,6 +23,9 @@ grpc::ServerUnaryReactor* AgentRegistryService::CreateAgent(grpc::CallbackServer
 grpc::ServerUnaryReactor* AgentRegistryService::GetAgent(grpc::CallbackServerContext* context,
                                                          const v1::GetAgentRequest* request,
                                                          v1::Agent* response) {
+  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), false); !s.ok()) {
+    return FinishUnary(context, "GetAgent", s);
+  }
   absl::StatusOr<engine::AgentInfo> info = engine_->agents().Get(request->agent_id());
   if (info.ok()) ToProto(*info, *response);
   return FinishUnary(context, "GetAgent", info.status());
@@ -39,7 +34,11 @@ grpc::ServerUnaryReactor* AgentRegistryService::GetAgent(grpc::CallbackServerCon
 grpc::ServerUnaryReactor* AgentRegistryService::ListAgents(grpc::CallbackServerContext* context,
                                                            const v1::ListAgentsRequest* /*request*/,
                                                            v1::ListAgentsResponse* response) {
+  absl::StatusOr<std::optional<engine::AccessToken>> caller = auth_->Caller(*context);
+  if (!caller.ok()) return FinishUnary(context, "ListAgents", caller.status());
   for (const engine::AgentInfo& info : engine_->agents().List()) {
+    // Each caller sees only the agents its token reaches.
+    if (caller->has_value() && !engine::CanSeeAgent(**caller, info.agent_id)) continue;
     ToProto(info, *response->add_agents());
   }
   return FinishUnary(context, "ListAgents", absl::OkStatus());
@@ -48,6 +47,9 @@ grpc::ServerUnaryReactor* AgentRegistryService::ListAgents(grpc::CallbackServerC
 grpc::ServerUnaryReactor* AgentRegistryService::DeleteAgent(grpc::CallbackServerContext* context,
                                                             const v1::DeleteAgentRequest* request,
                                                             v1::DeleteAgentResponse* /*response*/) {
+  if (absl::Status s = auth_->CheckAdmin(*context); !s.ok()) {
+    return FinishUnary(context, "DeleteAgent", s);
+  }
   absl::Status status = engine_->agents().Delete(request->agent_id());
   if (status.ok()) spdlog::info("deleted agent \"{}\"", request->agent_id());
   return FinishUnary(context, "DeleteAgent", status);

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "authorizer.h"
 #include "ella/engine/engine.h"
 #include "ella/memory/v1/agent_registry.grpc.pb.h"
 
@@ -8,7 +9,9 @@ namespace ella::server {
 /// ella.memory.v1.AgentRegistry: translates and delegates to engine::AgentRegistry.
 class AgentRegistryService final : public ella::memory::v1::AgentRegistry::CallbackService {
  public:
-  explicit AgentRegistryService(engine::Engine* engine) : engine_(engine) {}
+  /// Creating and deleting agents needs an admin token; reading one needs access to it.
+  AgentRegistryService(engine::Engine* engine, const Authorizer* auth)
+      : engine_(engine), auth_(auth) {}
 
   grpc::ServerUnaryReactor* CreateAgent(grpc::CallbackServerContext* context,
                                         const ella::memory::v1::CreateAgentRequest* request,
@@ -25,6 +28,7 @@ class AgentRegistryService final : public ella::memory::v1::AgentRegistry::Callb
 
  private:
   engine::Engine* engine_;
+  const Authorizer* auth_;
 };
 
 }  // namespace ella::server

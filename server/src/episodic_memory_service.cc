@@ -14,8 +14,14 @@ constexpr size_t kListPageEvents = 256;
 /// Streams one ListEvents call page by page; deletes itself when gRPC is done with it.
 class ListEventsReactor final : public grpc::ServerWriteReactor<v1::Event> {
  public:
-  ListEventsReactor(engine::EpisodicStore* store, const v1::ListEventsRequest& request)
+  /// Finishes at once with `access` when that is not OK (the caller may not read the agent).
+  ListEventsReactor(engine::EpisodicStore* store, const v1::ListEventsRequest& request,
+                    const absl::Status& access)
       : store_(store), agent_id_(request.agent_id()), remaining_(request.limit()) {
+    if (!access.ok()) {
+      Finish(ToGrpcStatus(access));
+      return;
+    }
     absl::StatusOr<engine::TimeRange> range = FromProto(request);
     if (!range.ok()) {
       Finish(ToGrpcStatus(range.status()));
@@ -86,6 +92,9 @@ class ListEventsReactor final : public grpc::ServerWriteReactor<v1::Event> {
 grpc::ServerUnaryReactor* EpisodicMemoryService::AddEvents(grpc::CallbackServerContext* context,
                                                            const v1::AddEventsRequest* request,
                                                            v1::AddEventsResponse* response) {
+  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), true); !s.ok()) {
+    return FinishUnary(context, "AddEvents", s);
+  }
   std::vector<engine::Event> events;
   events.reserve(static_cast<size_t>(request->events_size()));
   for (int i = 0; i < request->events_size(); ++i) {
@@ -103,6 +112,9 @@ grpc::ServerUnaryReactor* EpisodicMemoryService::AddEvents(grpc::CallbackServerC
 grpc::ServerUnaryReactor* EpisodicMemoryService::GetEvent(grpc::CallbackServerContext* context,
                                                           const v1::GetEventRequest* request,
                                                           v1::Event* response) {
+  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), false); !s.ok()) {
+    return FinishUnary(context, "GetEvent", s);
+  }
   absl::StatusOr<engine::Event> event =
       engine_->episodic().GetEvent(request->agent_id(), request->event_id());
   if (event.ok()) ToProto(*event, *response);
@@ -110,13 +122,17 @@ grpc::ServerUnaryReactor* EpisodicMemoryService::GetEvent(grpc::CallbackServerCo
 }
 
 grpc::ServerWriteReactor<v1::Event>* EpisodicMemoryService::ListEvents(
-    grpc::CallbackServerContext* /*context*/, const v1::ListEventsRequest* request) {
-  return new ListEventsReactor(&engine_->episodic(), *request);
+    grpc::CallbackServerContext* context, const v1::ListEventsRequest* request) {
+  return new ListEventsReactor(&engine_->episodic(), *request,
+                               auth_->CheckAgent(*context, request->agent_id(), false));
 }
 
 grpc::ServerUnaryReactor* EpisodicMemoryService::DeleteEvents(
     grpc::CallbackServerContext* context, const v1::DeleteEventsRequest* request,
     v1::DeleteEventsResponse* response) {
+  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), true); !s.ok()) {
+    return FinishUnary(context, "DeleteEvents", s);
+  }
   const std::vector<uint64_t> ids(request->event_ids().begin(), request->event_ids().end());
   absl::StatusOr<uint64_t> deleted = engine_->episodic().DeleteEvents(request->agent_id(), ids);
   if (deleted.ok()) response->set_deleted(*deleted);
@@ -126,6 +142,11 @@ grpc::ServerUnaryReactor* EpisodicMemoryService::DeleteEvents(
 grpc::ServerUnaryReactor* EpisodicMemoryService::Retrieve(grpc::CallbackServerContext* context,
                                                           const v1::RetrieveRequest* request,
                                                           v1::RetrieveResponse* response) {
+  // A retrieval that records last-access times writes.
+  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), !request->read_only());
+      !s.ok()) {
+    return FinishUnary(context, "Retrieve", s);
+  }
   absl::StatusOr<engine::RetrievalQuery> query = FromProto(*request);
   if (!query.ok()) return FinishUnary(context, "Retrieve", query.status());
   absl::StatusOr<engine::RetrievalResult> result =

@@ -1,5 +1,6 @@
 #pragma once
 
+#include "authorizer.h"
 #include "ella/engine/engine.h"
 #include "ella/memory/v1/episodic_memory.grpc.pb.h"
 
@@ -8,7 +9,8 @@ namespace ella::server {
 /// ella.memory.v1.EpisodicMemory: translates and delegates to engine::EpisodicStore.
 class EpisodicMemoryService final : public ella::memory::v1::EpisodicMemory::CallbackService {
  public:
-  explicit EpisodicMemoryService(engine::Engine* engine) : engine_(engine) {}
+  EpisodicMemoryService(engine::Engine* engine, const Authorizer* auth)
+      : engine_(engine), auth_(auth) {}
 
   grpc::ServerUnaryReactor* AddEvents(grpc::CallbackServerContext* context,
                                       const ella::memory::v1::AddEventsRequest* request,
@@ -28,6 +30,7 @@ class EpisodicMemoryService final : public ella::memory::v1::EpisodicMemory::Cal
 
  private:
   engine::Engine* engine_;
+  const Authorizer* auth_;
 };
 
 }  // namespace ella::server

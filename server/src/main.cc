@@ -39,6 +39,17 @@ ABSL_FLAG(uint64_t, block_cache_mb, 64, "RocksDB block cache in MiB");
 ABSL_FLAG(uint32_t, search_threads, 0,
           "threads that work on one large retrieval, the calling one included; 0 = one per core");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error or off");
+ABSL_FLAG(bool, auth, false,
+          "require a bearer token on every call; the first start creates an admin token in "
+          "--admin_token_file");
+ABSL_FLAG(bool, allow_unauthenticated_remote, false,
+          "serve a non-loopback address without --auth (refused otherwise)");
+ABSL_FLAG(std::string, admin_token_file, "",
+          "where the first admin token's secret is written (default <data_dir>/admin-token)");
+ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain: serve TLS (with --tls_key)");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls_cert");
+ABSL_FLAG(std::string, tls_client_ca, "",
+          "PEM CA certificates: clients must present a certificate signed by one");
 
 int main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
@@ -76,6 +87,12 @@ int main(int argc, char** argv) {
   config.engine.sync_writes = absl::GetFlag(FLAGS_sync_writes);
   config.engine.block_cache_bytes = absl::GetFlag(FLAGS_block_cache_mb) << 20;
   config.engine.search_threads = absl::GetFlag(FLAGS_search_threads);
+  config.auth = absl::GetFlag(FLAGS_auth);
+  config.allow_unauthenticated_remote = absl::GetFlag(FLAGS_allow_unauthenticated_remote);
+  config.admin_token_file = absl::GetFlag(FLAGS_admin_token_file);
+  config.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
+  config.tls_key_file = absl::GetFlag(FLAGS_tls_key);
+  config.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
   ella::engine::EngineLimits& limits = config.engine.limits;
   limits.max_events_per_batch = absl::GetFlag(FLAGS_max_events_per_batch);
   limits.max_top_k = absl::GetFlag(FLAGS_max_top_k);

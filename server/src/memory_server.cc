@@ -4,10 +4,18 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "admin_service.h"
 #include "agent_registry_service.h"
+#include "authorizer.h"
 #include "episodic_memory_service.h"
+#include "reactor_util.h"
 
 namespace ella::server {
 namespace {
@@ -19,33 +27,106 @@ bool IsLoopback(const std::string& listen) {
   return false;
 }
 
+absl::StatusOr<std::string> ReadFile(const std::string& path, absl::string_view flag) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::InvalidArgumentError(absl::StrCat(flag, ": cannot read ", path));
+  std::stringstream contents;
+  contents << in.rdbuf();
+  return contents.str();
+}
+
+/// TLS credentials from the configured PEM files, or insecure ones when none are set.
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const ServerConfig& config) {
+  if (config.tls_cert_file.empty() != config.tls_key_file.empty()) {
+    return absl::InvalidArgumentError("tls_cert and tls_key: set both or neither");
+  }
+  if (config.tls_cert_file.empty()) {
+    if (!config.tls_client_ca_file.empty()) {
+      return absl::InvalidArgumentError("tls_client_ca: needs tls_cert and tls_key");
+    }
+    return grpc::InsecureServerCredentials();
+  }
+  absl::StatusOr<std::string> cert = ReadFile(config.tls_cert_file, "tls_cert");
+  if (!cert.ok()) return cert.status();
+  absl::StatusOr<std::string> key = ReadFile(config.tls_key_file, "tls_key");
+  if (!key.ok()) return key.status();
+  grpc::SslServerCredentialsOptions options(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+  options.pem_key_cert_pairs.push_back({*key, *cert});
+  if (!config.tls_client_ca_file.empty()) {
+    absl::StatusOr<std::string> ca = ReadFile(config.tls_client_ca_file, "tls_client_ca");
+    if (!ca.ok()) return ca.status();
+    options.pem_root_certs = *ca;
+    options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(options);
+}
+
 }  // namespace
 
+absl::Status MemoryServer::BootstrapAdminToken() {
+  if (!config_.auth || engine_->tokens().HasAdmin()) return absl::OkStatus();
+  const std::string path = config_.admin_token_file.empty()
+                               ? absl::StrCat(config_.engine.data_dir, "/admin-token")
+                               : config_.admin_token_file;
+  absl::StatusOr<std::pair<engine::AccessToken, std::string>> created =
+      engine_->tokens().Create("bootstrap admin", engine::Role::kAdmin, {}, WallClockNow());
+  if (!created.ok()) return created.status();
+  // Owner-only from the first byte: the file is created with mode 0600.
+  const mode_t previous = umask(077);
+  std::ofstream out(path, std::ios::trunc);
+  out << created->second << "\n";
+  out.close();
+  umask(previous);
+  if (!out) {
+    (void)engine_->tokens().Revoke(created->first.token_id);
+    return absl::FailedPreconditionError(
+        absl::StrCat("admin_token_file: cannot write the first admin token to ", path));
+  }
+  spdlog::warn("authentication is on and no admin token existed: created {}, secret in {}",
+               created->first.token_id, path);
+  return absl::OkStatus();
+}
+
 absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerConfig& config) {
+  if (!config.auth && !config.allow_unauthenticated_remote && !IsLoopback(config.listen)) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "refusing to serve ", config.listen,
+        " without authentication: anyone who can reach it could read every agent's memory. "
+        "Use --auth (and --tls-cert/--tls-key), listen on 127.0.0.1, or pass "
+        "--allow-unauthenticated-remote"));
+  }
+  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials = Credentials(config);
+  if (!credentials.ok()) return credentials.status();
   std::unique_ptr<MemoryServer> server(new MemoryServer());
   server->config_ = config;
   absl::StatusOr<std::unique_ptr<engine::Engine>> engine = engine::Engine::Open(config.engine);
   if (!engine.ok()) return engine.status();
   server->engine_ = *std::move(engine);
-  server->agents_service_ = std::make_unique<AgentRegistryService>(server->engine_.get());
-  server->episodic_service_ = std::make_unique<EpisodicMemoryService>(server->engine_.get());
+  if (absl::Status s = server->BootstrapAdminToken(); !s.ok()) return s;
+  server->auth_ = std::make_unique<Authorizer>(&server->engine_->tokens(), config.auth);
+  server->agents_service_ =
+      std::make_unique<AgentRegistryService>(server->engine_.get(), server->auth_.get());
+  server->episodic_service_ =
+      std::make_unique<EpisodicMemoryService>(server->engine_.get(), server->auth_.get());
+  server->admin_service_ =
+      std::make_unique<AdminService>(server->engine_.get(), server->auth_.get());
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  // No authentication or TLS yet: anything that can reach the port can read every agent.
-  if (!IsLoopback(config.listen)) {
+  if (!config.auth && !IsLoopback(config.listen)) {
     spdlog::warn(
-        "listening on {} without authentication: every agent's memory is readable by "
-        "anyone who can reach it; prefer 127.0.0.1",
+        "listening on {} without authentication (--allow-unauthenticated-remote): every "
+        "agent's memory is readable by anyone who can reach it",
         config.listen);
   }
-  builder.AddListeningPort(config.listen, grpc::InsecureServerCredentials(), &server->port_);
+  builder.AddListeningPort(config.listen, *credentials, &server->port_);
   const int max_bytes = static_cast<int>(std::min<size_t>(config.max_message_bytes, INT32_MAX));
   builder.SetMaxReceiveMessageSize(max_bytes);
   builder.SetMaxSendMessageSize(max_bytes);
   builder.RegisterService(server->agents_service_.get());
   builder.RegisterService(server->episodic_service_.get());
+  builder.RegisterService(server->admin_service_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
     return absl::UnavailableError(

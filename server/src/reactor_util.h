@@ -3,10 +3,20 @@
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
 #include "absl/status/status.h"
+#include "ella/engine/types.h"
 #include "status_mapping.h"
 
 namespace ella::server {
+
+/// Wall-clock time for records the server stamps (agent and token creation).
+inline engine::TimeMicros WallClockNow() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
 
 /// Finishes a unary callback RPC with the engine's status. Failures the client did not cause
 /// are logged: those are the ones an operator must see.

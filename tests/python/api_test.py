@@ -44,9 +44,10 @@ def generate_stubs(out_dir):
 class Server:
     """ella-memory-server as a child process; the address comes from its one stdout line."""
 
-    def __init__(self, data_dir):
+    def __init__(self, data_dir, *flags):
         self.proc = subprocess.Popen(
-            [ARGS.server, "--listen=127.0.0.1:0", f"--data-dir={data_dir}", "--log_level=warn"],
+            [ARGS.server, "--listen=127.0.0.1:0", f"--data-dir={data_dir}", "--log_level=warn",
+             *flags],
             stdout=subprocess.PIPE, text=True)
         line = self.proc.stdout.readline()  # blocks until the server is listening (or exits)
         if "listening on" not in line:
@@ -284,6 +285,60 @@ class ApiTest(unittest.TestCase):
                               "py-nobody"], capture_output=True, text=True)
         self.assertEqual(bad.returncode, 1)
         self.assertIn("NOT_FOUND", bad.stderr)
+
+    def test_6_auth_tokens_and_checkpoint_through_ellactl_and_python(self):
+        data_dir = tempfile.mkdtemp(prefix="ella-auth-")
+        server = Server(os.path.join(data_dir, "db"), "--auth")
+        try:
+            with open(os.path.join(data_dir, "db", "admin-token")) as f:
+                admin = f.read().strip()
+
+            def ellactl(token, *words, code=0):
+                run = subprocess.run([ARGS.ellactl, "--server", server.address, "--token", token,
+                                      *words], capture_output=True, text=True)
+                self.assertEqual(run.returncode, code, run.stderr)
+                return run.stdout if code == 0 else run.stderr
+
+            ellactl(admin, "agents", "create", "alice")
+            ellactl(admin, "agents", "create", "bob")
+            created = json.loads(ellactl(admin, "--json", "admin", "tokens", "create", "--role",
+                                         "agent", "--agent", "alice", "--name", "alice"))
+            alice = created["secret"]
+            ellactl(alice, "events", "add", "alice", "--time", "2025-05-01 09:00",
+                    "--description", "a latte at the cafe")
+            self.assertIn("PERMISSION_DENIED",
+                          ellactl(alice, "events", "list", "bob", code=1))
+            self.assertIn("UNAUTHENTICATED", ellactl("", "agents", "list", code=1))
+            listed = ellactl(admin, "admin", "tokens", "list")
+            self.assertIn(created["token"]["tokenId"], listed)
+            self.assertNotIn(alice, listed)
+
+            # Any language: the token is gRPC metadata.
+            channel = self.grpc.insecure_channel(server.address)
+            stub = STUBS.reg_grpc.AgentRegistryStub(channel)
+            reply = stub.ListAgents(STUBS.reg.ListAgentsRequest(),
+                                    metadata=[("authorization", "Bearer " + alice)])
+            self.assertEqual([a.agent_id for a in reply.agents], ["alice"])
+            with self.assertRaises(self.grpc.RpcError) as denied:
+                stub.GetAgent(STUBS.reg.GetAgentRequest(agent_id="bob"),
+                              metadata=[("authorization", "Bearer " + alice)])
+            self.assertEqual(denied.exception.code(), self.grpc.StatusCode.PERMISSION_DENIED)
+            channel.close()
+
+            backup = os.path.join(data_dir, "backup")
+            self.assertIn("checkpoint written", ellactl(admin, "admin", "checkpoint", "--out", backup))
+            ellactl(admin, "admin", "tokens", "revoke", created["token"]["tokenId"])
+            self.assertIn("UNAUTHENTICATED", ellactl(alice, "agents", "get", "alice", code=1))
+        finally:
+            server.stop()
+        restored = Server(backup)  # loopback, auth off: the copy holds alice's event
+        try:
+            run = subprocess.run([ARGS.ellactl, "--server", restored.address, "--json", "events",
+                                  "list", "alice"], capture_output=True, text=True, check=True)
+            self.assertIn("a latte at the cafe", run.stdout)
+        finally:
+            restored.stop()
+            shutil.rmtree(data_dir, ignore_errors=True)
 
 
 def main():

@@ -42,10 +42,16 @@ uint64_t ResidentBytes() {
   return 0;
 }
 
+/// The bytes of the files under `path`; files that a background compaction deletes while the
+/// walk runs count as gone.
 uint64_t DirectoryBytes(const std::string& path) {
   uint64_t total = 0;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(path)) {
-    if (entry.is_regular_file()) total += entry.file_size();
+  std::error_code error;
+  for (auto it = std::filesystem::recursive_directory_iterator(path, error);
+       !error && it != std::filesystem::recursive_directory_iterator(); it.increment(error)) {
+    std::error_code size_error;
+    const uintmax_t size = it->file_size(size_error);
+    if (!size_error && it->is_regular_file(size_error)) total += size;
   }
   return total;
 }

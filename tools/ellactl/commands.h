@@ -28,6 +28,7 @@ struct Command {
   std::function<absl::Status(const Args&, CommandContext&)> run;
 };
 
+std::vector<Command> AdminCommands();
 std::vector<Command> AgentCommands();
 std::vector<Command> EventCommands();
 std::vector<Command> RetrieveCommands();

@@ -14,11 +14,13 @@ constexpr char kDefaultServer[] = "127.0.0.1:50051";
 constexpr double kDefaultTimeoutSeconds = 30.0;
 constexpr char kUsagePayload[] = "type.ella.dev/ellactl.usage";
 
-const OptionSpec kGlobalOptions{{"server", "timeout"}, {"json", "vectors", "help"}};
+const OptionSpec kGlobalOptions{
+    {"server", "timeout", "token", "tls-ca", "tls-client-cert", "tls-client-key"},
+    {"json", "vectors", "help", "tls"}};
 
 std::vector<Command> AllCommands() {
   std::vector<Command> all = AgentCommands();
-  for (auto* more : {&EventCommands, &RetrieveCommands}) {
+  for (auto* more : {&EventCommands, &RetrieveCommands, &AdminCommands}) {
     std::vector<Command> commands = (*more)();
     all.insert(all.end(), commands.begin(), commands.end());
   }
@@ -33,7 +35,8 @@ OptionSpec Merge(OptionSpec a, const OptionSpec& b) {
 
 void PrintUsage(const std::vector<Command>& commands, std::ostream& out) {
   out << "ellactl: inspect and edit agent memories in an ella-memory-server\n\n"
-         "Usage: ellactl [--server HOST:PORT] [--timeout SECONDS] [--json] [--vectors] COMMAND\n\n"
+         "Usage: ellactl [--server HOST:PORT] [--token SECRET] [--timeout SECONDS] [--json] "
+         "COMMAND\n\n"
          "Commands:\n";
   for (const Command& c : commands) out << "  " << c.name << "\n      " << c.summary << '\n';
   out << "\nGlobal options:\n"
@@ -43,6 +46,10 @@ void PrintUsage(const std::vector<Command>& commands, std::ostream& out) {
          "  --timeout SECONDS   deadline per call (default 30)\n"
          "  --json              one JSON object per line (proto3 JSON mapping), for scripts\n"
          "  --vectors           include embeddings and image bytes in JSON event output\n"
+         "  --token SECRET      bearer token (default $ELLA_TOKEN) for servers run with --auth\n"
+         "  --tls               connect with TLS (implied by --tls-ca)\n"
+         "  --tls-ca FILE       PEM CA certificates to verify the server with\n"
+         "  --tls-client-cert FILE, --tls-client-key FILE   client certificate (PEM)\n"
          "Times: 2025-05-01T09:00:00Z, '2025-05-01 09:00' (UTC) or @UNIX_SECONDS.\n"
          "'ellactl COMMAND --help' shows a command's options.\n";
 }
@@ -105,6 +112,12 @@ int Main(int argc, char** argv) {
     timeout = *v;
   }
   config.deadline = std::chrono::milliseconds(static_cast<int64_t>(timeout * 1000));
+  const char* env_token = std::getenv("ELLA_TOKEN");
+  config.token = args->Get("token").value_or(env_token != nullptr ? env_token : "");
+  config.tls_ca_file = args->Get("tls-ca").value_or("");
+  config.tls_client_cert_file = args->Get("tls-client-cert").value_or("");
+  config.tls_client_key_file = args->Get("tls-client-key").value_or("");
+  config.tls = args->Has("tls") || !config.tls_ca_file.empty();
   client::MemoryClient client(config);
   CommandContext ctx{&client, args->Has("json"), args->Has("vectors"), &std::cout};
 
@@ -117,6 +130,9 @@ int Main(int argc, char** argv) {
   }
   std::cerr << "ellactl " << command->name << ": " << absl::StatusCodeToString(status.code())
             << ": " << status.message() << "\n";
+  if (status.code() == absl::StatusCode::kUnauthenticated) {
+    std::cerr << "  pass a token with --token or $ELLA_TOKEN\n";
+  }
   if (status.code() == absl::StatusCode::kUnavailable ||
       status.code() == absl::StatusCode::kDeadlineExceeded) {
     std::cerr << "  is ella-memory-server running at " << config.target << "?\n";

@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "ella/memory/v1/admin.grpc.pb.h"
 #include "ella/memory/v1/agent_registry.grpc.pb.h"
 #include "ella/memory/v1/episodic_memory.grpc.pb.h"
 
@@ -19,12 +20,17 @@ struct ClientConfig {
   std::string target = "127.0.0.1:50051";     ///< server address, any gRPC target syntax
   std::chrono::milliseconds deadline{10000};  ///< per call; a stream's deadline covers it all
   size_t max_message_bytes = 64u << 20;       ///< largest message received or sent
+  std::string token;        ///< bearer token secret sent with every call; empty: none
+  bool tls = false;         ///< TLS, verified against tls_ca_file (or the system's roots)
+  std::string tls_ca_file;  ///< PEM CA certificates of the server
+  std::string tls_client_cert_file, tls_client_key_file;  ///< PEM, for client-certificate servers
 };
 
 /// Typed C++ access to ella-memory-server. Thread-safe; one instance per process is enough.
 /// Every call returns the server's status: NOT_FOUND, INVALID_ARGUMENT naming the field, ...
 class MemoryClient {
  public:
+  /// A channel that cannot be set up (an unreadable TLS file) fails every call with its reason.
   explicit MemoryClient(const ClientConfig& config);
 
   /// Waits until the channel is connected, at most `timeout`.
@@ -49,6 +55,12 @@ class MemoryClient {
                                         const std::vector<uint64_t>& event_ids);
   absl::StatusOr<v1::RetrieveResponse> Retrieve(const v1::RetrieveRequest& request);
 
+  // Administration (admin tokens only).
+  absl::StatusOr<v1::CreateTokenResponse> CreateToken(const v1::CreateTokenRequest& request);
+  absl::StatusOr<std::vector<v1::AccessToken>> ListTokens();
+  absl::Status RevokeToken(const std::string& token_id);
+  absl::StatusOr<v1::CheckpointResponse> Checkpoint(const std::string& out_dir);
+
  private:
   void PrepareContext(grpc::ClientContext& context) const;
   /// One unary call with this client's deadline, its status converted.
@@ -62,6 +74,8 @@ class MemoryClient {
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::AgentRegistry::Stub> agents_;
   std::unique_ptr<v1::EpisodicMemory::Stub> episodic_;
+  std::unique_ptr<v1::Admin::Stub> admin_;
+  absl::Status setup_;  ///< why the channel could not be made, if it could not
 };
 
 /// The one place where gRPC statuses become absl statuses on the client side.

@@ -5,6 +5,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "ella/engine/access_tokens.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/episodic_store.h"
 #include "ella/engine/limits.h"
@@ -34,10 +35,17 @@ class Engine {
 
   AgentRegistry& agents() { return *agents_; }
   EpisodicStore& episodic() { return *episodic_; }
+  AccessTokens& tokens() { return *tokens_; }
   const EngineLimits& limits() const { return config_.limits; }
 
   /// Flushes memtables and syncs the WAL (the destructor does too). The engine stays usable.
   absl::Status Flush();
+
+  /// Writes a consistent copy of the database to `out_dir` while serving (a RocksDB
+  /// checkpoint); opening an engine on it restores everything. Returns the copy's size in
+  /// bytes. INVALID_ARGUMENT for an empty path, ALREADY_EXISTS when out_dir exists,
+  /// FAILED_PRECONDITION when its parent does not.
+  absl::StatusOr<uint64_t> Checkpoint(const std::string& out_dir);
 
  private:
   explicit Engine(const Config& config);
@@ -46,6 +54,7 @@ class Engine {
   std::unique_ptr<RocksStorage> storage_;
   std::unique_ptr<AgentRegistry> agents_;
   std::unique_ptr<EpisodicStore> episodic_;
+  std::unique_ptr<AccessTokens> tokens_;
 };
 
 }  // namespace ella::engine

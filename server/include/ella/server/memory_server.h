@@ -13,7 +13,9 @@ class Server;
 
 namespace ella::server {
 
+class AdminService;
 class AgentRegistryService;
+class Authorizer;
 class EpisodicMemoryService;
 
 /// ella-memory-server as an object: the engine plus the gRPC services over it, also health
@@ -39,8 +41,13 @@ class MemoryServer {
  private:
   MemoryServer() = default;
 
+  /// Creates the first admin token when auth is on and none exists.
+  absl::Status BootstrapAdminToken();
+
   ServerConfig config_;
   std::unique_ptr<engine::Engine> engine_;
+  std::unique_ptr<Authorizer> auth_;
+  std::unique_ptr<AdminService> admin_service_;
   std::unique_ptr<AgentRegistryService> agents_service_;
   std::unique_ptr<EpisodicMemoryService> episodic_service_;
   std::unique_ptr<grpc::Server> server_;
