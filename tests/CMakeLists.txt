@@ -63,3 +63,10 @@ set_tests_properties(ella_bench_quick PROPERTIES TIMEOUT 300)
 add_test(NAME exact_search_portable_kernels
   COMMAND ella_engine_tests --gtest_filter=ExactSearchTest.*:VectorCodeTest.*)
 set_tests_properties(exact_search_portable_kernels PROPERTIES ENVIRONMENT ELLA_DISABLE_SIMD=1)
+
+# Crash consistency, short: a few SIGKILLs under load, each followed by a full verification of
+# the recovered data against what was acknowledged (the long run is in the README).
+add_test(NAME crashtest_short
+  COMMAND ella-crashtest --server $<TARGET_FILE:ella-memory-server>
+    --work_dir ${CMAKE_CURRENT_BINARY_DIR}/crashtest-short --cycles 3)
+set_tests_properties(crashtest_short PROPERTIES TIMEOUT 300)

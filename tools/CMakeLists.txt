@@ -30,3 +30,10 @@ target_link_libraries(ella_bench PUBLIC ella::tools ella::server ella::client el
 add_executable(ella-bench bench/main.cc)
 target_compile_options(ella-bench PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella-bench PRIVATE ella_bench spdlog::spdlog)
+
+# ella-crashtest: SIGKILL under load, restart, verify (tests run a few cycles; see README).
+add_executable(ella-crashtest crashtest/main.cc crashtest/crash_model.cc
+  crashtest/server_process.cc)
+target_compile_options(ella-crashtest PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella-crashtest PRIVATE ella::client ella::proto absl::flags
+  absl::flags_parse absl::flags_usage absl::strings Threads::Threads)

@@ -21,6 +21,9 @@ struct AgentState {
   std::mutex mu;
   ella::memory::storage::AgentRecord record;  ///< guarded by mu; as committed to RocksDB
   bool deleted = false;                       ///< guarded by mu
+  /// Bytes of the agent's events in RocksDB (what max_bytes_per_agent limits); guarded by mu,
+  /// recomputed at start-up.
+  uint64_t stored_bytes = 0;
 
   /// The in-memory search index, filled from RocksDB at start-up. Writers hold `mu` and then
   /// index->mutex() exclusively around their RocksDB write (see EventIndex).

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "criteria.h"
+#include "interruption.h"
 
 namespace ella::engine {
 namespace {
@@ -221,7 +222,9 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
   // Exact proximity and recency, relevance estimates, and the extremes they show: chunk by
   // chunk, on every core when the memory is large.
   std::vector<ChunkResult> parts(index.chunk_count());
+  Interruption interruption(q.interrupted);
   const auto score_chunk = [&](size_t c) {
+    if (interruption.Stop()) return;
     ScoreChunk(index, c, list, q, combination, text ? &*text : nullptr, image ? &*image : nullptr,
                parts[c]);
   };
@@ -230,6 +233,7 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
   } else {
     for (size_t c = 0; c < parts.size(); ++c) score_chunk(c);
   }
+  if (interruption.Stop()) return interruption.status();
   criteria::Ranges ranges;
   std::vector<Scored> scored;
   for (ChunkResult& part : parts) {

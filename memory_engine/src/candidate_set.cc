@@ -112,10 +112,17 @@ std::span<const ScoringCandidate> CandidateSet::View() const { return scratch_.s
 
 absl::Status CandidateSet::Load(
     EventReader& reader,
-    const std::function<bool(const ella::memory::storage::EventRecord&)>& accept) {
+    const std::function<bool(const ella::memory::storage::EventRecord&)>& accept,
+    const std::function<absl::Status()>& interrupted) {
   Scratch& s = scratch_;
   absl::Status read_status;
+  constexpr uint64_t kEventsBetweenChecks = 4096;
+  uint64_t seen = 0;
   absl::Status scan = reader.Scan(0, [&](const EventReader::ScanItem& item) {
+    if (interrupted && ++seen % kEventsBetweenChecks == 0) {
+      read_status.Update(interrupted());
+      if (!read_status.ok()) return false;
+    }
     const ella::memory::storage::EventRecord& record = *item.record;
     if (!accept(record)) return true;
     ScoringCandidate& c = s.scoring.emplace_back();

@@ -28,9 +28,11 @@ class CandidateSet {
   CandidateSet(const CandidateSet&) = delete;
   CandidateSet& operator=(const CandidateSet&) = delete;
 
-  /// Reads every event that `accept` takes, from the reader's snapshot, in id order.
+  /// Reads every event that `accept` takes, from the reader's snapshot, in id order; asks
+  /// `interrupted` (when set) every few thousand events and stops with its status.
   absl::Status Load(EventReader& reader,
-                    const std::function<bool(const ella::memory::storage::EventRecord&)>& accept);
+                    const std::function<bool(const ella::memory::storage::EventRecord&)>& accept,
+                    const std::function<absl::Status()>& interrupted = {});
 
   size_t size() const;
   /// Valid while this set lives.

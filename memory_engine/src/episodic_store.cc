@@ -63,7 +63,7 @@ bool MatchesFilter(const EventRecord& record, const EventFilter& filter) {
 absl::Status CheckImageBytes(absl::string_view image, const EngineLimits& limits,
                              absl::string_view field) {
   if (image.size() > limits.max_image_bytes) {
-    return absl::InvalidArgumentError(absl::StrCat(
+    return absl::ResourceExhaustedError(absl::StrCat(
         field, ": ", image.size(), " bytes exceeds the limit of ", limits.max_image_bytes));
   }
   return absl::OkStatus();
@@ -119,12 +119,32 @@ absl::Status ValidateParams(const RetrievalParams& p) {
   return absl::OkStatus();
 }
 
+/// RESOURCE_EXHAUSTED when adding `events` events of `bytes` bytes would take the agent past its
+/// quotas (the caller holds agent.mu).
+absl::Status CheckQuotas(const AgentState& agent, const EngineLimits& limits, uint64_t events,
+                         uint64_t bytes) {
+  const uint64_t count = agent.record.event_count();
+  if (limits.max_events_per_agent != 0 && count + events > limits.max_events_per_agent) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("events: agent \"", agent.record.agent_id(), "\" holds ", count, " events; ",
+                     events, " more would exceed its quota of ", limits.max_events_per_agent,
+                     " (--max-events-per-agent); delete events first"));
+  }
+  if (limits.max_bytes_per_agent != 0 && agent.stored_bytes + bytes > limits.max_bytes_per_agent) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "events: agent \"", agent.record.agent_id(), "\" stores ", agent.stored_bytes, " bytes; ",
+        bytes, " more would exceed its quota of ", limits.max_bytes_per_agent,
+        " bytes (--max-bytes-per-agent); delete events first"));
+  }
+  return absl::OkStatus();
+}
+
 /// Everything about a query that can be checked before reading any event.
 absl::Status ValidateQuery(const RetrievalQuery& query, const EmbeddingSpec& spec,
                            const EngineLimits& limits) {
   if (query.top_k == 0) return absl::InvalidArgumentError("top_k: must be at least 1");
   if (query.top_k > limits.max_top_k) {
-    return absl::InvalidArgumentError(
+    return absl::ResourceExhaustedError(
         absl::StrCat("top_k: ", query.top_k, " exceeds the limit of ", limits.max_top_k));
   }
   if (absl::Status s = ValidateLocation(query.location, "location"); !s.ok()) return s;
@@ -212,10 +232,12 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
     std::memcpy(out.data(), bytes->data(), bytes->size());
     return absl::OkStatus();
   };
+  uint64_t stored_bytes = 0;
   absl::Status scan = reader.Scan(0, [&](const EventReader::ScanItem& item) {
     Pending& p = batch.emplace_back();
     p.event_id = item.event_id;
     p.record = *item.record;
+    stored_bytes += StoredBytes(p.record, agent.embedding);
     p.last_accessed_at = item.last_accessed_at;
     if (p.record.has_text_embedding()) {
       read_status.Update(
@@ -231,6 +253,8 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
   if (!scan.ok()) return scan;
   if (!read_status.ok()) return read_status;
   flush();
+  std::lock_guard agent_lock(agent.mu);
+  agent.stored_bytes = stored_bytes;
   return absl::OkStatus();
 }
 
@@ -291,9 +315,9 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   AgentState& agent = **found;
   if (events.empty()) return absl::InvalidArgumentError("events: at least one event is required");
   if (events.size() > limits_->max_events_per_batch) {
-    return absl::InvalidArgumentError(absl::StrCat("events: ", events.size(),
-                                                   " events exceeds the batch limit of ",
-                                                   limits_->max_events_per_batch));
+    return absl::ResourceExhaustedError(absl::StrCat("events: ", events.size(),
+                                                     " events exceeds the batch limit of ",
+                                                     limits_->max_events_per_batch));
   }
   // Embedding is the slow part: done before taking the agent's write lock.
   for (size_t i = 0; i < events.size(); ++i) {
@@ -317,12 +341,23 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   std::vector<uint64_t> ids;
   ids.reserve(events.size());
   rocksdb::WriteBatch batch;
+  std::vector<ella::memory::storage::EventRecord> records;
+  records.reserve(events.size());
+  uint64_t added_bytes = 0;
   for (const Event& event : events) {
+    records.push_back(ToEventRecord(event));
+    added_bytes += StoredBytes(records.back(), agent.embedding);
+  }
+  if (absl::Status s = CheckQuotas(agent, *limits_, events.size(), added_bytes); !s.ok()) {
+    return s;
+  }
+  for (size_t i = 0; i < events.size(); ++i) {
+    const Event& event = events[i];
     const uint64_t id = record.next_event_id();
     record.set_next_event_id(id + 1);
     ids.push_back(id);
     const std::string key = keys::EventKey(agent.internal_id, id);
-    batch.Put(storage_->handle(Family::kEvents), key, ToEventRecord(event).SerializeAsString());
+    batch.Put(storage_->handle(Family::kEvents), key, records[i].SerializeAsString());
     batch.Put(storage_->handle(Family::kAccess), key, EncodeTime(event.last_accessed_at));
     if (!event.text_embedding.empty()) {
       batch.Put(storage_->handle(Family::kVectors),
@@ -345,6 +380,7 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
     agent.index->Append(std::move(entries[i]));
   }
   agent.record = std::move(record);
+  agent.stored_bytes += added_bytes;
   return ids;
 }
 
@@ -401,22 +437,26 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
   if (!found.ok()) return found.status();
   AgentState& agent = **found;
   if (event_ids.size() > limits_->max_events_per_batch) {
-    return absl::InvalidArgumentError(absl::StrCat("event_ids: ", event_ids.size(),
-                                                   " ids exceeds the batch limit of ",
-                                                   limits_->max_events_per_batch));
+    return absl::ResourceExhaustedError(absl::StrCat("event_ids: ", event_ids.size(),
+                                                     " ids exceeds the batch limit of ",
+                                                     limits_->max_events_per_batch));
   }
   const std::set<uint64_t> unique(event_ids.begin(), event_ids.end());
 
   std::lock_guard lock(agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
   rocksdb::WriteBatch batch;
-  uint64_t deleted = 0;
+  uint64_t deleted = 0, freed_bytes = 0;
   for (uint64_t id : unique) {
     const std::string key = keys::EventKey(agent.internal_id, id);
     absl::StatusOr<std::optional<std::string>> existing = storage_->Get(Family::kEvents, key);
     if (!existing.ok()) return existing.status();
     if (!existing->has_value()) continue;
     ++deleted;
+    ella::memory::storage::EventRecord removed;
+    if (removed.ParseFromString(**existing)) {
+      freed_bytes += StoredBytes(removed, agent.embedding);
+    }
     for (Family family : {Family::kEvents, Family::kAccess, Family::kBlobs}) {
       batch.Delete(storage_->handle(family), key);
     }
@@ -433,6 +473,7 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
   for (uint64_t id : unique) agent.index->Remove(id);
   agent.index->MaybeCompact();
   agent.record = std::move(record);
+  agent.stored_bytes -= std::min(agent.stored_bytes, freed_bytes);
   return deleted;
 }
 
@@ -503,7 +544,7 @@ absl::Status EpisodicStore::RankReference(AgentState& agent, const RetrievalQuer
   CandidateSet candidates(!text.empty(), agent.embedding.text_dim, !image.empty(),
                           agent.embedding.image_dim, event_count);
   const auto accept = [&](const EventRecord& r) { return MatchesFilter(r, query.filter); };
-  if (absl::Status s = candidates.Load(reader, accept); !s.ok()) return s;
+  if (absl::Status s = candidates.Load(reader, accept, query.interrupted); !s.ok()) return s;
 
   // Steps 2-5: the reference scorer.
   ScoringQuery scoring{query.time, query.location, text, image, query.top_k, query.params};
@@ -525,6 +566,7 @@ absl::Status EpisodicStore::RankIndexed(const AgentState& agent, const Retrieval
   static_cast<ScoringQuery&>(indexed) =
       ScoringQuery{query.time, query.location, text, image, query.top_k, query.params};
   indexed.filter = index.Compile(query.filter);
+  indexed.interrupted = query.interrupted;
   const FullVectorReader read = [&](std::span<const VectorRequest> requests,
                                     std::vector<FullVectors>& out) {
     return reader.ReadVectors(requests, out);

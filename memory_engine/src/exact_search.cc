@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "criteria.h"
+#include "interruption.h"
 
 namespace ella::engine {
 namespace {
@@ -105,7 +106,8 @@ class Search {
         num_parts_(static_cast<uint32_t>(index.chunk_count())),
         combination_(criteria::Combination::Of(
             query.params, query.location.has_value(),
-            !query.text_embedding.empty() || !query.image_embedding.empty())) {
+            !query.text_embedding.empty() || !query.image_embedding.empty())),
+        interruption_(query.interrupted) {
     if (!q_.text_embedding.empty()) text_.emplace(index.text_layout(), q_.text_embedding);
     if (!q_.image_embedding.empty()) image_.emplace(index.image_layout(), q_.image_embedding);
   }
@@ -158,6 +160,7 @@ class Search {
   std::optional<CodeQuery> text_, image_;
   criteria::Ranges ranges_;
   std::optional<Linear> proximity_linear_, relevance_linear_, recency_linear_;
+  Interruption interruption_;
   std::unordered_set<uint64_t> narrowed_;  ///< candidates whose level-2 codes were read
   std::unordered_map<uint64_t, double> exact_;
 };
@@ -337,7 +340,11 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   // proximity and recency, and level-1 relevance brackets. The thread's scratch may hold more
   // parts, left from a larger agent: only the first num_parts_ belong to this search.
   if (parts_.size() < num_parts_) parts_.resize(num_parts_);
-  ParallelFor(num_parts_, [&](size_t c) { ScanChunk(c); });
+  // The scan is the bulk of the work: a cancelled or late call stops between chunks.
+  ParallelFor(num_parts_, [&](size_t c) {
+    if (!interruption_.Stop()) ScanChunk(c);
+  });
+  if (interruption_.Stop()) return interruption_.status();
   uint64_t candidates = 0;
   for (uint32_t i = 0; i < num_parts_; ++i) {
     candidates += parts_[i].n;

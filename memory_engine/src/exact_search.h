@@ -16,6 +16,7 @@ namespace ella::engine {
 /// A query against one agent's EventIndex: the scorer's query plus the filter.
 struct IndexQuery : ScoringQuery {
   EventIndex::CompiledFilter filter;
+  std::function<absl::Status()> interrupted;  ///< RetrievalQuery::interrupted
 };
 
 /// Reads events' full embeddings (from the search's RocksDB snapshot) for exact re-scoring,

@@ -25,9 +25,18 @@ ella::memory::storage::EventRecord ToEventRecord(const Event& event) {
   for (const std::string& name : event.names) record.add_names(name);
   record.mutable_attributes()->insert(event.attributes.begin(), event.attributes.end());
   record.set_has_image(!event.image.empty());
+  record.set_image_bytes(event.image.size());
   record.set_has_text_embedding(!event.text_embedding.empty());
   record.set_has_image_embedding(!event.image_embedding.empty());
   return record;
+}
+
+uint64_t StoredBytes(const ella::memory::storage::EventRecord& record,
+                     const EmbeddingSpec& embedding) {
+  uint64_t bytes = record.ByteSizeLong() + sizeof(TimeMicros);
+  if (record.has_text_embedding()) bytes += uint64_t{embedding.text_dim} * sizeof(float);
+  if (record.has_image_embedding()) bytes += uint64_t{embedding.image_dim} * sizeof(float);
+  return bytes + record.image_bytes();
 }
 
 Event FromEventRecord(const ella::memory::storage::EventRecord& record, uint64_t event_id) {

@@ -12,6 +12,10 @@
 namespace ella::engine {
 
 ella::memory::storage::EventRecord ToEventRecord(const Event& event);
+/// What an event costs in RocksDB: its record, last-access time, vectors and image (keys and
+/// RocksDB overhead aside); the measure of max_bytes_per_agent.
+uint64_t StoredBytes(const ella::memory::storage::EventRecord& record,
+                     const EmbeddingSpec& embedding);
 /// The event's metadata; vectors, image and last access are stored elsewhere.
 Event FromEventRecord(const ella::memory::storage::EventRecord& record, uint64_t event_id);
 

@@ -35,6 +35,11 @@ ABSL_FLAG(uint64_t, max_image_bytes, kDefaultLimits.max_image_bytes,
           "largest encoded image (PNG/JPEG) in an event or query");
 ABSL_FLAG(uint64_t, max_image_pixels, kDefaultLimits.max_image_pixels,
           "largest decoded image, width x height");
+ABSL_FLAG(uint64_t, max_events_per_agent, 0,
+          "live events one agent may hold (RESOURCE_EXHAUSTED beyond); 0 = no quota");
+ABSL_FLAG(uint64_t, max_bytes_per_agent, 0,
+          "bytes one agent may store: records, vectors, images (RESOURCE_EXHAUSTED beyond); "
+          "0 = no quota");
 ABSL_FLAG(uint64_t, block_cache_mb, 64, "RocksDB block cache in MiB");
 ABSL_FLAG(uint32_t, search_threads, 0,
           "threads that work on one large retrieval, the calling one included; 0 = one per core");
@@ -98,6 +103,8 @@ int main(int argc, char** argv) {
   limits.max_top_k = absl::GetFlag(FLAGS_max_top_k);
   limits.max_image_bytes = absl::GetFlag(FLAGS_max_image_bytes);
   limits.max_image_pixels = absl::GetFlag(FLAGS_max_image_pixels);
+  limits.max_events_per_agent = absl::GetFlag(FLAGS_max_events_per_agent);
+  limits.max_bytes_per_agent = absl::GetFlag(FLAGS_max_bytes_per_agent);
   if (limits.max_events_per_batch == 0 || limits.max_top_k == 0) {
     spdlog::critical("--max_events_per_batch and --max_top_k must be at least 1");
     return 2;

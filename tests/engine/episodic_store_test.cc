@@ -154,7 +154,9 @@ TEST_F(EpisodicStoreTest, RejectsBadEventsNamingTheField) {
   ExpectInvalid({e}, "events[0].image");
   e.image = MakeSceneImage(400, 400, 0, 0, 255, 0, 0, ".png", 7);  // noisy: > 64 KiB as PNG
   ASSERT_GT(e.image.size(), limits_.max_image_bytes);
-  ExpectInvalid({e}, "events[0].image: ");
+  const absl::Status too_big = store().AddEvents("alice", {e}).status();
+  EXPECT_EQ(too_big.code(), absl::StatusCode::kResourceExhausted) << too_big;
+  EXPECT_NE(too_big.message().find("events[0].image: "), absl::string_view::npos) << too_big;
   e = MakeEvent(kDay1, 0, 0, "x");
   e.event_id = 5;
   ExpectInvalid({e}, "events[0].event_id");
@@ -162,7 +164,11 @@ TEST_F(EpisodicStoreTest, RejectsBadEventsNamingTheField) {
   e.place = "\xFF\xFE";
   ExpectInvalid({e}, "events[0].place");
   ExpectInvalid({}, "events");
-  ExpectInvalid(std::vector<Event>(51, MakeEvent(kDay1, 0, 0, "x")), "events: 51 events");
+  EXPECT_EQ(store()
+                .AddEvents("alice", std::vector<Event>(51, MakeEvent(kDay1, 0, 0, "x")))
+                .status()
+                .code(),
+            absl::StatusCode::kResourceExhausted);
   EXPECT_TRUE(ListAll().empty());
 }
 
@@ -207,7 +213,7 @@ TEST_F(EpisodicStoreTest, DeleteCountsOnlyExistingEvents) {
   EXPECT_EQ(engine_->agents().Get("alice")->event_count, 2u);
   const std::vector<uint64_t> too_many(51, 1);
   EXPECT_EQ(store().DeleteEvents("alice", too_many).status().code(),
-            absl::StatusCode::kInvalidArgument);
+            absl::StatusCode::kResourceExhausted);
   Reopen();
   EXPECT_EQ(ListAll().size(), 2u);
   EXPECT_EQ(engine_->agents().Get("alice")->event_count, 2u);
@@ -280,7 +286,8 @@ TEST_F(EpisodicStoreTest, RejectsBadQueriesNamingTheField) {
     EXPECT_NE(s.message().find(field), absl::string_view::npos) << s;
   };
   expect(Query(kDay1, 0), "top_k");
-  expect(Query(kDay1, 21), "top_k");
+  EXPECT_EQ(store().Retrieve("alice", Query(kDay1, 21)).status().code(),
+            absl::StatusCode::kResourceExhausted);
   RetrievalQuery q = Query(kDay1);
   q.location = Vec3{std::nan(""), 0, 0};
   expect(q, "location");
@@ -361,6 +368,55 @@ TEST_F(EpisodicStoreTest, EverythingSurvivesReopen) {
   const AgentInfo agent_after = *engine_->agents().Get("alice");
   EXPECT_EQ(agent_after.event_count, agent_before.event_count);
   EXPECT_EQ(Add({MakeEvent(kDay1, 0, 0, "next")}), std::vector<uint64_t>{26});
+}
+
+}  // namespace
+}  // namespace ella::engine
+
+namespace ella::engine {
+namespace {
+
+TEST_F(EpisodicStoreTest, EventQuotaRefusesWholeBatchesUntilEventsAreDeleted) {
+  limits_.max_events_per_agent = 5;
+  Reopen();
+  Add({MakeEvent(kDay1, 0, 0, "a"), MakeEvent(kDay1, 0, 0, "b"), MakeEvent(kDay1, 0, 0, "c")});
+  const absl::Status over =
+      store()
+          .AddEvents("alice", {MakeEvent(kDay1, 0, 0, "d"), MakeEvent(kDay1, 0, 0, "e"),
+                               MakeEvent(kDay1, 0, 0, "f")})
+          .status();
+  EXPECT_EQ(over.code(), absl::StatusCode::kResourceExhausted) << over;
+  EXPECT_NE(over.message().find("quota of 5"), absl::string_view::npos) << over;
+  EXPECT_EQ(ListAll().size(), 3u);  // nothing of the refused batch
+  Add({MakeEvent(kDay1, 0, 0, "d"), MakeEvent(kDay1, 0, 0, "e")});
+  EXPECT_EQ(store().AddEvents("alice", {MakeEvent(kDay1, 0, 0, "f")}).status().code(),
+            absl::StatusCode::kResourceExhausted);
+  ASSERT_EQ(*store().DeleteEvents("alice", std::vector<uint64_t>{1}), 1u);
+  Add({MakeEvent(kDay1, 0, 0, "f")});
+  EXPECT_EQ(ListAll().size(), 5u);
+}
+
+TEST_F(EpisodicStoreTest, ByteQuotaCountsWhatIsStoredAcrossRestartsAndDeletes) {
+  Add({MakeEvent(kDay1, 0, 0, "measure")});
+  ASSERT_EQ(*store().DeleteEvents("alice", std::vector<uint64_t>{1}), 1u);
+  // One event with a 384-d text vector costs ~1.6 KB: a quota for about three of them.
+  limits_.max_bytes_per_agent = 5000;
+  Reopen();
+  size_t added = 0;
+  absl::Status status;
+  while ((status = store().AddEvents("alice", {MakeEvent(kDay1, 0, 0, "x")}).status()).ok()) {
+    ++added;
+    ASSERT_LT(added, 100u);
+  }
+  EXPECT_EQ(status.code(), absl::StatusCode::kResourceExhausted) << status;
+  EXPECT_NE(status.message().find("--max-bytes-per-agent"), absl::string_view::npos) << status;
+  EXPECT_GE(added, 2u);
+  Reopen();  // the stored bytes are recounted from RocksDB
+  EXPECT_EQ(store().AddEvents("alice", {MakeEvent(kDay1, 0, 0, "x")}).status().code(),
+            absl::StatusCode::kResourceExhausted);
+  const std::vector<Event> all = ListAll();
+  ASSERT_EQ(*store().DeleteEvents("alice", std::vector<uint64_t>{all.front().event_id}), 1u);
+  EXPECT_TRUE(store().AddEvents("alice", {MakeEvent(kDay1, 0, 0, "x")}).ok());
 }
 
 }  // namespace

@@ -298,3 +298,32 @@ TEST_F(ExactSearchTest, ApproximateModeWithoutLocationOrWithANarrowFilterIsExact
 
 }  // namespace
 }  // namespace ella::engine
+
+namespace ella::engine {
+namespace {
+
+TEST_F(ExactSearchTest, AnInterruptedRetrievalStopsWithTheInterruptionsStatus) {
+  AddEvents(3 * 4096);  // several index chunks: the check runs between them
+  for (RetrievalMode mode :
+       {RetrievalMode::kExact, RetrievalMode::kApproximate, RetrievalMode::kReference}) {
+    RetrievalQuery q = RandomQuery();
+    q.filter = {};
+    q.location = centres_[0];
+    q.mode = mode;
+    int asked = 0;
+    q.interrupted = [&asked] {
+      return ++asked < 2 ? absl::OkStatus() : absl::DeadlineExceededError("late");
+    };
+    const absl::Status late = engine_->episodic().Retrieve("ella", q).status();
+    EXPECT_EQ(late.code(), absl::StatusCode::kDeadlineExceeded) << static_cast<int>(mode);
+    EXPECT_GE(asked, 2);
+    q.interrupted = [] { return absl::CancelledError("gone"); };
+    EXPECT_EQ(engine_->episodic().Retrieve("ella", q).status().code(),
+              absl::StatusCode::kCancelled);
+    q.interrupted = [] { return absl::OkStatus(); };
+    EXPECT_TRUE(engine_->episodic().Retrieve("ella", q).ok());
+  }
+}
+
+}  // namespace
+}  // namespace ella::engine

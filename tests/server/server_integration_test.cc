@@ -256,14 +256,14 @@ TEST_F(ServerIntegrationTest, EveryBadInputGetsItsStatusAndWritesNothing) {
        absl::StatusCode::kInvalidArgument, "top_k"},
       {"top_k above limit",
        [&] { return retrieve([](v1::RetrieveRequest& q) { q.set_top_k(1001); }); },
-       absl::StatusCode::kInvalidArgument, "top_k: 1001 exceeds the limit of 1000"},
+       absl::StatusCode::kResourceExhausted, "top_k: 1001 exceeds the limit of 1000"},
       {"batch above limit", [&] { return add(std::vector<v1::Event>(1001, MakeEvent(1))); },
-       absl::StatusCode::kInvalidArgument, "events: 1001 events exceeds the batch limit"},
+       absl::StatusCode::kResourceExhausted, "events: 1001 events exceeds the batch limit"},
       {"image above limit",
        [&] {
          return add(with_event([](v1::Event& e) { e.set_image(std::string(9u << 20, 'x')); }));
        },
-       absl::StatusCode::kInvalidArgument, "events[0].image"},
+       absl::StatusCode::kResourceExhausted, "events[0].image"},
       {"image not decodable",
        [&] { return add(with_event([](v1::Event& e) { e.set_image("\x89PNG garbage"); })); },
        absl::StatusCode::kInvalidArgument, "events[0].image"},

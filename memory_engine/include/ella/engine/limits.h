@@ -5,8 +5,9 @@
 
 namespace ella::engine {
 
-/// Sizes the engine accepts. Requests beyond them fail with INVALID_ARGUMENT naming the field, so a
-/// single client cannot make the shared server allocate without bound.
+/// Sizes the engine accepts. Requests beyond them fail with RESOURCE_EXHAUSTED naming the field
+/// (or INVALID_ARGUMENT for malformed values), so a single client cannot make the shared server
+/// allocate or store without bound.
 struct EngineLimits {
   size_t max_agent_id_bytes = 128;               ///< DESIGN section 7
   size_t max_events_per_batch = 1000;            ///< events per AddEvents, ids per DeleteEvents
@@ -18,6 +19,9 @@ struct EngineLimits {
   size_t max_short_string_bytes = 1024;          ///< place, kind, each name, model names
   size_t max_list_entries = 256;                 ///< names, attributes, profile, filter lists
   size_t max_attribute_value_bytes = 16u << 10;  ///< attribute and profile values
+  uint64_t max_events_per_agent = 0;             ///< live events an agent may hold; 0: no quota
+  /// Bytes an agent may store (records, last-access times, vectors, images); 0: no quota.
+  uint64_t max_bytes_per_agent = 0;
 };
 
 }  // namespace ella::engine

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -55,6 +56,9 @@ struct RetrievalQuery {
   EventFilter filter;
   bool read_only = false;  ///< do not set last_accessed_at = time on the results
   RetrievalMode mode = RetrievalMode::kExact;
+  /// Asked between units of work (chunks of events): a non-OK status stops the search and is
+  /// returned, e.g. CANCELLED when the caller went away or DEADLINE_EXCEEDED. Unset: never.
+  std::function<absl::Status()> interrupted;
 };
 
 /// One ranked event with the components of its score.
