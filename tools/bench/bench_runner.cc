@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "bench_util.h"
 #include "ella/client/memory_client.h"
 #include "ella/server/memory_server.h"
 #include "ella/server/proto_convert.h"
@@ -25,55 +26,6 @@ constexpr char kAgent[] = "bench-agent";
 
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-/// Resident set size of this process in bytes (Linux /proc).
-uint64_t ResidentBytes() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      uint64_t kib = 0;
-      status >> kib;
-      return kib * 1024;
-    }
-    status.ignore(1 << 20, '\n');
-  }
-  return 0;
-}
-
-/// The bytes of the files under `path`; files that a background compaction deletes while the
-/// walk runs count as gone.
-uint64_t DirectoryBytes(const std::string& path) {
-  uint64_t total = 0;
-  std::error_code error;
-  for (auto it = std::filesystem::recursive_directory_iterator(path, error);
-       !error && it != std::filesystem::recursive_directory_iterator(); it.increment(error)) {
-    std::error_code size_error;
-    const uintmax_t size = it->file_size(size_error);
-    if (!size_error && it->is_regular_file(size_error)) total += size;
-  }
-  return total;
-}
-
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const size_t index = std::min(values.size() - 1, static_cast<size_t>(p * values.size()));
-  return values[index];
-}
-
-/// "label [#####-----] done/total" on one refreshed stderr line.
-std::string Bar(const std::string& label, size_t done, size_t total) {
-  constexpr size_t kWidth = 30;
-  const size_t filled = total == 0 ? kWidth : std::min(kWidth, done * kWidth / total);
-  return absl::StrCat(label, " [", std::string(filled, '#'), std::string(kWidth - filled, '-'),
-                      "] ", done, "/", total);
-}
-
-void Progress(const std::string& line) {
-  std::fprintf(stderr, "\r\033[K%s", line.c_str());
-  std::fflush(stderr);
 }
 
 /// A retrieval method under test: runs query i, returns the ids it ranked.

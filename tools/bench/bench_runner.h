@@ -18,7 +18,7 @@ struct BenchConfig {
   size_t ingest_batch = 100;  ///< events per AddEvents call while loading
   bool paper_dims = false;    ///< 1536-d text + 512-d image vectors made by the client
   uint32_t seed = 1;
-  std::string work_dir;  ///< data directory parent; a temp dir when empty
+  std::string work_dir;       ///< data directory parent; a temp dir when empty
   size_t search_threads = 0;  ///< the server's threads per retrieval; 0 = one per core
   /// Run only the methods whose name contains one of these words (all when empty).
   std::vector<std::string> methods;

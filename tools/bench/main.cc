@@ -10,6 +10,7 @@
 #include "absl/strings/str_split.h"
 #include "args.h"
 #include "bench_runner.h"
+#include "load_runner.h"
 #include "report.h"
 #include "values.h"
 
@@ -32,13 +33,60 @@ constexpr char kUsage[] =
     "  --search-threads  the server's threads per retrieval (default: one per core); the\n"
     "                 multi-threaded float32 scan uses as many\n"
     "  --quick        small sizes and few queries: proves the tool works in seconds\n"
-    "  --out          folder for results.csv, results.md and latency.png\n";
+    "  --out          folder for results.csv, results.md and latency.png\n\n"
+    "Load mode: ella-bench --load [--agents 1000] [--duration 600] [--client-threads 16]\n"
+    "  N simulated agents share one server; each adds one event and retrieves (touching\n"
+    "  last-access times) once per second. Writes load.csv, load.md and load.png (p99 and\n"
+    "  RSS over time) to --out; --quick runs 100 agents for 3 s.\n";
+
+/// The load mode's flags and run.
+int RunLoadMode(const Args& args) {
+  LoadConfig config;
+  if (args.Has("quick")) {
+    config.agents = 100;
+    config.duration_s = 3;
+    config.client_threads = 4;
+  }
+  const auto number = [&](const char* flag, auto& field, double low, double high) {
+    if (std::optional<std::string> v = args.Get(flag)) {
+      absl::StatusOr<double> x = ParseDouble(*v, flag);
+      if (!x.ok() || *x < low || *x > high) {
+        std::cerr << "ella-bench: --" << flag << ": " << low << ".." << high << "\n";
+        return false;
+      }
+      field = static_cast<std::remove_reference_t<decltype(field)>>(*x);
+    }
+    return true;
+  };
+  if (!number("agents", config.agents, 1, 1e6) ||
+      !number("duration", config.duration_s, 1, 86400) ||
+      !number("client-threads", config.client_threads, 1, 1024) ||
+      !number("search-threads", config.search_threads, 1, 256) ||
+      !number("top-k", config.top_k, 1, 1000) || !number("seed", config.seed, 0, 4e9)) {
+    return 2;
+  }
+  config.work_dir = args.Get("work-dir").value_or("");
+  const std::string out = args.Get("out").value_or("ella-bench-out");
+  spdlog::set_level(spdlog::level::warn);
+  absl::StatusOr<LoadResult> result = RunLoad(config);
+  if (!result.ok()) {
+    std::cerr << "\nella-bench: " << result.status() << "\n";
+    return 1;
+  }
+  if (absl::Status s = WriteLoadReports(config, *result, out); !s.ok()) {
+    std::cerr << "ella-bench: " << s.message() << "\n";
+    return 1;
+  }
+  std::ifstream table(out + "/load.md");
+  std::cout << table.rdbuf() << "\nwrote " << out << "/load.csv, load.md, load.png\n";
+  return 0;
+}
 
 int Main(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
   const OptionSpec spec{{"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir",
-                         "methods", "search-threads"},
-                        {"paper-dims", "quick", "help"}};
+                         "methods", "search-threads", "agents", "duration", "client-threads"},
+                        {"paper-dims", "quick", "help", "load"}};
   absl::StatusOr<Args> args = Args::Parse(words, spec);
   if (!args.ok() || !args->positional().empty()) {
     std::cerr << "ella-bench: "
@@ -52,6 +100,7 @@ int Main(int argc, char** argv) {
     std::cout << kUsage;
     return 0;
   }
+  if (args->Has("load")) return RunLoadMode(*args);
   BenchConfig config;
   if (args->Has("quick")) {
     config.sizes = {1000, 3000};
