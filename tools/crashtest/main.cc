@@ -40,10 +40,13 @@ bool ServerGone(const absl::Status& s) {
          s.code() == absl::StatusCode::kCancelled;
 }
 
-std::unique_ptr<client::MemoryClient> Connect(const std::string& address) {
+/// Load calls fail fast once the server is killed; verification streams whole memories and
+/// gets longer.
+std::unique_ptr<client::MemoryClient> Connect(
+    const std::string& address, std::chrono::seconds deadline = std::chrono::seconds(5)) {
   client::ClientConfig config;
   config.target = address;
-  config.deadline = std::chrono::seconds(5);
+  config.deadline = deadline;
   return std::make_unique<client::MemoryClient>(config);
 }
 
@@ -224,7 +227,7 @@ int Main(int argc, char** argv) {
       std::cerr << "cycle " << cycle << ": " << server.status() << "\n";
       return 1;
     }
-    std::unique_ptr<client::MemoryClient> c = Connect(server->address());
+    std::unique_ptr<client::MemoryClient> c = Connect(server->address(), std::chrono::seconds(300));
     if (absl::Status s = c->WaitForReady(std::chrono::seconds(30)); !s.ok()) {
       std::cerr << "cycle " << cycle << ": " << s << "\n";
       return 1;
