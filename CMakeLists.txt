@@ -4,6 +4,7 @@ project(ella_memory VERSION 0.1.0 LANGUAGES CXX)
 # One module = one folder = one library target = one namespace (see DESIGN.md section 3).
 option(ELLA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ELLA_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ELLA_FUZZ "Build the libFuzzer targets (clang only; ASan and UBSan included)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -18,6 +19,12 @@ set(ELLA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
 
 if(ELLA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(ELLA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -38,6 +45,9 @@ add_subdirectory(memory_engine)
 add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(tools)
+if(ELLA_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(ELLA_BUILD_TESTS)
   enable_testing()

@@ -15,8 +15,8 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   # common libraries
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl
-  # tests
-  libgtest-dev libgmock-dev
+  # tests, and the fuzz targets (libFuzzer with clang)
+  libgtest-dev libgmock-dev clang-14 libfuzzer-14-dev
   # cross-language API test: a Python client generated from the unchanged proto
   python3 python3-grpcio python3-protobuf
 )

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite: install what is missing, build, run every test, then build a second tree
-# with AddressSanitizer + UndefinedBehaviorSanitizer and run every test again. Any failure or
-# sanitizer report fails the script.
+# with AddressSanitizer + UndefinedBehaviorSanitizer and run every test again, then build the
+# libFuzzer targets and run each for a bounded number of inputs. Any failure or sanitizer report
+# fails the script.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$ROOT/scripts/common.sh"
@@ -27,4 +28,19 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 (cd "$ROOT/build-asan" && ctest --output-on-failure -j "$JOBS")
 echo "== sanitizer tests: $(( $(date +%s) - t )) s"
+
+# Fuzz smoke runs: the libFuzzer targets (clang-14, ASan + UBSan) for a bounded number of
+# inputs each; a crash or sanitizer report fails the script.
+t=$(date +%s)
+mkdir -p "$ROOT/build-fuzz"
+cmake -S "$ROOT" -B "$ROOT/build-fuzz" -DCMAKE_CXX_COMPILER=clang++-14 -DELLA_FUZZ=ON \
+  -DELLA_BUILD_TESTS=OFF -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1" \
+  > "$ROOT/build-fuzz.configure.log" 2>&1 || { cat "$ROOT/build-fuzz.configure.log"; exit 1; }
+cmake --build "$ROOT/build-fuzz" -j "$JOBS" --target request_fuzzer image_fuzzer
+echo "== fuzz build: $(( $(date +%s) - t )) s"
+t=$(date +%s)
+for target in request_fuzzer image_fuzzer; do
+  "$ROOT/build-fuzz/fuzz/$target" -runs=20000 -seed=1 2>&1 | tail -n 2
+done
+echo "== fuzz smoke runs: $(( $(date +%s) - t )) s"
 echo "== all done in $(( $(date +%s) - start )) s"

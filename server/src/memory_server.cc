@@ -145,6 +145,14 @@ std::string MemoryServer::address() const {
   return absl::StrCat(host, ":", port_);
 }
 
+std::shared_ptr<grpc::Channel> MemoryServer::InProcessChannel() {
+  grpc::ChannelArguments args;
+  const int max_bytes = static_cast<int>(std::min<size_t>(config_.max_message_bytes, INT32_MAX));
+  args.SetMaxReceiveMessageSize(max_bytes);
+  args.SetMaxSendMessageSize(max_bytes);
+  return server_->InProcessChannel(args);
+}
+
 void MemoryServer::Shutdown(std::chrono::milliseconds grace) {
   if (shut_down_) return;
   shut_down_ = true;

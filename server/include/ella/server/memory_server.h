@@ -8,8 +8,9 @@
 #include "ella/server/server_config.h"
 
 namespace grpc {
+class Channel;
 class Server;
-}
+}  // namespace grpc
 
 namespace ella::server {
 
@@ -31,6 +32,8 @@ class MemoryServer {
   engine::Engine& engine() { return *engine_; }
   /// "host:port" with the port actually bound.
   std::string address() const;
+  /// A channel into this server without sockets (same handlers, same checks): for fuzzing.
+  std::shared_ptr<grpc::Channel> InProcessChannel();
 
   /// Stops accepting calls, lets calls in flight finish until `grace` passes (then cancels
   /// them), and syncs the engine. Idempotent.

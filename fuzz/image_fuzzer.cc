@@ -1,0 +1,14 @@
+// libFuzzer target: arbitrary bytes as an encoded image, through the size check (header only)
+// and the built-in image descriptor (OpenCV decode, resize, histograms).
+#include <cstddef>
+#include <cstdint>
+
+#include "ella/engine/image_descriptor.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const absl::string_view encoded(reinterpret_cast<const char*>(data), size);
+  constexpr uint64_t kMaxPixels = 1u << 20;  // small: decompression bombs must be refused fast
+  (void)ella::engine::CheckImageSize(encoded, kMaxPixels);
+  (void)ella::engine::DescribeImage(encoded, kMaxPixels);
+  return 0;
+}
