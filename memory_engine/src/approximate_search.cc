@@ -15,8 +15,6 @@ constexpr size_t kSample = 2048;        ///< even sample of the whole memory
 constexpr size_t kNearClusters = 4096;  ///< members of the clusters most similar to the query
 constexpr size_t kFarClusters = 2048;   ///< members of the least similar clusters
 constexpr size_t kRescoreFactor = 4;
-/// Below this many chunks the scoring pass stays on the calling thread (about 30k events).
-constexpr size_t kMinChunksForHelpers = 8;
 
 struct Scored {
   uint32_t global = 0;

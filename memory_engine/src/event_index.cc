@@ -177,7 +177,9 @@ void EventIndex::MaybeTrain(const Modality& m) {
     }
   }
   m.clusters->Train(sample, *m.rows);
-  // Rows appended before the first training join its clusters now.
+  // Rows appended before the first training join its clusters now; every later row got one
+  // when it was appended.
+  if (m.clusters->generations() != 1) return;
   for (size_t c = 0; c < chunks_.size(); ++c) {
     Chunk& chunk = *chunks_[c];
     const Codes& codes = chunk.*m.codes;

@@ -13,10 +13,6 @@
 namespace ella::engine {
 namespace {
 
-/// Below this many chunks a search runs on the calling thread alone: waking a helper costs
-/// more than it saves (about 30k events).
-constexpr uint32_t kMinChunksForHelpers = 8;
-
 /// Margin on score bounds for the rounding of their own arithmetic (scores are in [0, 1]).
 constexpr double kScoreSlack = 1e-12;
 

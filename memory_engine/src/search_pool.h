@@ -10,6 +10,10 @@
 
 namespace ella::engine {
 
+/// Below this many index chunks (about 30k events) a search stays on the calling thread: waking
+/// a helper costs more than it saves.
+inline constexpr size_t kMinChunksForHelpers = 8;
+
 /// Helper threads that let one large search use every core. The calling thread always works
 /// too; when another search holds the helpers, the caller simply runs all its tasks itself, so
 /// concurrent queries never wait on each other here.
