@@ -4,6 +4,7 @@ add_library(ella_memory_engine
   src/approximate_search.cc
   src/candidate_set.cc
   src/code_kernels.cc
+  src/context.cc
   src/engine.cc
   src/episodic_store.cc
   src/event_index.cc
@@ -11,10 +12,19 @@ add_library(ella_memory_engine
   src/exact_search.cc
   src/image_descriptor.cc
   src/key_codec.cc
+  src/knowledge_search.cc
+  src/name_key.cc
   src/record_codec.cc
   src/reference_scorer.cc
   src/relevance_clusters.cc
   src/rocks_storage.cc
+  src/seed_import.cc
+  src/semantic_codec.cc
+  src/semantic_graph.cc
+  src/semantic_queries.cc
+  src/semantic_store.cc
+  src/semantic_support.cc
+  src/semantic_writer.cc
   src/search_pool.cc
   src/text_embedder.cc
   src/validation.cc
@@ -30,7 +40,7 @@ target_compile_options(ella_memory_engine PRIVATE ${ELLA_WARNINGS} -ffp-contract
 target_link_libraries(ella_memory_engine
   PUBLIC absl::status absl::statusor absl::strings
   PRIVATE ella_storage_proto RocksDB::rocksdb-shared OpenCVLite::OpenCVLite Threads::Threads
-    OpenSSL::Crypto)
+    OpenSSL::Crypto nlohmann_json::nlohmann_json)
 
 # Tests reach the internals (key codec, storage) through this interface target.
 add_library(ella_memory_engine_internal INTERFACE)

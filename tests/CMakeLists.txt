@@ -13,8 +13,10 @@ add_executable(ella_engine_tests
   engine/exact_search_test.cc
   engine/image_descriptor_test.cc
   engine/key_codec_test.cc
+  engine/name_key_test.cc
   engine/reference_scorer_test.cc
   engine/relevance_clusters_test.cc
+  engine/semantic_store_test.cc
   engine/text_embedder_test.cc
   engine/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
@@ -26,6 +28,7 @@ add_executable(ella_server_tests
   server/auth_test.cc
   server/tls_test.cc
   server/proto_convert_test.cc
+  server/semantic_memory_test.cc
   server/server_integration_test.cc)
 target_compile_options(ella_server_tests PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_server_tests PRIVATE ella_server_internal ella::client

@@ -5,6 +5,9 @@ add_library(ella_tools
   ellactl/args.cc
   ellactl/event_commands.cc
   ellactl/event_input.cc
+  ellactl/graph_command.cc
+  ellactl/graph_dot.cc
+  ellactl/knowledge_commands.cc
   ellactl/output.cc
   ellactl/retrieve_command.cc
   ellactl/values.cc)

@@ -61,6 +61,7 @@ MemoryClient::MemoryClient(const ClientConfig& config) : config_(config) {
   agents_ = v1::AgentRegistry::NewStub(channel_);
   episodic_ = v1::EpisodicMemory::NewStub(channel_);
   admin_ = v1::Admin::NewStub(channel_);
+  semantic_ = v1::SemanticMemory::NewStub(channel_);
 }
 
 void MemoryClient::PrepareContext(grpc::ClientContext& context) const {
@@ -204,6 +205,60 @@ absl::StatusOr<v1::CheckpointResponse> MemoryClient::Checkpoint(const std::strin
   v1::CheckpointRequest request;
   request.set_out_dir(out_dir);
   return Unary(*admin_, &v1::Admin::Stub::Checkpoint, request);
+}
+
+absl::StatusOr<v1::UpsertNodesResponse> MemoryClient::UpsertNodes(
+    const v1::UpsertNodesRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::UpsertNodes, request);
+}
+
+absl::StatusOr<v1::GetNodeResponse> MemoryClient::GetNode(const v1::GetNodeRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::GetNode, request);
+}
+
+absl::StatusOr<v1::ListNodesResponse> MemoryClient::ListNodes(const v1::ListNodesRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::ListNodes, request);
+}
+
+absl::StatusOr<v1::DeleteNodeResponse> MemoryClient::DeleteNode(
+    const v1::DeleteNodeRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::DeleteNode, request);
+}
+
+absl::StatusOr<v1::DeclarePredicatesResponse> MemoryClient::DeclarePredicates(
+    const v1::DeclarePredicatesRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::DeclarePredicates, request);
+}
+
+absl::StatusOr<v1::AddKnowledgeResponse> MemoryClient::AddKnowledge(
+    const v1::AddKnowledgeRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::AddKnowledge, request);
+}
+
+absl::StatusOr<v1::QueryKnowledgeResponse> MemoryClient::QueryKnowledge(
+    const v1::QueryKnowledgeRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::QueryKnowledge, request);
+}
+
+absl::StatusOr<v1::NeighborsResponse> MemoryClient::Neighbors(const v1::NeighborsRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::Neighbors, request);
+}
+
+absl::StatusOr<v1::MultiHopResponse> MemoryClient::MultiHop(const v1::MultiHopRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::MultiHop, request);
+}
+
+absl::StatusOr<v1::HistoryResponse> MemoryClient::History(const v1::HistoryRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::History, request);
+}
+
+absl::StatusOr<v1::ImportSeedKnowledgeResponse> MemoryClient::ImportSeedKnowledge(
+    const v1::ImportSeedKnowledgeRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::ImportSeedKnowledge, request);
+}
+
+absl::StatusOr<v1::ContextResponse> MemoryClient::Context(const v1::ContextRequest& request) {
+  return Unary(*semantic_, &v1::SemanticMemory::Stub::Context, request);
 }
 
 }  // namespace ella::client

@@ -57,6 +57,7 @@ absl::Status AgentRegistry::Load() {
     state->embedding = ToAgentInfo(state->record).embedding;
     state->index =
         std::make_unique<EventIndex>(state->embedding.text_dim, state->embedding.image_dim);
+    state->semantic = std::make_unique<SemanticGraph>(state->embedding.text_dim);
     if (state->internal_id >= next_internal_id_) {
       return absl::DataLossError("agent internal id beyond the allocation counter");
     }
@@ -86,6 +87,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
   state->internal_id = next_internal_id_;
   state->embedding = *embedding;
   state->index = std::make_unique<EventIndex>(embedding->text_dim, embedding->image_dim);
+  state->semantic = std::make_unique<SemanticGraph>(embedding->text_dim);
   ella::memory::storage::AgentRecord& r = state->record;
   r.set_internal_id(state->internal_id);
   r.set_agent_id(spec.agent_id);
@@ -156,7 +158,8 @@ absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
   const std::string end = keys::AgentPrefixEnd(state.internal_id);
   rocksdb::WriteBatch batch;
   batch.Delete(storage_->handle(Family::kAgents), std::string(agent_id));
-  for (Family family : {Family::kEvents, Family::kAccess, Family::kVectors, Family::kBlobs}) {
+  for (Family family :
+       {Family::kEvents, Family::kAccess, Family::kVectors, Family::kBlobs, Family::kSemantic}) {
     batch.DeleteRange(storage_->handle(family), begin, end);
   }
   if (absl::Status s = storage_->Write(batch); !s.ok()) return s;

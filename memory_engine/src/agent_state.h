@@ -8,6 +8,7 @@
 #include "ella/engine/types.h"
 #include "ella/memory/storage/records.pb.h"
 #include "event_index.h"
+#include "semantic_graph.h"
 
 namespace ella::engine {
 
@@ -28,6 +29,9 @@ struct AgentState {
   /// The in-memory search index, filled from RocksDB at start-up. Writers hold `mu` and then
   /// index->mutex() exclusively around their RocksDB write (see EventIndex).
   std::unique_ptr<EventIndex> index;
+  /// The semantic graph, filled from RocksDB at start-up. Writers hold `mu` and then
+  /// semantic->mutex() exclusively around their RocksDB write.
+  std::unique_ptr<SemanticGraph> semantic;
 };
 
 /// NOT_FOUND for an agent that does not exist (or was deleted meanwhile).

@@ -15,6 +15,7 @@ Engine::Engine(const Config& config) : config_(config) {}
 
 Engine::~Engine() {
   tokens_.reset();
+  semantic_.reset();
   episodic_.reset();
   agents_.reset();
   storage_.reset();  // flushes and syncs
@@ -40,6 +41,9 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   engine->episodic_ = std::make_unique<EpisodicStore>(engine->storage_.get(), engine->agents_.get(),
                                                       &engine->config_.limits, threads);
   if (absl::Status s = engine->episodic_->LoadIndexes(); !s.ok()) return s;
+  engine->semantic_ = std::make_unique<SemanticStore>(engine->storage_.get(), engine->agents_.get(),
+                                                      &engine->config_.limits);
+  if (absl::Status s = engine->semantic_->LoadGraphs(); !s.ok()) return s;
   return engine;
 }
 

@@ -75,6 +75,29 @@ uint32_t EventIndex::Lookup(const std::string& s) const {
   return it == strings_.end() ? kNoString : it->second;
 }
 
+std::vector<uint64_t> EventIndex::EventsNaming(
+    const std::function<bool(const std::string&)>& matches, size_t max_events) const {
+  std::vector<uint32_t> wanted;
+  for (const auto& [name, id] : strings_) {
+    if (matches(name)) wanted.push_back(id);
+  }
+  std::vector<uint64_t> ids;
+  if (wanted.empty()) return ids;
+  for (size_t c = chunks_.size(); c-- > 0 && ids.size() < max_events;) {
+    const Chunk& chunk = *chunks_[c];
+    for (uint32_t slot = chunk.size(); slot-- > 0 && ids.size() < max_events;) {
+      if ((chunk.flags[slot] & kLive) == 0) continue;
+      for (uint32_t n = chunk.names_begin[slot]; n < chunk.names_begin[slot + 1]; ++n) {
+        if (std::find(wanted.begin(), wanted.end(), chunk.names[n]) != wanted.end()) {
+          ids.push_back(chunk.ids[slot]);
+          break;
+        }
+      }
+    }
+  }
+  return ids;
+}
+
 namespace {
 
 /// Appends one slot to `chunk`; shared by Append and compaction.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <shared_mutex>
@@ -110,6 +111,10 @@ class EventIndex {
   uint64_t slots() const { return slots_; }
   CompiledFilter Compile(const EventFilter& filter) const;
   static bool Matches(const CompiledFilter& filter, const Chunk& chunk, uint32_t slot);
+  /// Ids of live events with a name that `matches` accepts, newest first, at most max_events:
+  /// the link from a semantic node to what the agent experienced with it.
+  std::vector<uint64_t> EventsNaming(const std::function<bool(const std::string&)>& matches,
+                                     size_t max_events) const;
 
   std::shared_mutex& mutex() const { return mu_; }
 

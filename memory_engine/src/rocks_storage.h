@@ -22,6 +22,7 @@ enum class Family : size_t {
   kAccess,    ///< agent | event -> last access time (8 bytes), rewritten by retrieval
   kVectors,   ///< agent | event | modality -> float32 values
   kBlobs,     ///< agent | event -> encoded image (BlobDB: large values kept out of the LSM)
+  kSemantic,  ///< agent | tag | ... -> semantic memory records (semantic_codec.h)
   kCount,
 };
 

@@ -152,13 +152,7 @@ grpc::ServerUnaryReactor* EpisodicMemoryService::Retrieve(grpc::CallbackServerCo
   absl::StatusOr<engine::RetrievalQuery> query = FromProto(*request);
   if (!query.ok()) return FinishUnary(context, "Retrieve", query.status());
   // A caller that went away, or whose deadline passed, stops the search between chunks.
-  query->interrupted = [context] {
-    if (context->IsCancelled()) return absl::CancelledError("the call was cancelled");
-    if (std::chrono::system_clock::now() > context->deadline()) {
-      return absl::DeadlineExceededError("the call's deadline passed during the retrieval");
-    }
-    return absl::OkStatus();
-  };
+  query->interrupted = InterruptionOf(context);
   absl::StatusOr<engine::RetrievalResult> result =
       engine_->episodic().Retrieve(request->agent_id(), *query);
   if (result.ok()) ToProto(*result, *response);

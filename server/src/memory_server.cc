@@ -16,6 +16,7 @@
 #include "authorizer.h"
 #include "episodic_memory_service.h"
 #include "reactor_util.h"
+#include "semantic_memory_service.h"
 
 namespace ella::server {
 namespace {
@@ -108,6 +109,8 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
       std::make_unique<AgentRegistryService>(server->engine_.get(), server->auth_.get());
   server->episodic_service_ =
       std::make_unique<EpisodicMemoryService>(server->engine_.get(), server->auth_.get());
+  server->semantic_service_ =
+      std::make_unique<SemanticMemoryService>(server->engine_.get(), server->auth_.get());
   server->admin_service_ =
       std::make_unique<AdminService>(server->engine_.get(), server->auth_.get());
 
@@ -126,6 +129,7 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   builder.SetMaxSendMessageSize(max_bytes);
   builder.RegisterService(server->agents_service_.get());
   builder.RegisterService(server->episodic_service_.get());
+  builder.RegisterService(server->semantic_service_.get());
   builder.RegisterService(server->admin_service_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {

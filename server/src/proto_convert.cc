@@ -190,18 +190,19 @@ absl::StatusOr<engine::RetrievalQuery> FromProto(const v1::RetrieveRequest& requ
   return query;
 }
 
+void ToProto(const engine::ScoredEvent& s, v1::ScoredEvent& scored) {
+  ToProto(s.event, *scored.mutable_event());
+  scored.set_score(s.score);
+  scored.set_proximity(s.proximity);
+  scored.set_relevance(s.relevance);
+  scored.set_recency(s.recency);
+  scored.set_proximity_normalized(s.proximity_normalized);
+  scored.set_relevance_normalized(s.relevance_normalized);
+  scored.set_recency_normalized(s.recency_normalized);
+}
+
 void ToProto(const engine::RetrievalResult& result, v1::RetrieveResponse& out) {
-  for (const engine::ScoredEvent& s : result.results) {
-    v1::ScoredEvent* scored = out.add_results();
-    ToProto(s.event, *scored->mutable_event());
-    scored->set_score(s.score);
-    scored->set_proximity(s.proximity);
-    scored->set_relevance(s.relevance);
-    scored->set_recency(s.recency);
-    scored->set_proximity_normalized(s.proximity_normalized);
-    scored->set_relevance_normalized(s.relevance_normalized);
-    scored->set_recency_normalized(s.recency_normalized);
-  }
+  for (const engine::ScoredEvent& s : result.results) ToProto(s, *out.add_results());
   v1::RetrieveStats* stats = out.mutable_stats();
   stats->set_candidates(result.candidates);
   stats->set_elapsed_us(result.elapsed_us);

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <functional>
 
 #include "absl/status/status.h"
 #include "ella/engine/types.h"
@@ -16,6 +17,17 @@ inline engine::TimeMicros WallClockNow() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
+}
+
+/// Tells a long query to stop when the caller went away or its deadline passed.
+inline std::function<absl::Status()> InterruptionOf(grpc::CallbackServerContext* context) {
+  return [context] {
+    if (context->IsCancelled()) return absl::CancelledError("the call was cancelled");
+    if (std::chrono::system_clock::now() > context->deadline()) {
+      return absl::DeadlineExceededError("the call's deadline passed during the retrieval");
+    }
+    return absl::OkStatus();
+  };
 }
 
 /// Finishes a unary callback RPC with the engine's status. Failures the client did not cause

@@ -129,6 +129,108 @@ std::vector<Probe> AllProbes(const std::string& scratch_dir) {
          r.set_text("party");
          return c.Retrieve(r).status();
        }},
+      {"UpsertNodes", Probe::kWrite,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::UpsertNodesRequest r;
+         r.set_agent_id(a);
+         r.add_nodes()->set_name("Old Cafe");
+         return c.UpsertNodes(r).status();
+       }},
+      {"GetNode", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::GetNodeRequest r;
+         r.set_agent_id(a);
+         r.set_name("Old Cafe");
+         return c.GetNode(r).status();
+       }},
+      {"ListNodes", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::ListNodesRequest r;
+         r.set_agent_id(a);
+         return c.ListNodes(r).status();
+       }},
+      {"DeleteNode", Probe::kWrite,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::DeleteNodeRequest r;
+         r.set_agent_id(a);
+         r.set_name("ghost");
+         return c.DeleteNode(r).status();
+       }},
+      {"DeclarePredicates", Probe::kWrite,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::DeclarePredicatesRequest r;
+         r.set_agent_id(a);
+         r.add_predicates()->set_name("lives_at");
+         return c.DeclarePredicates(r).status();
+       }},
+      {"AddKnowledge", Probe::kWrite,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::AddKnowledgeRequest r;
+         r.set_agent_id(a);
+         r.set_create_missing_nodes(true);
+         v1::KnowledgeItem* i = r.add_items();
+         i->set_subject("Bob");
+         i->set_predicate("likes");
+         i->set_object("Old Cafe");
+         i->mutable_valid_from()->set_seconds(1746090000);
+         return c.AddKnowledge(r).status();
+       }},
+      {"QueryKnowledge", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::QueryKnowledgeRequest r;
+         r.set_agent_id(a);
+         r.set_text("cafe");
+         r.set_top_k(1);
+         return c.QueryKnowledge(r).status();
+       }},
+      {"Neighbors", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::NeighborsRequest r;
+         r.set_agent_id(a);
+         r.set_name("Bob");
+         return c.Neighbors(r).status();
+       }},
+      {"MultiHop", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::MultiHopRequest r;
+         r.set_agent_id(a);
+         r.set_text("where does Bob go");
+         r.set_top_k(1);
+         return c.MultiHop(r).status();
+       }},
+      {"History", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::HistoryRequest r;
+         r.set_agent_id(a);
+         r.set_subject("Bob");
+         r.set_predicate("likes");
+         return c.History(r).status();
+       }},
+      {"ImportSeedKnowledge", Probe::kWrite,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::ImportSeedKnowledgeRequest r;
+         r.set_agent_id(a);
+         r.set_json(R"({"name": "Bob"})");
+         r.mutable_time()->set_seconds(1746090000);
+         return c.ImportSeedKnowledge(r).status();
+       }},
+      {"Context(read_only)", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::ContextRequest r;
+         r.set_agent_id(a);
+         r.set_text("party");
+         r.mutable_time()->set_seconds(1746090000);
+         r.set_read_only(true);
+         return c.Context(r).status();
+       }},
+      {"Context(touching)", Probe::kWrite,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::ContextRequest r;
+         r.set_agent_id(a);
+         r.set_text("party");
+         r.mutable_time()->set_seconds(1746090000);
+         return c.Context(r).status();
+       }},
       {"CreateAgent", Probe::kAdmin,
        [counter](client::MemoryClient& c, const std::string&) {
          v1::CreateAgentRequest r;

@@ -31,6 +31,8 @@ struct Command {
 std::vector<Command> AdminCommands();
 std::vector<Command> AgentCommands();
 std::vector<Command> EventCommands();
+std::vector<Command> GraphCommands();
+std::vector<Command> KnowledgeCommands();
 std::vector<Command> RetrieveCommands();
 
 /// Prints an event for people (one table row) or scripts (JSON line).

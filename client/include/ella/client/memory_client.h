@@ -11,6 +11,7 @@
 #include "ella/memory/v1/admin.grpc.pb.h"
 #include "ella/memory/v1/agent_registry.grpc.pb.h"
 #include "ella/memory/v1/episodic_memory.grpc.pb.h"
+#include "ella/memory/v1/semantic_memory.grpc.pb.h"
 
 namespace ella::client {
 
@@ -55,6 +56,23 @@ class MemoryClient {
                                         const std::vector<uint64_t>& event_ids);
   absl::StatusOr<v1::RetrieveResponse> Retrieve(const v1::RetrieveRequest& request);
 
+  // Semantic memory (see the SemanticMemory service in semantic_memory.proto).
+  absl::StatusOr<v1::UpsertNodesResponse> UpsertNodes(const v1::UpsertNodesRequest& request);
+  absl::StatusOr<v1::GetNodeResponse> GetNode(const v1::GetNodeRequest& request);
+  absl::StatusOr<v1::ListNodesResponse> ListNodes(const v1::ListNodesRequest& request);
+  absl::StatusOr<v1::DeleteNodeResponse> DeleteNode(const v1::DeleteNodeRequest& request);
+  absl::StatusOr<v1::DeclarePredicatesResponse> DeclarePredicates(
+      const v1::DeclarePredicatesRequest& request);
+  absl::StatusOr<v1::AddKnowledgeResponse> AddKnowledge(const v1::AddKnowledgeRequest& request);
+  absl::StatusOr<v1::QueryKnowledgeResponse> QueryKnowledge(
+      const v1::QueryKnowledgeRequest& request);
+  absl::StatusOr<v1::NeighborsResponse> Neighbors(const v1::NeighborsRequest& request);
+  absl::StatusOr<v1::MultiHopResponse> MultiHop(const v1::MultiHopRequest& request);
+  absl::StatusOr<v1::HistoryResponse> History(const v1::HistoryRequest& request);
+  absl::StatusOr<v1::ImportSeedKnowledgeResponse> ImportSeedKnowledge(
+      const v1::ImportSeedKnowledgeRequest& request);
+  absl::StatusOr<v1::ContextResponse> Context(const v1::ContextRequest& request);
+
   // Administration (admin tokens only).
   absl::StatusOr<v1::CreateTokenResponse> CreateToken(const v1::CreateTokenRequest& request);
   absl::StatusOr<std::vector<v1::AccessToken>> ListTokens();
@@ -75,6 +93,7 @@ class MemoryClient {
   std::unique_ptr<v1::AgentRegistry::Stub> agents_;
   std::unique_ptr<v1::EpisodicMemory::Stub> episodic_;
   std::unique_ptr<v1::Admin::Stub> admin_;
+  std::unique_ptr<v1::SemanticMemory::Stub> semantic_;
   absl::Status setup_;  ///< why the channel could not be made, if it could not
 };
 

@@ -7,8 +7,10 @@
 #include "absl/status/statusor.h"
 #include "ella/engine/access_tokens.h"
 #include "ella/engine/agent_registry.h"
+#include "ella/engine/context.h"
 #include "ella/engine/episodic_store.h"
 #include "ella/engine/limits.h"
+#include "ella/engine/semantic_store.h"
 
 namespace ella::engine {
 
@@ -35,8 +37,14 @@ class Engine {
 
   AgentRegistry& agents() { return *agents_; }
   EpisodicStore& episodic() { return *episodic_; }
+  SemanticStore& semantic() { return *semantic_; }
   AccessTokens& tokens() { return *tokens_; }
   const EngineLimits& limits() const { return config_.limits; }
+
+  /// Episodic events and knowledge items for one prompt (context.h).
+  absl::StatusOr<ContextResult> Context(absl::string_view agent_id, const ContextQuery& query) {
+    return AssembleContext(*episodic_, *semantic_, agent_id, query);
+  }
 
   /// Flushes memtables and syncs the WAL (the destructor does too). The engine stays usable.
   absl::Status Flush();
@@ -54,6 +62,7 @@ class Engine {
   std::unique_ptr<RocksStorage> storage_;
   std::unique_ptr<AgentRegistry> agents_;
   std::unique_ptr<EpisodicStore> episodic_;
+  std::unique_ptr<SemanticStore> semantic_;
   std::unique_ptr<AccessTokens> tokens_;
 };
 

@@ -20,6 +20,11 @@ struct EngineLimits {
   size_t max_list_entries = 256;                 ///< names, attributes, profile, filter lists
   size_t max_attribute_value_bytes = 16u << 10;  ///< attribute and profile values
   uint64_t max_events_per_agent = 0;             ///< live events an agent may hold; 0: no quota
+  size_t max_knowledge_per_batch = 1000;         ///< nodes or items per semantic write
+  size_t max_seed_bytes = 4u << 20;              ///< seed knowledge JSON document
+  uint32_t max_hops = 8;                         ///< Neighbors search depth
+  uint32_t max_neighbor_nodes = 10000;           ///< nodes one Neighbors answer may hold
+  uint32_t max_page_size = 1000;                 ///< nodes per ListNodes page
   /// Bytes an agent may store (records, last-access times, vectors, images); 0: no quota.
   uint64_t max_bytes_per_agent = 0;
 };

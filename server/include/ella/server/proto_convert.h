@@ -30,6 +30,7 @@ void ToProto(const engine::Event& event, v1::Event& out);
 absl::StatusOr<engine::TimeRange> FromProto(const v1::ListEventsRequest& request);
 
 absl::StatusOr<engine::RetrievalQuery> FromProto(const v1::RetrieveRequest& request);
+void ToProto(const engine::ScoredEvent& scored, v1::ScoredEvent& out);
 void ToProto(const engine::RetrievalResult& result, v1::RetrieveResponse& out);
 
 }  // namespace ella::server

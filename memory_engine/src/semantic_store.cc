@@ -1,0 +1,417 @@
+// SemanticStore: start-up loading and every write. Queries are in semantic_queries.cc.
+#include "ella/engine/semantic_store.h"
+
+#include <cmath>
+#include <mutex>
+#include <set>
+#include <shared_mutex>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
+#include "agent_state.h"
+#include "ella/engine/agent_registry.h"
+#include "ella/engine/text_embedder.h"
+#include "key_codec.h"
+#include "name_key.h"
+#include "record_codec.h"
+#include "rocks_storage.h"
+#include "seed_import.h"
+#include "semantic_codec.h"
+#include "semantic_support.h"
+#include "semantic_writer.h"
+#include "validation.h"
+
+namespace ella::engine {
+namespace {
+
+using ella::memory::storage::KnowledgeItemRecord;
+using ella::memory::storage::NodeRecord;
+
+absl::Status ValidateNode(const SemanticNode& node, const EmbeddingSpec& spec,
+                          const EngineLimits& limits, absl::string_view field) {
+  const auto sub = [&](absl::string_view name) { return absl::StrCat(field, ".", name); };
+  if (absl::StatusOr<std::string> key = KeyOf(node.name, limits, sub("name")); !key.ok()) {
+    return key.status();
+  }
+  if (absl::Status s = ValidateString(node.type, limits.max_short_string_bytes, sub("type"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateString(node.description, limits.max_text_bytes, sub("description"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateStringMap(node.attributes, limits, sub("attributes")); !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateLocation(node.location, sub("location")); !s.ok()) return s;
+  if (node.first_seen && node.last_seen && *node.first_seen > *node.last_seen) {
+    return absl::InvalidArgumentError(absl::StrCat(sub("last_seen"), ": before first_seen"));
+  }
+  return ValidateEmbedding(node.text_embedding, spec.text_dim, sub("text_embedding"));
+}
+
+/// "lives_at" -> "lives at".
+std::string PredicateWords(const std::string& predicate) {
+  return absl::StrReplaceAll(predicate, {{"_", " "}});
+}
+
+/// Validates an item, fills in its defaults and embeds and encodes it.
+absl::StatusOr<PreparedItem> PrepareItem(KnowledgeItem item, const EmbeddingSpec& spec,
+                                         const CodeLayout& layout, const EngineLimits& limits,
+                                         absl::string_view field) {
+  const auto sub = [&](absl::string_view name) { return absl::StrCat(field, ".", name); };
+  PreparedItem prepared;
+  if (item.item_id != 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(sub("item_id"), ": assigned by the server; leave it unset"));
+  }
+  absl::StatusOr<std::string> subject = KeyOf(item.subject, limits, sub("subject"));
+  if (!subject.ok()) return subject.status();
+  prepared.subject_key = *std::move(subject);
+  if (item.predicate.empty()) return absl::InvalidArgumentError(sub("predicate") + ": required");
+  if (absl::Status s =
+          ValidateString(item.predicate, limits.max_short_string_bytes, sub("predicate"));
+      !s.ok()) {
+    return s;
+  }
+  if (item.object.empty() == item.object_literal.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        sub("object"), item.object.empty() ? ": give object (a node name) or object_literal"
+                                           : ": give object or object_literal, not both"));
+  }
+  if (!item.object.empty()) {
+    absl::StatusOr<std::string> object = KeyOf(item.object, limits, sub("object"));
+    if (!object.ok()) return object.status();
+    prepared.object_key = *std::move(object);
+  }
+  if (absl::Status s =
+          ValidateString(item.object_literal, limits.max_text_bytes, sub("object_literal"));
+      !s.ok()) {
+    return s;
+  }
+  if (absl::Status s = ValidateString(item.text, limits.max_text_bytes, sub("text")); !s.ok()) {
+    return s;
+  }
+  if (item.text.empty()) {
+    item.text = absl::StrCat(item.subject, " ", PredicateWords(item.predicate), " ",
+                             item.object.empty() ? item.object_literal : item.object, ".");
+  }
+  const auto source = static_cast<int32_t>(item.source);
+  if (source < 0 || source > 3) {
+    return absl::InvalidArgumentError(absl::StrCat(sub("source"), ": unknown value ", source));
+  }
+  if (item.source == KnowledgeSource::kUnspecified) item.source = KnowledgeSource::kObservation;
+  if (!item.learned_at && !item.valid_from) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(sub("valid_from"), ": required (or learned_at), in simulation time"));
+  }
+  if (!item.learned_at) item.learned_at = item.valid_from;
+  if (!item.valid_from) item.valid_from = item.learned_at;
+  if (item.valid_to && *item.valid_to <= *item.valid_from) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(sub("valid_to"), ": must be after valid_from (the interval is [from, to))"));
+  }
+  if (!std::isfinite(item.confidence) || item.confidence < 0.0f || item.confidence > 1.0f) {
+    return absl::InvalidArgumentError(absl::StrCat(sub("confidence"), ": must be in (0, 1]"));
+  }
+  if (item.confidence == 0.0f) item.confidence = 1.0f;
+  if (absl::Status s = ValidateEmbedding(item.text_embedding, spec.text_dim, sub("text_embedding"));
+      !s.ok()) {
+    return s;
+  }
+  if (item.text_embedding.empty()) {
+    if (spec.text_model != kBuiltinTextModel) {
+      return absl::InvalidArgumentError(absl::StrCat(sub("text_embedding"),
+                                                     ": required, the agent's text model \"",
+                                                     spec.text_model, "\" is not built in"));
+    }
+    item.text_embedding = HashedTextEmbedder(spec.text_dim).Embed(item.text);
+    if (item.text_embedding.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(sub("text"), ": has no words to embed"));
+    }
+  }
+  item.superseded_by = 0;
+  item.superseded_at.reset();
+  prepared.codes.assign(layout.code_bytes(), 0);
+  prepared.params = EncodeVector(layout, item.text_embedding, prepared.codes.data());
+  prepared.item = std::move(item);
+  return prepared;
+}
+
+absl::Status CheckBatch(size_t count, const EngineLimits& limits, absl::string_view field) {
+  if (count > limits.max_knowledge_per_batch) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        field, ": ", count, " entries exceed the limit of ", limits.max_knowledge_per_batch));
+  }
+  return absl::OkStatus();
+}
+
+/// Iterates one tag's records of an agent.
+template <typename Fn>
+absl::Status ForEachRecord(RocksStorage* storage, uint32_t agent, char tag, Fn fn) {
+  const std::string begin = semantic_keys::TagBegin(agent, tag);
+  const std::string end = semantic_keys::TagEnd(agent, tag);
+  rocksdb::Slice upper(end);
+  rocksdb::ReadOptions options;
+  options.iterate_upper_bound = &upper;
+  std::unique_ptr<rocksdb::Iterator> it = storage->NewIterator(Family::kSemantic, options);
+  for (it->Seek(begin); it->Valid(); it->Next()) {
+    const rocksdb::Slice key = it->key();
+    if (absl::Status s =
+            fn(std::string_view(key.data() + begin.size(), key.size() - begin.size()), it->value());
+        !s.ok()) {
+      return s;
+    }
+  }
+  return FromRocks(it->status(), "loading semantic memory");
+}
+
+}  // namespace
+
+SemanticStore::SemanticStore(RocksStorage* storage, const AgentRegistry* registry,
+                             const EngineLimits* limits)
+    : storage_(storage), registry_(registry), limits_(limits) {}
+
+SemanticStore::~SemanticStore() = default;
+
+absl::Status SemanticStore::LoadGraphs() {
+  for (const std::shared_ptr<AgentState>& state : registry_->States()) {
+    SemanticGraph& graph = *state->semantic;
+    std::unique_lock lock(graph.mutex());
+    const uint32_t agent = state->internal_id;
+    absl::Status s =
+        ForEachRecord(storage_, agent, semantic_keys::kNode,
+                      [&](std::string_view key, const rocksdb::Slice& value) {
+                        NodeRecord r;
+                        if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
+                          return absl::DataLossError("malformed node record");
+                        }
+                        graph.AddNode(std::string(key), r.name(), r.type());
+                        return absl::OkStatus();
+                      });
+    if (!s.ok()) return s;
+    s = ForEachRecord(storage_, agent, semantic_keys::kPredicate,
+                      [&](std::string_view name, const rocksdb::Slice& value) {
+                        ella::memory::storage::PredicateRecord r;
+                        if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
+                          return absl::DataLossError("malformed predicate record");
+                        }
+                        graph.SetFunctional(std::string(name), r.functional());
+                        return absl::OkStatus();
+                      });
+    if (!s.ok()) return s;
+    std::vector<int8_t> codes(graph.layout().code_bytes());
+    std::vector<float> embedding;
+    s = ForEachRecord(
+        storage_, agent, semantic_keys::kItem,
+        [&](std::string_view id_bytes, const rocksdb::Slice& value) {
+          KnowledgeItemRecord r;
+          if (id_bytes.size() != 8 ||
+              !r.ParseFromArray(value.data(), static_cast<int>(value.size())) ||
+              !DecodeVector(r.text_embedding(), embedding) ||
+              embedding.size() != graph.layout().dim) {
+            return absl::DataLossError("malformed knowledge item record");
+          }
+          const uint32_t subject = graph.FindNode(r.subject_key());
+          const uint32_t object =
+              r.object_key().empty() ? SemanticGraph::kNone : graph.FindNode(r.object_key());
+          if (subject == SemanticGraph::kNone ||
+              (!r.object_key().empty() && object == SemanticGraph::kNone)) {
+            return absl::DataLossError("knowledge item names a node that is not stored");
+          }
+          const CodeParams params = EncodeVector(graph.layout(), embedding, codes.data());
+          graph.AddItem(ToGraphItem(r, keys::ReadBigEndian64(id_bytes), subject, object,
+                                    graph.InternPredicate(r.predicate())),
+                        params, codes.data());
+          return absl::OkStatus();
+        });
+    if (!s.ok()) return s;
+    absl::StatusOr<std::optional<std::string>> meta =
+        storage_->Get(Family::kSemantic, semantic_keys::Meta(agent));
+    if (!meta.ok()) return meta.status();
+    ella::memory::storage::SemanticMetaRecord m;
+    if (*meta && m.ParseFromString(**meta)) {
+      graph.set_next_item_id(std::max(graph.next_item_id(), m.next_item_id()));
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::UpsertNodes(
+    absl::string_view agent_id, std::vector<SemanticNode> nodes) {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
+  if (!found.ok()) return found.status();
+  AgentState& agent = **found;
+  if (absl::Status s = CheckBatch(nodes.size(), *limits_, "nodes"); !s.ok()) return s;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    if (absl::Status s =
+            ValidateNode(nodes[i], agent.embedding, *limits_, absl::StrCat("nodes[", i, "]"));
+        !s.ok()) {
+      return s;
+    }
+  }
+  std::lock_guard agent_lock(agent.mu);
+  if (agent.deleted) return AgentNotFound(agent_id);
+  SemanticGraph& graph = *agent.semantic;
+  std::unique_lock lock(graph.mutex());
+  SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
+  std::vector<std::string> keys;
+  for (SemanticNode& node : nodes) {
+    keys.push_back(NameKey(node.name));
+    bool created = false;
+    if (absl::Status s = writer.UpsertNode(std::move(node), created); !s.ok()) return s;
+  }
+  if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  std::vector<SemanticNode> stored;
+  for (const std::string& key : keys) {
+    stored.push_back(writer.staged_node(key));
+    stored.back().item_count = graph.node(graph.FindNode(key)).live_items;
+  }
+  return std::make_pair(std::move(stored), writer.created_nodes());
+}
+
+absl::StatusOr<uint64_t> SemanticStore::DeleteNode(absl::string_view agent_id,
+                                                   absl::string_view name) {
+  absl::StatusOr<std::string> key = KeyOf(name, *limits_, "name");
+  if (!key.ok()) return key.status();
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
+  if (!found.ok()) return found.status();
+  AgentState& agent = **found;
+  std::lock_guard agent_lock(agent.mu);
+  if (agent.deleted) return AgentNotFound(agent_id);
+  SemanticGraph& graph = *agent.semantic;
+  std::unique_lock lock(graph.mutex());
+  const uint32_t slot = graph.FindNode(*key);
+  if (slot == SemanticGraph::kNone) {
+    return absl::NotFoundError(absl::StrCat("name: no node named \"", name, "\""));
+  }
+  rocksdb::WriteBatch batch;
+  rocksdb::ColumnFamilyHandle* family = storage_->handle(Family::kSemantic);
+  batch.Delete(family, semantic_keys::Node(agent.internal_id, *key));
+  std::vector<uint32_t> items;
+  for (uint32_t item : graph.node(slot).items) {
+    if (!graph.item(item).live) continue;
+    items.push_back(item);
+    batch.Delete(family, semantic_keys::Item(agent.internal_id, graph.item(item).id));
+  }
+  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  for (uint32_t item : items) graph.RemoveItem(item);
+  graph.RemoveNode(slot);
+  return items.size();
+}
+
+absl::StatusOr<std::vector<PredicateSpec>> SemanticStore::DeclarePredicates(
+    absl::string_view agent_id, const std::vector<PredicateSpec>& predicates) {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
+  if (!found.ok()) return found.status();
+  AgentState& agent = **found;
+  if (absl::Status s = CheckBatch(predicates.size(), *limits_, "predicates"); !s.ok()) return s;
+  for (size_t i = 0; i < predicates.size(); ++i) {
+    const std::string field = absl::StrCat("predicates[", i, "].name");
+    if (predicates[i].name.empty()) return absl::InvalidArgumentError(field + ": required");
+    if (absl::Status s = ValidateString(predicates[i].name, limits_->max_short_string_bytes, field);
+        !s.ok()) {
+      return s;
+    }
+  }
+  {
+    std::lock_guard agent_lock(agent.mu);
+    if (agent.deleted) return AgentNotFound(agent_id);
+    SemanticGraph& graph = *agent.semantic;
+    std::unique_lock lock(graph.mutex());
+    SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
+    for (const PredicateSpec& p : predicates) writer.DeclarePredicate(p);
+    if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  }
+  std::vector<PredicateSpec> declared;
+  absl::Status s =
+      ForEachRecord(storage_, agent.internal_id, semantic_keys::kPredicate,
+                    [&](std::string_view name, const rocksdb::Slice& value) {
+                      ella::memory::storage::PredicateRecord r;
+                      (void)r.ParseFromArray(value.data(), static_cast<int>(value.size()));
+                      declared.push_back({std::string(name), r.functional()});
+                      return absl::OkStatus();
+                    });
+  if (!s.ok()) return s;
+  return declared;
+}
+
+absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view agent_id,
+                                                               std::vector<KnowledgeItem> items,
+                                                               bool create_missing_nodes) {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
+  if (!found.ok()) return found.status();
+  AgentState& agent = **found;
+  if (absl::Status s = CheckBatch(items.size(), *limits_, "items"); !s.ok()) return s;
+  std::vector<PreparedItem> prepared;
+  prepared.reserve(items.size());
+  for (size_t i = 0; i < items.size(); ++i) {
+    absl::StatusOr<PreparedItem> p =
+        PrepareItem(std::move(items[i]), agent.embedding, agent.semantic->layout(), *limits_,
+                    absl::StrCat("items[", i, "]"));
+    if (!p.ok()) return p.status();
+    prepared.push_back(*std::move(p));
+  }
+  std::lock_guard agent_lock(agent.mu);
+  if (agent.deleted) return AgentNotFound(agent_id);
+  SemanticGraph& graph = *agent.semantic;
+  std::unique_lock lock(graph.mutex());
+  SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
+  for (size_t i = 0; i < prepared.size(); ++i) {
+    if (absl::Status s = writer.AddItem(std::move(prepared[i]), create_missing_nodes,
+                                        absl::StrCat("items[", i, "]"));
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  return AddKnowledgeResult{writer.item_ids(), writer.closed_item_ids(), writer.created_nodes()};
+}
+
+absl::StatusOr<std::pair<uint32_t, uint32_t>> SemanticStore::ImportSeed(absl::string_view agent_id,
+                                                                        absl::string_view json,
+                                                                        TimeMicros time) {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
+  if (!found.ok()) return found.status();
+  AgentState& agent = **found;
+  if (json.size() > limits_->max_seed_bytes) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "json: ", json.size(), " bytes exceed the limit of ", limits_->max_seed_bytes));
+  }
+  absl::StatusOr<SeedPlan> plan = PlanSeedImport(json, time);
+  if (!plan.ok()) return plan.status();
+  for (const auto& [node, path] : plan->nodes) {
+    if (absl::Status s = ValidateNode(node, agent.embedding, *limits_, path); !s.ok()) return s;
+  }
+  std::vector<PreparedItem> prepared;
+  for (auto& [item, path] : plan->items) {
+    absl::StatusOr<PreparedItem> p =
+        PrepareItem(std::move(item), agent.embedding, agent.semantic->layout(), *limits_, path);
+    if (!p.ok()) return p.status();
+    prepared.push_back(*std::move(p));
+  }
+  std::lock_guard agent_lock(agent.mu);
+  if (agent.deleted) return AgentNotFound(agent_id);
+  SemanticGraph& graph = *agent.semantic;
+  std::unique_lock lock(graph.mutex());
+  SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
+  for (const PredicateSpec& p : plan->predicates) writer.DeclarePredicate(p);
+  std::set<std::string> node_keys;
+  for (auto& [node, path] : plan->nodes) {
+    node_keys.insert(NameKey(node.name));
+    bool created = false;
+    if (absl::Status s = writer.UpsertNode(std::move(node), created); !s.ok()) return s;
+  }
+  for (size_t i = 0; i < prepared.size(); ++i) {
+    if (absl::Status s = writer.AddItem(std::move(prepared[i]), true, plan->items[i].second);
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  return std::make_pair(static_cast<uint32_t>(node_keys.size()),
+                        static_cast<uint32_t>(writer.item_ids().size()));
+}
+
+}  // namespace ella::engine
