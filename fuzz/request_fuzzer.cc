@@ -12,6 +12,7 @@
 #include "ella/memory/v1/admin.grpc.pb.h"
 #include "ella/memory/v1/agent_registry.grpc.pb.h"
 #include "ella/memory/v1/episodic_memory.grpc.pb.h"
+#include "ella/memory/v1/semantic_memory.grpc.pb.h"
 #include "ella/server/memory_server.h"
 
 namespace {
@@ -25,6 +26,7 @@ struct Target {
   std::unique_ptr<v1::AgentRegistry::Stub> agents;
   std::unique_ptr<v1::EpisodicMemory::Stub> episodic;
   std::unique_ptr<v1::Admin::Stub> admin;
+  std::unique_ptr<v1::SemanticMemory::Stub> semantic;
 };
 
 Target* target = nullptr;
@@ -42,6 +44,16 @@ bool Parse(const std::string& bytes, Request& request, bool aim) {
   if (!request.ParseFromString(bytes)) return false;
   if (aim) request.set_agent_id(kAgent);
   return true;
+}
+
+/// One unary SemanticMemory call with the bytes as its request.
+template <typename Request, typename Response>
+void CallSemantic(grpc::Status (v1::SemanticMemory::Stub::*method)(grpc::ClientContext*,
+                                                                   const Request&, Response*),
+                  const std::string& bytes, bool aim, grpc::ClientContext& context) {
+  Request r;
+  Response out;
+  if (Parse(bytes, r, aim)) (void)(target->semantic.get()->*method)(&context, r, &out);
 }
 
 }  // namespace
@@ -64,6 +76,7 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   target->agents = v1::AgentRegistry::NewStub(channel);
   target->episodic = v1::EpisodicMemory::NewStub(channel);
   target->admin = v1::Admin::NewStub(channel);
+  target->semantic = v1::SemanticMemory::NewStub(channel);
   EnsureAgent();
   std::atexit([] { std::filesystem::remove_all(target->dir); });
   return 0;
@@ -76,7 +89,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data + 1), size - 1);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
-  switch (selector % 11) {
+  using S = v1::SemanticMemory::Stub;
+  switch (selector % 23) {
     case 0: {
       v1::AddEventsRequest r;
       v1::AddEventsResponse out;
@@ -138,6 +152,42 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       EnsureAgent();
       break;
     }
+    case 11:
+      CallSemantic(&S::UpsertNodes, bytes, aim, context);
+      break;
+    case 12:
+      CallSemantic(&S::GetNode, bytes, aim, context);
+      break;
+    case 13:
+      CallSemantic(&S::ListNodes, bytes, aim, context);
+      break;
+    case 14:
+      CallSemantic(&S::DeleteNode, bytes, aim, context);
+      break;
+    case 15:
+      CallSemantic(&S::DeclarePredicates, bytes, aim, context);
+      break;
+    case 16:
+      CallSemantic(&S::AddKnowledge, bytes, aim, context);
+      break;
+    case 17:
+      CallSemantic(&S::QueryKnowledge, bytes, aim, context);
+      break;
+    case 18:
+      CallSemantic(&S::Neighbors, bytes, aim, context);
+      break;
+    case 19:
+      CallSemantic(&S::MultiHop, bytes, aim, context);
+      break;
+    case 20:
+      CallSemantic(&S::History, bytes, aim, context);
+      break;
+    case 21:
+      CallSemantic(&S::ImportSeedKnowledge, bytes, aim, context);
+      break;
+    case 22:
+      CallSemantic(&S::Context, bytes, aim, context);
+      break;
     case 9: {
       v1::CreateTokenRequest r;
       v1::CreateTokenResponse out;

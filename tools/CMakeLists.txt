@@ -24,7 +24,7 @@ target_link_libraries(ellactl PRIVATE ella::tools)
 
 # ella-bench: retrieval latency as memory grows (in-process and over loopback gRPC).
 add_library(ella_bench bench/bench_runner.cc bench/bench_util.cc bench/float_scan.cc
-  bench/load_runner.cc bench/report.cc bench/synthetic_town.cc)
+  bench/knowledge_runner.cc bench/load_runner.cc bench/report.cc bench/synthetic_town.cc)
 target_include_directories(ella_bench PUBLIC bench)
 target_compile_options(ella_bench PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_bench PUBLIC ella::tools ella::server ella::client ella::proto

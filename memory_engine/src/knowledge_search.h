@@ -37,7 +37,7 @@ double KeywordScore(const std::vector<std::string>& query_words,
 /// epsilon * degree of the true value.
 struct WalkParams {
   double restart = 0.25;
-  double epsilon = 1e-5;
+  double epsilon = 1e-4;
   size_t max_edge_visits = 4u << 20;  ///< hard stop for hub-heavy graphs
 };
 

@@ -102,6 +102,7 @@ SemanticGraph::Item ToGraphItem(const ella::memory::storage::KnowledgeItemRecord
   item.superseded_at = r.superseded_by() != 0 ? r.superseded_at_us() : kOpenEnd;
   item.original_valid_to = r.had_valid_to() ? r.original_valid_to_us() : kOpenEnd;
   item.confidence = r.confidence();
+  item.literal = r.object_literal().substr(0, SemanticGraph::kLiteralBytes);
   return item;
 }
 

@@ -42,7 +42,9 @@ class SemanticGraph {
     TimeMicros original_valid_to = kOpenEnd;  ///< before it was closed
     float confidence = 1.0f;
     bool live = true;
+    std::string literal;  ///< the literal object, up to kLiteralBytes (for keyword matching)
   };
+  static constexpr size_t kLiteralBytes = 256;
 
   explicit SemanticGraph(uint32_t text_dim) : layout_(text_dim) {}
 

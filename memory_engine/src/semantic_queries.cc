@@ -30,8 +30,10 @@ uint64_t MicrosSince(Clock::time_point start) {
       std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
 }
 
-/// Walk-reached items beyond this many are not scored (the walk's least-reached nodes go first).
-constexpr size_t kMaxWalkCandidates = 50000;
+/// Items at reached nodes scored per query, most reached nodes first: the walk's mass decays
+/// geometrically with distance, so items beyond these carry almost none of it, and each scored
+/// item costs a read of its record.
+constexpr size_t kMaxWalkCandidates = 2048;
 /// Items whose nodes seed a walk when the query names no node.
 constexpr uint32_t kSimilaritySeedItems = 3;
 
@@ -516,43 +518,60 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   for (uint32_t slot : by_similarity) {
     if (chosen.insert(slot).second) scored_slots.push_back(slot);
   }
-  std::vector<KnowledgeItemRecord> records;
-  absl::StatusOr<std::vector<Scored>> scored = ExactSimilarities(
-      graph, reader, scored_slots, use_similarity ? embedding : std::vector<float>(), &records);
-  if (!scored.ok()) return scored.status();
+  // Every criterion comes from memory; records are read only for the results. Similarity is
+  // the middle of the level-2 bracket of the codes (within about 0.005 of the exact cosine).
+  std::vector<Scored> scored;
+  scored.reserve(scored_slots.size());
+  for (uint32_t slot : scored_slots) {
+    Scored s{slot, graph.item(slot).id};
+    if (use_similarity) {
+      const Bounds b = Level2Bounds(*code_query, graph.params(slot), graph.codes(slot));
+      s.similarity = (b.lo + b.hi) / 2;
+    }
+    scored.push_back(s);
+  }
   const bool use_keywords = !content.empty() && query.keyword_weight > 0.0;
   if (use_keywords) {
-    for (size_t i = 0; i < scored->size(); ++i) {
-      // The item's words: its text, its predicate and the types of its nodes.
-      const SemanticGraph::Item& item = graph.item((*scored)[i].slot);
-      std::vector<std::string> vocabulary = NameWords(records[i].text());
-      for (const std::string& w : NameWords(graph.predicate_name(item.predicate))) {
-        vocabulary.push_back(w);
+    // The item's words: its nodes' names and types, its predicate and its literal value.
+    std::unordered_map<uint32_t, std::vector<std::string>> node_words;
+    const auto words_of = [&](uint32_t node) -> const std::vector<std::string>& {
+      auto [it, inserted] = node_words.try_emplace(node);
+      if (inserted) {
+        it->second = NameWords(graph.node(node).key);
+        for (std::string& w : NameWords(graph.node(node).type)) it->second.push_back(std::move(w));
       }
+      return it->second;
+    };
+    std::vector<std::string> vocabulary;
+    for (Scored& s : scored) {
+      const SemanticGraph::Item& item = graph.item(s.slot);
+      vocabulary = NameWords(graph.predicate_name(item.predicate));
+      for (const std::string& w : NameWords(item.literal)) vocabulary.push_back(w);
       for (uint32_t node : {item.subject, item.object}) {
         if (node == SemanticGraph::kNone) continue;
-        for (const std::string& w : NameWords(graph.node(node).type)) vocabulary.push_back(w);
+        const std::vector<std::string>& named = words_of(node);
+        vocabulary.insert(vocabulary.end(), named.begin(), named.end());
       }
-      (*scored)[i].keywords = KeywordScore(content, vocabulary);
+      s.keywords = KeywordScore(content, vocabulary);
     }
   }
   const auto mass_of = [&](uint32_t node) {
     auto it = mass.find(node);
     return it == mass.end() ? 0.0 : it->second;
   };
-  for (Scored& s : *scored) {
+  for (Scored& s : scored) {
     const SemanticGraph::Item& item = graph.item(s.slot);
     s.graph = std::max(mass_of(item.subject),
                        item.object == SemanticGraph::kNone ? 0.0 : mass_of(item.object));
   }
   Normalise(
-      *scored, [](const Scored& s) { return s.similarity; },
+      scored, [](const Scored& s) { return s.similarity; },
       [](Scored& s, double v) { s.similarity_normalized = v; });
   Normalise(
-      *scored, [](const Scored& s) { return s.graph; },
+      scored, [](const Scored& s) { return s.graph; },
       [](Scored& s, double v) { s.graph_normalized = v; });
   Normalise(
-      *scored, [](const Scored& s) { return s.keywords; },
+      scored, [](const Scored& s) { return s.keywords; },
       [](Scored& s, double v) { s.keywords_normalized = v; });
   const double ws = use_similarity ? query.similarity_weight : 0.0;
   const double wk = use_keywords ? query.keyword_weight : 0.0;
@@ -561,15 +580,15 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
     return absl::InvalidArgumentError(
         "weights.graph: must be positive when the text leaves nothing to compare");
   }
-  for (Scored& s : *scored) {
+  for (Scored& s : scored) {
     s.score =
         (ws * s.similarity_normalized + wk * s.keywords_normalized + wg * s.graph_normalized) /
         (ws + wk + wg);
   }
   MultiHopResult result;
-  result.candidates = scored->size();
+  result.candidates = scored.size();
   absl::StatusOr<std::vector<ScoredKnowledge>> top =
-      Publish(graph, reader, *std::move(scored), query.top_k);
+      Publish(graph, reader, std::move(scored), query.top_k);
   if (!top.ok()) return top.status();
   result.results = *std::move(top);
   for (uint32_t slot : seed_slots) result.seeds.push_back(graph.node(slot).key);

@@ -10,6 +10,7 @@
 #include "absl/strings/str_split.h"
 #include "args.h"
 #include "bench_runner.h"
+#include "knowledge_runner.h"
 #include "load_runner.h"
 #include "report.h"
 #include "values.h"
@@ -37,7 +38,67 @@ constexpr char kUsage[] =
     "Load mode: ella-bench --load [--agents 1000] [--duration 600] [--client-threads 16]\n"
     "  N simulated agents share one server; each adds one event and retrieves (touching\n"
     "  last-access times) once per second. Writes load.csv, load.md and load.png (p99 and\n"
-    "  RSS over time) to --out; --quick runs 100 agents for 3 s.\n";
+    "  RSS over time) to --out; --quick runs 100 agents for 3 s.\n\n"
+    "Knowledge mode: ella-bench --knowledge [--sizes 10000,100000] [--queries 200]\n"
+    "  one agent's semantic memory grows to each size (a synthetic community); QueryKnowledge\n"
+    "  (exact vs the brute-force reference) and MultiHop are timed in-process and over gRPC.\n"
+    "  Writes knowledge.csv and knowledge.md; --quick uses 2000 and 5000 items.\n";
+
+/// The knowledge mode's flags and run.
+int RunKnowledgeMode(const Args& args) {
+  KnowledgeBenchConfig config;
+  if (args.Has("quick")) {
+    config.sizes = {2000, 5000};
+    config.queries = 20;
+    config.max_seconds_per_method = 5;
+  }
+  if (std::optional<std::string> sizes = args.Get("sizes")) {
+    config.sizes.clear();
+    for (const std::string& part : std::vector<std::string>(absl::StrSplit(*sizes, ','))) {
+      absl::StatusOr<uint64_t> n = ParseUint(part, "sizes");
+      if (!n.ok() || *n == 0) {
+        std::cerr << "ella-bench: --sizes: positive integers\n";
+        return 2;
+      }
+      config.sizes.push_back(*n);
+    }
+  }
+  for (const auto& [flag, field] : {std::pair<const char*, size_t*>{"queries", &config.queries}}) {
+    if (std::optional<std::string> v = args.Get(flag)) {
+      absl::StatusOr<uint64_t> n = ParseUint(*v, flag);
+      if (!n.ok() || *n == 0) {
+        std::cerr << "ella-bench: --" << flag << ": positive integer\n";
+        return 2;
+      }
+      *field = *n;
+    }
+  }
+  if (std::optional<std::string> v = args.Get("max-seconds")) {
+    absl::StatusOr<double> seconds = ParseDouble(*v, "max-seconds");
+    if (!seconds.ok() || *seconds <= 0) {
+      std::cerr << "ella-bench: --max-seconds: > 0\n";
+      return 2;
+    }
+    config.max_seconds_per_method = *seconds;
+  }
+  config.work_dir = args.Get("work-dir").value_or("");
+  const std::string out = args.Get("out").value_or("ella-bench-out");
+  spdlog::set_level(spdlog::level::warn);
+  absl::StatusOr<std::vector<KnowledgeRow>> rows = RunKnowledgeBench(config);
+  if (!rows.ok()) {
+    std::cerr << "\nella-bench: " << rows.status() << "\n";
+    return 1;
+  }
+  if (absl::Status s = WriteKnowledgeReports(*rows, out); !s.ok()) {
+    std::cerr << "ella-bench: " << s.message() << "\n";
+    return 1;
+  }
+  std::ifstream table(out + "/knowledge.md");
+  std::cout << "ella-bench --knowledge on " << std::thread::hardware_concurrency()
+            << " cores, built-in 384-d text embedder, top_k 10\n\n"
+            << table.rdbuf() << "\nwrote " << out << "/knowledge.csv, knowledge.md\n";
+  return 0;
+}
 
 /// The load mode's flags and run.
 int RunLoadMode(const Args& args) {
@@ -86,7 +147,7 @@ int Main(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
   const OptionSpec spec{{"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir",
                          "methods", "search-threads", "agents", "duration", "client-threads"},
-                        {"paper-dims", "quick", "help", "load"}};
+                        {"paper-dims", "quick", "help", "load", "knowledge"}};
   absl::StatusOr<Args> args = Args::Parse(words, spec);
   if (!args.ok() || !args->positional().empty()) {
     std::cerr << "ella-bench: "
@@ -101,6 +162,7 @@ int Main(int argc, char** argv) {
     return 0;
   }
   if (args->Has("load")) return RunLoadMode(*args);
+  if (args->Has("knowledge")) return RunKnowledgeMode(*args);
   BenchConfig config;
   if (args->Has("quick")) {
     config.sizes = {1000, 3000};
