@@ -25,6 +25,9 @@ struct AgentState {
   /// Bytes of the agent's events in RocksDB (what max_bytes_per_agent limits); guarded by mu,
   /// recomputed at start-up.
   uint64_t stored_bytes = 0;
+  /// Bytes of the agent's semantic records; guarded by mu, recomputed at start-up. The byte
+  /// quota covers stored_bytes + semantic_bytes.
+  uint64_t semantic_bytes = 0;
 
   /// The in-memory search index, filled from RocksDB at start-up. Writers hold `mu` and then
   /// index->mutex() exclusively around their RocksDB write (see EventIndex).

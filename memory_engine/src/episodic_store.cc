@@ -130,11 +130,12 @@ absl::Status CheckQuotas(const AgentState& agent, const EngineLimits& limits, ui
                      events, " more would exceed its quota of ", limits.max_events_per_agent,
                      " (--max-events-per-agent); delete events first"));
   }
-  if (limits.max_bytes_per_agent != 0 && agent.stored_bytes + bytes > limits.max_bytes_per_agent) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        "events: agent \"", agent.record.agent_id(), "\" stores ", agent.stored_bytes, " bytes; ",
-        bytes, " more would exceed its quota of ", limits.max_bytes_per_agent,
-        " bytes (--max-bytes-per-agent); delete events first"));
+  const uint64_t stored = agent.stored_bytes + agent.semantic_bytes;
+  if (limits.max_bytes_per_agent != 0 && stored + bytes > limits.max_bytes_per_agent) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("events: agent \"", agent.record.agent_id(), "\" stores ", stored, " bytes; ",
+                     bytes, " more would exceed its quota of ", limits.max_bytes_per_agent,
+                     " bytes (--max-bytes-per-agent); delete events or knowledge first"));
   }
   return absl::OkStatus();
 }

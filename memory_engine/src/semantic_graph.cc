@@ -103,6 +103,7 @@ SemanticGraph::Item ToGraphItem(const ella::memory::storage::KnowledgeItemRecord
   item.original_valid_to = r.had_valid_to() ? r.original_valid_to_us() : kOpenEnd;
   item.confidence = r.confidence();
   item.literal = r.object_literal().substr(0, SemanticGraph::kLiteralBytes);
+  item.record_bytes = r.ByteSizeLong();
   return item;
 }
 

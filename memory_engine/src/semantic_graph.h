@@ -29,6 +29,7 @@ class SemanticGraph {
     bool live = true;
     std::vector<uint32_t> items;  ///< slots of items with this subject or object (dead included)
     uint64_t live_items = 0;
+    uint64_t record_bytes = 0;  ///< of its record in RocksDB (what the byte quota counts)
   };
 
   struct Item {
@@ -42,7 +43,8 @@ class SemanticGraph {
     TimeMicros original_valid_to = kOpenEnd;  ///< before it was closed
     float confidence = 1.0f;
     bool live = true;
-    std::string literal;  ///< the literal object, up to kLiteralBytes (for keyword matching)
+    std::string literal;        ///< the literal object, up to kLiteralBytes (for keyword matching)
+    uint64_t record_bytes = 0;  ///< of its record in RocksDB
   };
   static constexpr size_t kLiteralBytes = 256;
 
@@ -76,6 +78,7 @@ class SemanticGraph {
   /// Adds a node (key not live yet); returns its slot.
   uint32_t AddNode(std::string key, std::string name, std::string type);
   void UpdateNode(uint32_t slot, std::string name, std::string type);
+  void SetNodeBytes(uint32_t slot, uint64_t bytes) { nodes_[slot].record_bytes = bytes; }
   /// Marks the node dead (its items must be removed first).
   void RemoveNode(uint32_t slot);
   /// Appends an item with its codes; returns its slot.

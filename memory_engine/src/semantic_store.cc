@@ -147,6 +147,31 @@ absl::Status CheckBatch(size_t count, const EngineLimits& limits, absl::string_v
   return absl::OkStatus();
 }
 
+/// RESOURCE_EXHAUSTED when `delta` more bytes would take the agent past its byte quota.
+absl::Status CheckByteQuota(const AgentState& agent, const EngineLimits& limits, int64_t delta,
+                            absl::string_view field) {
+  const uint64_t stored = agent.stored_bytes + agent.semantic_bytes;
+  if (limits.max_bytes_per_agent == 0 || delta <= 0 ||
+      stored + static_cast<uint64_t>(delta) <= limits.max_bytes_per_agent) {
+    return absl::OkStatus();
+  }
+  return absl::ResourceExhaustedError(
+      absl::StrCat(field, ": agent \"", agent.record.agent_id(), "\" stores ", stored, " bytes; ",
+                   delta, " more would exceed its quota of ", limits.max_bytes_per_agent,
+                   " bytes (--max-bytes-per-agent); delete events or knowledge first"));
+}
+
+/// Checks the quota, commits and accounts for the bytes (the caller holds agent.mu).
+absl::Status CommitWithin(SemanticWriter& writer, AgentState& agent, const EngineLimits& limits,
+                          absl::string_view field) {
+  const int64_t delta = writer.BytesDelta();
+  if (absl::Status s = CheckByteQuota(agent, limits, delta, field); !s.ok()) return s;
+  if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  agent.semantic_bytes = static_cast<uint64_t>(
+      std::max<int64_t>(0, static_cast<int64_t>(agent.semantic_bytes) + delta));
+  return absl::OkStatus();
+}
+
 /// Iterates one tag's records of an agent.
 template <typename Fn>
 absl::Status ForEachRecord(RocksStorage* storage, uint32_t agent, char tag, Fn fn) {
@@ -178,18 +203,21 @@ SemanticStore::~SemanticStore() = default;
 absl::Status SemanticStore::LoadGraphs() {
   for (const std::shared_ptr<AgentState>& state : registry_->States()) {
     SemanticGraph& graph = *state->semantic;
+    std::lock_guard agent_lock(state->mu);
     std::unique_lock lock(graph.mutex());
     const uint32_t agent = state->internal_id;
-    absl::Status s =
-        ForEachRecord(storage_, agent, semantic_keys::kNode,
-                      [&](std::string_view key, const rocksdb::Slice& value) {
-                        NodeRecord r;
-                        if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
-                          return absl::DataLossError("malformed node record");
-                        }
-                        graph.AddNode(std::string(key), r.name(), r.type());
-                        return absl::OkStatus();
-                      });
+    uint64_t bytes = 0;
+    absl::Status s = ForEachRecord(
+        storage_, agent, semantic_keys::kNode,
+        [&](std::string_view key, const rocksdb::Slice& value) {
+          NodeRecord r;
+          if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
+            return absl::DataLossError("malformed node record");
+          }
+          graph.SetNodeBytes(graph.AddNode(std::string(key), r.name(), r.type()), value.size());
+          bytes += value.size();
+          return absl::OkStatus();
+        });
     if (!s.ok()) return s;
     s = ForEachRecord(storage_, agent, semantic_keys::kPredicate,
                       [&](std::string_view name, const rocksdb::Slice& value) {
@@ -221,6 +249,7 @@ absl::Status SemanticStore::LoadGraphs() {
             return absl::DataLossError("knowledge item names a node that is not stored");
           }
           const CodeParams params = EncodeVector(graph.layout(), embedding, codes.data());
+          bytes += value.size();
           graph.AddItem(ToGraphItem(r, keys::ReadBigEndian64(id_bytes), subject, object,
                                     graph.InternPredicate(r.predicate())),
                         params, codes.data());
@@ -234,6 +263,7 @@ absl::Status SemanticStore::LoadGraphs() {
     if (*meta && m.ParseFromString(**meta)) {
       graph.set_next_item_id(std::max(graph.next_item_id(), m.next_item_id()));
     }
+    state->semantic_bytes = bytes;
   }
   return absl::OkStatus();
 }
@@ -262,7 +292,7 @@ absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::Up
     bool created = false;
     if (absl::Status s = writer.UpsertNode(std::move(node), created); !s.ok()) return s;
   }
-  if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  if (absl::Status s = CommitWithin(writer, agent, *limits_, "nodes"); !s.ok()) return s;
   std::vector<SemanticNode> stored;
   for (const std::string& key : keys) {
     stored.push_back(writer.staged_node(key));
@@ -296,8 +326,13 @@ absl::StatusOr<uint64_t> SemanticStore::DeleteNode(absl::string_view agent_id,
     batch.Delete(family, semantic_keys::Item(agent.internal_id, graph.item(item).id));
   }
   if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
-  for (uint32_t item : items) graph.RemoveItem(item);
+  uint64_t freed = graph.node(slot).record_bytes;
+  for (uint32_t item : items) {
+    freed += graph.item(item).record_bytes;
+    graph.RemoveItem(item);
+  }
   graph.RemoveNode(slot);
+  agent.semantic_bytes -= std::min(agent.semantic_bytes, freed);
   return items.size();
 }
 
@@ -322,7 +357,7 @@ absl::StatusOr<std::vector<PredicateSpec>> SemanticStore::DeclarePredicates(
     std::unique_lock lock(graph.mutex());
     SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
     for (const PredicateSpec& p : predicates) writer.DeclarePredicate(p);
-    if (absl::Status s = writer.Commit(); !s.ok()) return s;
+    if (absl::Status s = CommitWithin(writer, agent, *limits_, "predicates"); !s.ok()) return s;
   }
   std::vector<PredicateSpec> declared;
   absl::Status s =
@@ -365,7 +400,7 @@ absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view
       return s;
     }
   }
-  if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  if (absl::Status s = CommitWithin(writer, agent, *limits_, "items"); !s.ok()) return s;
   return AddKnowledgeResult{writer.item_ids(), writer.closed_item_ids(), writer.created_nodes()};
 }
 
@@ -409,7 +444,7 @@ absl::StatusOr<std::pair<uint32_t, uint32_t>> SemanticStore::ImportSeed(absl::st
       return s;
     }
   }
-  if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  if (absl::Status s = CommitWithin(writer, agent, *limits_, "json"); !s.ok()) return s;
   return std::make_pair(static_cast<uint32_t>(node_keys.size()),
                         static_cast<uint32_t>(writer.item_ids().size()));
 }

@@ -202,12 +202,33 @@ std::vector<uint64_t> SemanticWriter::closed_item_ids() const {
   return ids;
 }
 
+int64_t SemanticWriter::BytesDelta() const {
+  int64_t delta = 0;
+  for (const auto& [key, staged] : nodes_) {
+    delta += static_cast<int64_t>(ToNodeRecord(staged.node).ByteSizeLong());
+    const uint32_t slot = graph_->FindNode(key);
+    if (slot != SemanticGraph::kNone)
+      delta -= static_cast<int64_t>(graph_->node(slot).record_bytes);
+  }
+  for (const KnowledgeItemRecord& r : item_records_)
+    delta += static_cast<int64_t>(r.ByteSizeLong());
+  for (const auto& [id, record] : closed_) {
+    delta += static_cast<int64_t>(record.ByteSizeLong());
+    const uint32_t slot = graph_->FindItem(id);
+    if (slot != SemanticGraph::kNone)
+      delta -= static_cast<int64_t>(graph_->item(slot).record_bytes);
+  }
+  return delta;
+}
+
 absl::Status SemanticWriter::Commit() {
   rocksdb::WriteBatch batch;
   rocksdb::ColumnFamilyHandle* family = storage_->handle(Family::kSemantic);
+  std::map<std::string, uint64_t> node_bytes;
   for (const auto& [key, staged] : nodes_) {
-    batch.Put(family, semantic_keys::Node(agent_, key),
-              ToNodeRecord(staged.node).SerializeAsString());
+    const std::string value = ToNodeRecord(staged.node).SerializeAsString();
+    node_bytes[key] = value.size();
+    batch.Put(family, semantic_keys::Node(agent_, key), value);
   }
   for (const auto& [name, functional] : predicates_) {
     ella::memory::storage::PredicateRecord record;
@@ -230,11 +251,11 @@ absl::Status SemanticWriter::Commit() {
 
   for (auto& [key, staged] : nodes_) {
     const uint32_t slot = graph_->FindNode(key);
-    if (slot != SemanticGraph::kNone) {
-      graph_->UpdateNode(slot, staged.node.name, staged.node.type);
-    } else {
-      graph_->AddNode(key, staged.node.name, staged.node.type);
-    }
+    const uint32_t updated =
+        slot != SemanticGraph::kNone
+            ? (graph_->UpdateNode(slot, staged.node.name, staged.node.type), slot)
+            : graph_->AddNode(key, staged.node.name, staged.node.type);
+    graph_->SetNodeBytes(updated, node_bytes[key]);
   }
   for (const auto& [name, functional] : predicates_) graph_->SetFunctional(name, functional);
   for (size_t i = 0; i < items_.size(); ++i) {

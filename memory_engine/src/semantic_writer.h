@@ -44,6 +44,10 @@ class SemanticWriter {
   /// create_missing_nodes, else NOT_FOUND naming `field`.
   absl::Status AddItem(PreparedItem prepared, bool create_missing_nodes, absl::string_view field);
 
+  /// How many bytes the staged records add to the agent's semantic records (negative when
+  /// they shrink); serialises every staged record, so call it once, before Commit.
+  int64_t BytesDelta() const;
+
   /// Writes everything staged and applies it to the graph.
   absl::Status Commit();
 

@@ -529,3 +529,47 @@ TEST_F(SemanticStoreTest, EventsLinkToNodesByName) {
 
 }  // namespace
 }  // namespace ella::engine
+
+namespace ella::engine {
+namespace {
+
+class SemanticQuotaTest : public ::ella::testing::EngineTest {
+ protected:
+  void SetUp() override {
+    limits_.max_bytes_per_agent = 40000;  // a few dozen items with 384-d embeddings
+    EngineTest::SetUp();
+    CreateAgent("alice");
+  }
+};
+
+TEST_F(SemanticQuotaTest, KnowledgeCountsTowardsTheByteQuotaAndDeletesFreeIt) {
+  SemanticStore& store = engine_->semantic();
+  size_t added = 0;
+  absl::Status refused;
+  for (int i = 0; i < 100 && refused.ok(); ++i) {
+    KnowledgeItem item =
+        MakeItem("Bob", "likes", "Thing " + std::to_string(i), "", ::ella::testing::kDay1);
+    absl::StatusOr<AddKnowledgeResult> r = store.AddKnowledge("alice", {item}, true);
+    refused = r.status();
+    if (r.ok()) ++added;
+  }
+  ASSERT_EQ(refused.code(), absl::StatusCode::kResourceExhausted) << refused;
+  EXPECT_NE(refused.message().find("max-bytes-per-agent"), std::string::npos);
+  EXPECT_GT(added, 5u);
+  // Events share the quota.
+  EXPECT_EQ(engine_->episodic()
+                .AddEvents("alice", {MakeEvent(::ella::testing::kDay1, 0, 0, "a long day")})
+                .status()
+                .code(),
+            absl::StatusCode::kResourceExhausted);
+  // The accounting is rebuilt at start-up, and deleting knowledge frees room.
+  Reopen();
+  KnowledgeItem more = MakeItem("Bob", "likes", "Cake", "", ::ella::testing::kDay1);
+  EXPECT_EQ(engine_->semantic().AddKnowledge("alice", {more}, true).status().code(),
+            absl::StatusCode::kResourceExhausted);
+  ASSERT_TRUE(engine_->semantic().DeleteNode("alice", "Bob").ok());
+  EXPECT_TRUE(engine_->semantic().AddKnowledge("alice", {more}, true).ok());
+}
+
+}  // namespace
+}  // namespace ella::engine
