@@ -162,7 +162,9 @@ absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
        {Family::kEvents, Family::kAccess, Family::kVectors, Family::kBlobs, Family::kSemantic}) {
     batch.DeleteRange(storage_->handle(family), begin, end);
   }
+  std::unique_lock semantic_lock(state.semantic->mutex());  // waits for running queries
   if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  state.semantic->MarkDropped();
   state.deleted = true;
   agents_.erase(it);
   return absl::OkStatus();

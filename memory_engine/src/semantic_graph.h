@@ -51,6 +51,10 @@ class SemanticGraph {
   explicit SemanticGraph(uint32_t text_dim) : layout_(text_dim) {}
 
   std::shared_mutex& mutex() const { return mu_; }
+  /// Set (under the exclusive lock) when the agent is deleted, so that a query that found the
+  /// agent just before answers NOT_FOUND instead of reading records that are gone.
+  bool dropped() const { return dropped_; }
+  void MarkDropped() { dropped_ = true; }
   const CodeLayout& layout() const { return layout_; }
 
   // ---- Readers (shared lock) and writers (exclusive lock).
@@ -102,6 +106,7 @@ class SemanticGraph {
   std::unordered_set<std::string> functional_;
   uint64_t live_items_ = 0;
   uint64_t next_item_id_ = 1;
+  bool dropped_ = false;
   mutable std::shared_mutex mu_;
 };
 

@@ -164,6 +164,7 @@ absl::StatusOr<SemanticNode> SemanticStore::GetNode(absl::string_view agent_id,
   if (!agent.ok()) return agent.status();
   const SemanticGraph& graph = *(*agent)->semantic;
   std::shared_lock lock(graph.mutex());
+  if (graph.dropped()) return AgentNotFound(agent_id);
   absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, name, *limits_, "name");
   if (!slot.ok()) return slot.status();
   SemanticReader reader(storage_, (*agent)->internal_id);
@@ -178,6 +179,7 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::NodeItems(absl::string
   if (!agent.ok()) return agent.status();
   const SemanticGraph& graph = *(*agent)->semantic;
   std::shared_lock lock(graph.mutex());
+  if (graph.dropped()) return AgentNotFound(agent_id);
   absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, name, *limits_, "name");
   if (!slot.ok()) return slot.status();
   std::vector<uint64_t> ids;
@@ -233,6 +235,7 @@ absl::StatusOr<NodePage> SemanticStore::ListNodes(absl::string_view agent_id,
   NodePage page;
   const SemanticGraph& graph = *(*agent)->semantic;
   std::shared_lock lock(graph.mutex());
+  if (graph.dropped()) return AgentNotFound(agent_id);
   for (it->Seek(semantic_keys::Node(internal, std::string(page_token))); it->Valid(); it->Next()) {
     std::string key(it->key().data() + begin.size(), it->key().size() - begin.size());
     if (!page_token.empty() && key == page_token) continue;
@@ -270,6 +273,7 @@ absl::StatusOr<KnowledgeResult> SemanticStore::Query(absl::string_view agent_id,
   if (embedding->empty()) return absl::InvalidArgumentError("text: has no words to compare");
   const SemanticGraph& graph = *(*agent)->semantic;
   std::shared_lock lock(graph.mutex());
+  if (graph.dropped()) return AgentNotFound(agent_id);
   SemanticReader reader(storage_, (*agent)->internal_id);
   const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
   const std::vector<uint32_t> candidates = Candidates(graph, filter);
@@ -296,6 +300,7 @@ absl::StatusOr<KnowledgeResult> SemanticStore::QueryReference(absl::string_view 
   if (!embedding.ok()) return embedding.status();
   const SemanticGraph& graph = *(*agent)->semantic;
   std::shared_lock lock(graph.mutex());
+  if (graph.dropped()) return AgentNotFound(agent_id);
   SemanticReader reader(storage_, (*agent)->internal_id);
   const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
   const std::vector<uint32_t> candidates = Candidates(graph, filter);
@@ -325,6 +330,7 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
   if (!agent.ok()) return agent.status();
   const SemanticGraph& graph = *(*agent)->semantic;
   std::shared_lock lock(graph.mutex());
+  if (graph.dropped()) return AgentNotFound(agent_id);
   absl::StatusOr<uint32_t> start = FindNodeSlot(graph, query.name, *limits_, "name");
   if (!start.ok()) return start.status();
   const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
@@ -414,6 +420,7 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   }
   const SemanticGraph& graph = *(*agent)->semantic;
   std::shared_lock lock(graph.mutex());
+  if (graph.dropped()) return AgentNotFound(agent_id);
   SemanticReader reader(storage_, (*agent)->internal_id);
 
   // Seeds: the names given and those the text mentions; the similarity criterion compares the
@@ -617,6 +624,7 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::History(
   if (!agent.ok()) return agent.status();
   const SemanticGraph& graph = *(*agent)->semantic;
   std::shared_lock lock(graph.mutex());
+  if (graph.dropped()) return AgentNotFound(agent_id);
   absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, subject, *limits_, "subject");
   if (!slot.ok()) return slot.status();
   const uint32_t predicate_id = graph.FindPredicate(predicate);

@@ -28,6 +28,7 @@ def generate_stubs(out_dir):
         "ella/memory/v1/types.proto",
         "ella/memory/v1/agent_registry.proto",
         "ella/memory/v1/episodic_memory.proto",
+        "ella/memory/v1/semantic_memory.proto",
     ]
     subprocess.run(
         [ARGS.protoc, "-I", ARGS.proto_dir, "-I", "/usr/include", f"--python_out={out_dir}",
@@ -36,8 +37,10 @@ def generate_stubs(out_dir):
     sys.path.insert(0, out_dir)
     from ella.memory.v1 import agent_registry_pb2, agent_registry_pb2_grpc
     from ella.memory.v1 import episodic_memory_pb2, episodic_memory_pb2_grpc, types_pb2
+    from ella.memory.v1 import semantic_memory_pb2, semantic_memory_pb2_grpc
     return argparse.Namespace(reg=agent_registry_pb2, reg_grpc=agent_registry_pb2_grpc,
                               epi=episodic_memory_pb2, epi_grpc=episodic_memory_pb2_grpc,
+                              sem=semantic_memory_pb2, sem_grpc=semantic_memory_pb2_grpc,
                               types=types_pb2)
 
 
@@ -133,6 +136,7 @@ class ApiTest(unittest.TestCase):
         cls.grpc.channel_ready_future(cls.channel).result(timeout=30)
         cls.registry = STUBS.reg_grpc.AgentRegistryStub(cls.channel)
         cls.episodic = STUBS.epi_grpc.EpisodicMemoryStub(cls.channel)
+        cls.semantic = STUBS.sem_grpc.SemanticMemoryStub(cls.channel)
 
     @classmethod
     def tearDownClass(cls):
@@ -285,6 +289,54 @@ class ApiTest(unittest.TestCase):
                               "py-nobody"], capture_output=True, text=True)
         self.assertEqual(bad.returncode, 1)
         self.assertIn("NOT_FOUND", bad.stderr)
+
+    def test_7_semantic_memory_from_python_and_the_readme_verbs(self):
+        self.registry.CreateAgent(STUBS.reg.CreateAgentRequest(agent_id="py-bob"))
+        seed = {"name": "Bob", "living_place": "Bob's House",
+                "known_places": [{"name": "Old Cafe", "type": "food", "location": [10, 20]}],
+                "familiar_agents": [{"name": "Alice", "relation": "friend"}],
+                "groups": [{"name": "Red Team", "place": "Old Cafe", "members": ["Bob", "Alice"]},
+                           {"name": "Blue Team", "place": "Library", "members": ["Carol"]}]}
+        request = STUBS.sem.ImportSeedKnowledgeRequest(agent_id="py-bob", json=json.dumps(seed))
+        request.time.seconds = 1746090000
+        imported = self.semantic.ImportSeedKnowledge(request)
+        self.assertEqual(imported.items, 8)
+        q = STUBS.sem.MultiHopRequest(agent_id="py-bob", text="Where does Bob's group meet?",
+                                      top_k=3)
+        q.filter.valid_at.seconds = 1746090000 + 3600
+        reply = self.semantic.MultiHop(q)
+        self.assertEqual(list(reply.seeds), ["bob"])
+        self.assertEqual(reply.results[0].item.object, "Old Cafe")
+        self.assertEqual(reply.results[0].item.predicate, "meets_at")
+        bad = STUBS.sem.AddKnowledgeRequest(agent_id="py-bob")
+        bad.items.add(subject="Bob", predicate="knows", object="Zed").valid_from.seconds = 1
+        with self.assertRaises(self.grpc.RpcError) as caught:
+            self.semantic.AddKnowledge(bad)
+        self.assertEqual(caught.exception.code(), self.grpc.StatusCode.NOT_FOUND)
+        self.assertIn("items[0].object", caught.exception.details())
+
+        def ellactl(*words):
+            out = subprocess.run([ARGS.ellactl, "--server", self.server.address, *words],
+                                 capture_output=True, text=True)
+            self.assertEqual(out.returncode, 0, out.stderr)
+            return out.stdout
+
+        self.assertIn("closed 1 older values",
+                      ellactl("knowledge", "add", "py-bob", "Bob", "lives_at", "Oak Avenue",
+                              "--time", "2025-05-01 12:00", "--create-nodes"))
+        history = [json.loads(line) for line in
+                   ellactl("--json", "knowledge", "history", "py-bob", "Bob", "lives_at")
+                   .splitlines()]
+        self.assertEqual([h["object"] for h in history], ["Bob's House", "Oak Avenue"])
+        self.assertEqual(history[0]["validTo"], "2025-05-01T12:00:00Z")
+        self.assertIn("Red Team", ellactl("knowledge", "neighbors", "py-bob", "Bob"))
+        context = json.loads(ellactl("--json", "context", "py-bob", "Where does Bob's group meet?",
+                                     "--time", "2025-05-01 13:00", "--read-only"))
+        self.assertEqual(context["items"][0]["item"]["object"], "Old Cafe")
+        dot = os.path.join(self.tmp, "bob.dot")
+        self.assertIn("wrote", ellactl("graph", "py-bob", "--out", dot))
+        with open(dot) as f:
+            self.assertIn('"red team" -> "old cafe" [label="meets_at"]', f.read())
 
     def test_6_auth_tokens_and_checkpoint_through_ellactl_and_python(self):
         data_dir = tempfile.mkdtemp(prefix="ella-auth-")
