@@ -41,8 +41,9 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   engine->episodic_ = std::make_unique<EpisodicStore>(engine->storage_.get(), engine->agents_.get(),
                                                       &engine->config_.limits, threads);
   if (absl::Status s = engine->episodic_->LoadIndexes(); !s.ok()) return s;
-  engine->semantic_ = std::make_unique<SemanticStore>(engine->storage_.get(), engine->agents_.get(),
-                                                      &engine->config_.limits);
+  engine->semantic_ =
+      std::make_unique<SemanticStore>(engine->storage_.get(), engine->agents_.get(),
+                                      &engine->config_.limits, engine->episodic_->search_pool());
   if (absl::Status s = engine->semantic_->LoadGraphs(); !s.ok()) return s;
   return engine;
 }

@@ -8,6 +8,9 @@
 namespace ella::engine {
 namespace {
 
+/// Candidates per task of the level-1 scan (the episodic index's chunk size).
+constexpr size_t kScanBlock = 4096;
+
 /// The k-th largest value (the smallest when there are fewer than k).
 double KthLargest(std::vector<double> values, uint32_t k) {
   if (values.empty()) return 0.0;
@@ -21,18 +24,28 @@ double KthLargest(std::vector<double> values, uint32_t k) {
 
 std::vector<uint32_t> TopKContenders(const SemanticGraph& graph,
                                      std::span<const uint32_t> candidates, const CodeQuery& query,
-                                     uint32_t k) {
+                                     uint32_t k, SearchPool* pool) {
   if (candidates.size() <= k) return {candidates.begin(), candidates.end()};
   const CodeLayout& layout = graph.layout();
   std::vector<int32_t> dots(candidates.size());
-  kernels::Int8DotBatch()(graph.all_codes().data(), layout.code_bytes(), candidates.data(),
-                          candidates.size(), query.quantized.data(), layout.padded_dim,
-                          dots.data());
   std::vector<Bounds> level1(candidates.size());
   std::vector<double> lows(candidates.size());
-  for (size_t i = 0; i < candidates.size(); ++i) {
-    level1[i] = Level1Bounds(query, graph.params(candidates[i]), dots[i]);
-    lows[i] = level1[i].lo;
+  const auto scan = [&](size_t block) {
+    const size_t begin = block * kScanBlock;
+    const size_t end = std::min(candidates.size(), begin + kScanBlock);
+    kernels::Int8DotBatch()(graph.all_codes().data(), layout.code_bytes(),
+                            candidates.data() + begin, end - begin, query.quantized.data(),
+                            layout.padded_dim, dots.data() + begin);
+    for (size_t i = begin; i < end; ++i) {
+      level1[i] = Level1Bounds(query, graph.params(candidates[i]), dots[i]);
+      lows[i] = level1[i].lo;
+    }
+  };
+  const size_t blocks = (candidates.size() + kScanBlock - 1) / kScanBlock;
+  if (pool != nullptr && blocks >= kMinChunksForHelpers) {
+    pool->ParallelFor(blocks, scan);
+  } else {
+    for (size_t b = 0; b < blocks; ++b) scan(b);
   }
   const double threshold1 = KthLargest(std::move(lows), k);
   std::vector<uint32_t> survivors;
@@ -61,42 +74,41 @@ bool WordsMatch(const std::string& a, const std::string& b) {
   return shorter.size() >= 4 && longer.compare(0, shorter.size(), shorter) == 0;
 }
 
-double KeywordScore(const std::vector<std::string>& query_words,
-                    const std::vector<std::string>& item_words) {
-  if (query_words.empty()) return 0.0;
-  size_t matched = 0;
-  for (const std::string& q : query_words) {
-    for (const std::string& w : item_words) {
-      if (WordsMatch(q, w)) {
-        ++matched;
-        break;
-      }
-    }
-  }
-  return static_cast<double>(matched) / static_cast<double>(query_words.size());
-}
-
 std::unordered_map<uint32_t, double> ArrivedWalkMass(
     const SemanticGraph& graph, const std::vector<std::pair<uint32_t, double>>& seeds,
     const CompiledKnowledgeFilter& filter, const WalkParams& params) {
-  std::unordered_map<uint32_t, double> estimate, residual, degree;
-  const auto degree_of = [&](uint32_t node) {
-    auto [it, inserted] = degree.emplace(node, 0.0);
-    if (inserted) {
-      for (uint32_t slot : graph.node(node).items) {
-        const SemanticGraph::Item& item = graph.item(slot);
-        if (item.object == SemanticGraph::kNone || item.object == item.subject) continue;
-        if (filter.Matches(graph, item)) it->second += item.confidence;
-      }
+  // Dense per-node state (the graph's node count, a few dozen bytes each) and each touched
+  // node's edges listed once, so a push costs its edges and not a filter check per item.
+  struct NodeState {
+    double estimate = 0.0, residual = 0.0, degree = -1.0;  ///< degree < 0: edges not listed yet
+    uint32_t edges_begin = 0, edges_end = 0;
+    bool queued = false;
+  };
+  std::vector<NodeState> state(graph.nodes().size());
+  std::vector<std::pair<uint32_t, float>> edges;
+  std::vector<uint32_t> touched;
+  const auto list_edges = [&](uint32_t node) -> NodeState& {
+    NodeState& n = state[node];
+    if (n.degree >= 0.0) return n;
+    touched.push_back(node);
+    n.degree = 0.0;
+    n.edges_begin = static_cast<uint32_t>(edges.size());
+    for (uint32_t slot : graph.node(node).items) {
+      const SemanticGraph::Item& item = graph.item(slot);
+      if (item.object == SemanticGraph::kNone || item.object == item.subject) continue;
+      if (!filter.Matches(graph, item)) continue;
+      edges.emplace_back(item.subject == node ? item.object : item.subject, item.confidence);
+      n.degree += item.confidence;
     }
-    return it->second;
+    n.edges_end = static_cast<uint32_t>(edges.size());
+    return n;
   };
   std::deque<uint32_t> queue;
-  std::unordered_map<uint32_t, bool> queued;
   for (const auto& [node, weight] : seeds) {
-    residual[node] += weight;
-    if (!queued[node]) {
-      queued[node] = true;
+    NodeState& n = list_edges(node);
+    n.residual += weight;
+    if (!n.queued) {
+      n.queued = true;
       queue.push_back(node);
     }
   }
@@ -104,38 +116,38 @@ std::unordered_map<uint32_t, double> ArrivedWalkMass(
   while (!queue.empty() && visits < params.max_edge_visits) {
     const uint32_t u = queue.front();
     queue.pop_front();
-    queued[u] = false;
-    const double r = residual[u];
-    const double d = degree_of(u);
-    if (d == 0.0) {  // dangling: the walk can only restart, which keeps the mass here
-      estimate[u] += r;
-      residual[u] = 0.0;
+    NodeState& nu = state[u];
+    nu.queued = false;
+    const double r = nu.residual;
+    if (nu.degree == 0.0) {  // dangling: the walk can only restart, which keeps the mass here
+      nu.estimate += r;
+      nu.residual = 0.0;
       continue;
     }
-    if (r < params.epsilon * d) continue;
-    estimate[u] += params.restart * r;
-    residual[u] = 0.0;
-    const double spread = (1.0 - params.restart) * r / d;
-    for (uint32_t slot : graph.node(u).items) {
-      const SemanticGraph::Item& item = graph.item(slot);
+    if (r < params.epsilon * nu.degree) continue;
+    nu.estimate += params.restart * r;
+    nu.residual = 0.0;
+    const double spread = (1.0 - params.restart) * r / nu.degree;
+    for (uint32_t e = nu.edges_begin; e < nu.edges_end; ++e) {
       ++visits;
-      if (item.object == SemanticGraph::kNone || item.object == item.subject) continue;
-      if (!filter.Matches(graph, item)) continue;
-      const uint32_t v = item.subject == u ? item.object : item.subject;
-      double& rv = residual[v];
-      rv += spread * item.confidence;
-      if (!queued[v] && rv >= params.epsilon * degree_of(v)) {
-        queued[v] = true;
+      const auto [v, weight] = edges[e];
+      NodeState& nv = list_edges(v);  // may grow `edges`, never `state`
+      nv.residual += spread * weight;
+      if (!nv.queued && nv.residual >= params.epsilon * nv.degree) {
+        nv.queued = true;
         queue.push_back(v);
       }
     }
   }
   // What a seed holds beyond its restart share arrived over edges.
   for (const auto& [node, weight] : seeds) {
-    auto it = estimate.find(node);
-    if (it != estimate.end()) it->second = std::max(0.0, it->second - params.restart * weight);
+    state[node].estimate = std::max(0.0, state[node].estimate - params.restart * weight);
   }
-  return estimate;
+  std::unordered_map<uint32_t, double> mass;
+  for (uint32_t node : touched) {
+    if (state[node].estimate > 0.0) mass.emplace(node, state[node].estimate);
+  }
+  return mass;
 }
 
 }  // namespace ella::engine

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "search_pool.h"
 #include "semantic_graph.h"
 #include "vector_code.h"
 
@@ -16,18 +17,14 @@ namespace ella::engine {
 /// The candidate item slots whose cosine with the query can still be among the k largest: the
 /// level-1 brackets of every candidate, then level-2 brackets of the survivors, each pruned
 /// against the k-th largest lower bound. The exact top k (ties included) is among them.
+/// `pool` (may be null) shares the level-1 scan of many candidates among its threads.
 std::vector<uint32_t> TopKContenders(const SemanticGraph& graph,
                                      std::span<const uint32_t> candidates, const CodeQuery& query,
-                                     uint32_t k);
+                                     uint32_t k, SearchPool* pool = nullptr);
 
 /// Whether two lower-cased words are forms of one another: equal, or the shorter (of at least
 /// four letters) begins the longer ("meet", "meets", "meeting"; "live", "lived").
 bool WordsMatch(const std::string& a, const std::string& b);
-
-/// The share of the query's content words that some word of the item matches (WordsMatch): the
-/// lexical criterion of multi-hop retrieval, 0 when the query has no content words.
-double KeywordScore(const std::vector<std::string>& query_words,
-                    const std::vector<std::string>& item_words);
 
 /// Personalised PageRank by forward push (Andersen, Chung and Lang, 2006): a walk that starts at
 /// the seeds, follows items between nodes (weighted by confidence, only those `filter` passes)

@@ -279,7 +279,7 @@ absl::StatusOr<KnowledgeResult> SemanticStore::Query(absl::string_view agent_id,
   const std::vector<uint32_t> candidates = Candidates(graph, filter);
   const CodeQuery code_query(graph.layout(), *embedding);
   const std::vector<uint32_t> contenders =
-      TopKContenders(graph, candidates, code_query, query.top_k);
+      TopKContenders(graph, candidates, code_query, query.top_k, pool_);
   absl::StatusOr<std::vector<Scored>> scored =
       ExactSimilarities(graph, reader, contenders, *embedding, nullptr);
   if (!scored.ok()) return scored.status();
@@ -464,8 +464,8 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   std::optional<CodeQuery> code_query;
   if (!embedding.empty()) {
     code_query.emplace(graph.layout(), embedding);
-    by_similarity =
-        TopKContenders(graph, candidates, *code_query, std::max(query.top_k, kSimilaritySeedItems));
+    by_similarity = TopKContenders(graph, candidates, *code_query,
+                                   std::max(query.top_k, kSimilaritySeedItems), pool_);
   }
   std::vector<std::pair<uint32_t, double>> seeds;
   if (seed_slots.empty()) {
@@ -539,27 +539,45 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   }
   const bool use_keywords = !content.empty() && query.keyword_weight > 0.0;
   if (use_keywords) {
-    // The item's words: its nodes' names and types, its predicate and its literal value.
-    std::unordered_map<uint32_t, std::vector<std::string>> node_words;
-    const auto words_of = [&](uint32_t node) -> const std::vector<std::string>& {
-      auto [it, inserted] = node_words.try_emplace(node);
+    // Which content words each part of an item matches, as bit masks computed once per
+    // predicate and node: the item's words are its predicate, its nodes' names and types and
+    // its literal value.
+    if (content.size() > 64) content.resize(64);
+    const auto mask_of = [&](const std::vector<std::string>& item_words) {
+      uint64_t mask = 0;
+      for (size_t c = 0; c < content.size(); ++c) {
+        for (const std::string& w : item_words) {
+          if (WordsMatch(content[c], w)) {
+            mask |= uint64_t{1} << c;
+            break;
+          }
+        }
+      }
+      return mask;
+    };
+    std::unordered_map<uint32_t, uint64_t> predicate_masks, node_masks;
+    const auto predicate_mask = [&](uint32_t predicate) {
+      auto [it, inserted] = predicate_masks.try_emplace(predicate, 0);
+      if (inserted) it->second = mask_of(NameWords(graph.predicate_name(predicate)));
+      return it->second;
+    };
+    const auto node_mask = [&](uint32_t node) -> uint64_t {
+      if (node == SemanticGraph::kNone) return 0;
+      auto [it, inserted] = node_masks.try_emplace(node, 0);
       if (inserted) {
-        it->second = NameWords(graph.node(node).key);
-        for (std::string& w : NameWords(graph.node(node).type)) it->second.push_back(std::move(w));
+        std::vector<std::string> node_words = NameWords(graph.node(node).key);
+        for (std::string& t : NameWords(graph.node(node).type)) node_words.push_back(std::move(t));
+        it->second = mask_of(node_words);
       }
       return it->second;
     };
-    std::vector<std::string> vocabulary;
     for (Scored& s : scored) {
       const SemanticGraph::Item& item = graph.item(s.slot);
-      vocabulary = NameWords(graph.predicate_name(item.predicate));
-      for (const std::string& w : NameWords(item.literal)) vocabulary.push_back(w);
-      for (uint32_t node : {item.subject, item.object}) {
-        if (node == SemanticGraph::kNone) continue;
-        const std::vector<std::string>& named = words_of(node);
-        vocabulary.insert(vocabulary.end(), named.begin(), named.end());
-      }
-      s.keywords = KeywordScore(content, vocabulary);
+      uint64_t mask =
+          predicate_mask(item.predicate) | node_mask(item.subject) | node_mask(item.object);
+      if (!item.literal.empty()) mask |= mask_of(NameWords(item.literal));
+      s.keywords =
+          static_cast<double>(__builtin_popcountll(mask)) / static_cast<double>(content.size());
     }
   }
   const auto mass_of = [&](uint32_t node) {

@@ -195,8 +195,8 @@ absl::Status ForEachRecord(RocksStorage* storage, uint32_t agent, char tag, Fn f
 }  // namespace
 
 SemanticStore::SemanticStore(RocksStorage* storage, const AgentRegistry* registry,
-                             const EngineLimits* limits)
-    : storage_(storage), registry_(registry), limits_(limits) {}
+                             const EngineLimits* limits, SearchPool* pool)
+    : storage_(storage), registry_(registry), limits_(limits), pool_(pool) {}
 
 SemanticStore::~SemanticStore() = default;
 

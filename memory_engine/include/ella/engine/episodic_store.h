@@ -59,6 +59,9 @@ class EpisodicStore {
   /// read_only, durably sets last_accessed_at = query.time on the results.
   absl::StatusOr<RetrievalResult> Retrieve(absl::string_view agent_id, const RetrievalQuery& query);
 
+  /// The helper threads of large searches, shared with the semantic store (engine internal).
+  SearchPool* search_pool() const { return pool_.get(); }
+
  private:
   absl::Status PrepareEvent(const AgentState& agent, Event& event, absl::string_view field) const;
   absl::Status TouchResults(AgentState& agent, TimeMicros time, RetrievalResult& result);

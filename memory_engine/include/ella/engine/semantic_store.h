@@ -13,6 +13,7 @@ namespace ella::engine {
 
 class AgentRegistry;
 class RocksStorage;
+class SearchPool;
 struct AgentState;
 
 /// Name-centric semantic memory (paper section 4.1): per agent, nodes keyed by normalised name
@@ -20,7 +21,9 @@ struct AgentState;
 /// and int8 codes of the item embeddings for search. Writes are one WriteBatch each.
 class SemanticStore {
  public:
-  SemanticStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits);
+  /// `pool` (may be null) lends large scans helper threads.
+  SemanticStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits,
+                SearchPool* pool);
   ~SemanticStore();
 
   /// Builds every agent's graph from RocksDB (at start-up, before serving).
@@ -80,6 +83,7 @@ class SemanticStore {
   RocksStorage* storage_;
   const AgentRegistry* registry_;
   const EngineLimits* limits_;
+  SearchPool* pool_;
 };
 
 }  // namespace ella::engine
