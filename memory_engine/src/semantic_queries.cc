@@ -140,11 +140,6 @@ void Normalise(std::vector<Scored>& scored, Get get, Set set) {
   for (Scored& s : scored) set(s, hi > lo ? (get(s) - lo) / (hi - lo) : 0.5);
 }
 
-absl::StatusOr<std::shared_ptr<AgentState>> FindAgent(const AgentRegistry* registry,
-                                                      absl::string_view agent_id) {
-  return registry->Find(agent_id);
-}
-
 absl::StatusOr<uint32_t> FindNodeSlot(const SemanticGraph& graph, absl::string_view name,
                                       const EngineLimits& limits, absl::string_view field) {
   absl::StatusOr<std::string> key = KeyOf(name, limits, field);
@@ -156,18 +151,49 @@ absl::StatusOr<uint32_t> FindNodeSlot(const SemanticGraph& graph, absl::string_v
   return slot;
 }
 
+/// An agent's graph held for reading: the shared lock is taken and the agent still exists.
+struct GraphView {
+  std::shared_ptr<AgentState> agent;
+  std::shared_lock<std::shared_mutex> lock;
+  const SemanticGraph* graph = nullptr;
+};
+
+absl::StatusOr<GraphView> ReadGraph(const AgentRegistry* registry, absl::string_view agent_id) {
+  absl::StatusOr<std::shared_ptr<AgentState>> agent = registry->Find(agent_id);
+  if (!agent.ok()) return agent.status();
+  GraphView view;
+  view.graph = (*agent)->semantic.get();
+  view.lock = std::shared_lock(view.graph->mutex());
+  if (view.graph->dropped()) return AgentNotFound(agent_id);
+  view.agent = *std::move(agent);
+  return view;
+}
+
+/// The items with these ids, in public form, in the order given.
+absl::StatusOr<std::vector<KnowledgeItem>> ItemsById(const SemanticGraph& graph,
+                                                     const SemanticReader& reader,
+                                                     const std::vector<uint64_t>& ids) {
+  absl::StatusOr<std::vector<KnowledgeItemRecord>> records = reader.Items(ids);
+  if (!records.ok()) return records.status();
+  std::vector<KnowledgeItem> items;
+  items.reserve(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) {
+    items.push_back(PublicItem(graph, (*records)[i], ids[i], false));
+  }
+  return items;
+}
+
 }  // namespace
 
 absl::StatusOr<SemanticNode> SemanticStore::GetNode(absl::string_view agent_id,
                                                     absl::string_view name) const {
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
-  if (!agent.ok()) return agent.status();
-  const SemanticGraph& graph = *(*agent)->semantic;
-  std::shared_lock lock(graph.mutex());
-  if (graph.dropped()) return AgentNotFound(agent_id);
+  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
+  if (!view.ok()) return view.status();
+  const SemanticGraph& graph = *view->graph;
+  const std::shared_ptr<AgentState>& agent = view->agent;
   absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, name, *limits_, "name");
   if (!slot.ok()) return slot.status();
-  SemanticReader reader(storage_, (*agent)->internal_id);
+  SemanticReader reader(storage_, agent->internal_id);
   absl::StatusOr<SemanticNode> node = reader.Node(graph.node(*slot).key);
   if (node.ok()) node->item_count = graph.node(*slot).live_items;
   return node;
@@ -175,11 +201,10 @@ absl::StatusOr<SemanticNode> SemanticStore::GetNode(absl::string_view agent_id,
 
 absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::NodeItems(absl::string_view agent_id,
                                                                     absl::string_view name) const {
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
-  if (!agent.ok()) return agent.status();
-  const SemanticGraph& graph = *(*agent)->semantic;
-  std::shared_lock lock(graph.mutex());
-  if (graph.dropped()) return AgentNotFound(agent_id);
+  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
+  if (!view.ok()) return view.status();
+  const SemanticGraph& graph = *view->graph;
+  const std::shared_ptr<AgentState>& agent = view->agent;
   absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, name, *limits_, "name");
   if (!slot.ok()) return slot.status();
   std::vector<uint64_t> ids;
@@ -187,14 +212,8 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::NodeItems(absl::string
     if (graph.item(item).live) ids.push_back(graph.item(item).id);
   }
   std::sort(ids.begin(), ids.end());
-  SemanticReader reader(storage_, (*agent)->internal_id);
-  absl::StatusOr<std::vector<KnowledgeItemRecord>> records = reader.Items(ids);
-  if (!records.ok()) return records.status();
-  std::vector<KnowledgeItem> items;
-  for (size_t i = 0; i < ids.size(); ++i) {
-    items.push_back(PublicItem(graph, (*records)[i], ids[i], false));
-  }
-  return items;
+  SemanticReader reader(storage_, agent->internal_id);
+  return ItemsById(graph, reader, ids);
 }
 
 absl::StatusOr<std::vector<uint64_t>> SemanticStore::EventsNaming(absl::string_view agent_id,
@@ -202,7 +221,7 @@ absl::StatusOr<std::vector<uint64_t>> SemanticStore::EventsNaming(absl::string_v
                                                                   size_t max_events) const {
   absl::StatusOr<std::string> key = KeyOf(name, *limits_, "name");
   if (!key.ok()) return key.status();
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
+  absl::StatusOr<std::shared_ptr<AgentState>> agent = registry_->Find(agent_id);
   if (!agent.ok()) return agent.status();
   const EventIndex& index = *(*agent)->index;
   std::shared_lock lock(index.mutex());
@@ -223,9 +242,10 @@ absl::StatusOr<NodePage> SemanticStore::ListNodes(absl::string_view agent_id,
       !s.ok()) {
     return s;
   }
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
-  if (!agent.ok()) return agent.status();
-  const uint32_t internal = (*agent)->internal_id;
+  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
+  if (!view.ok()) return view.status();
+  const SemanticGraph& graph = *view->graph;
+  const uint32_t internal = view->agent->internal_id;
   const std::string begin = semantic_keys::TagBegin(internal, semantic_keys::kNode);
   const std::string end = semantic_keys::TagEnd(internal, semantic_keys::kNode);
   rocksdb::Slice upper(end);
@@ -233,9 +253,6 @@ absl::StatusOr<NodePage> SemanticStore::ListNodes(absl::string_view agent_id,
   options.iterate_upper_bound = &upper;
   std::unique_ptr<rocksdb::Iterator> it = storage_->NewIterator(Family::kSemantic, options);
   NodePage page;
-  const SemanticGraph& graph = *(*agent)->semantic;
-  std::shared_lock lock(graph.mutex());
-  if (graph.dropped()) return AgentNotFound(agent_id);
   for (it->Seek(semantic_keys::Node(internal, std::string(page_token))); it->Valid(); it->Next()) {
     std::string key(it->key().data() + begin.size(), it->key().size() - begin.size());
     if (!page_token.empty() && key == page_token) continue;
@@ -262,50 +279,38 @@ absl::StatusOr<NodePage> SemanticStore::ListNodes(absl::string_view agent_id,
 
 absl::StatusOr<KnowledgeResult> SemanticStore::Query(absl::string_view agent_id,
                                                      const KnowledgeQuery& query) const {
-  const Clock::time_point start = Clock::now();
-  if (absl::Status s = ValidateTopK(query.top_k, *limits_); !s.ok()) return s;
-  if (absl::Status s = ValidateFilter(query.filter, *limits_, "filter"); !s.ok()) return s;
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
-  if (!agent.ok()) return agent.status();
-  absl::StatusOr<std::vector<float>> embedding =
-      QueryEmbedding((*agent)->embedding, query.text, query.text_embedding, *limits_);
-  if (!embedding.ok()) return embedding.status();
-  if (embedding->empty()) return absl::InvalidArgumentError("text: has no words to compare");
-  const SemanticGraph& graph = *(*agent)->semantic;
-  std::shared_lock lock(graph.mutex());
-  if (graph.dropped()) return AgentNotFound(agent_id);
-  SemanticReader reader(storage_, (*agent)->internal_id);
-  const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
-  const std::vector<uint32_t> candidates = Candidates(graph, filter);
-  const CodeQuery code_query(graph.layout(), *embedding);
-  const std::vector<uint32_t> contenders =
-      TopKContenders(graph, candidates, code_query, query.top_k, pool_);
-  absl::StatusOr<std::vector<Scored>> scored =
-      ExactSimilarities(graph, reader, contenders, *embedding, nullptr);
-  if (!scored.ok()) return scored.status();
-  absl::StatusOr<std::vector<ScoredKnowledge>> results =
-      Publish(graph, reader, *std::move(scored), query.top_k);
-  if (!results.ok()) return results.status();
-  return KnowledgeResult{*std::move(results), candidates.size(), MicrosSince(start)};
+  return RankByCosine(agent_id, query, /*brute_force=*/false);
 }
 
 absl::StatusOr<KnowledgeResult> SemanticStore::QueryReference(absl::string_view agent_id,
                                                               const KnowledgeQuery& query) const {
+  return RankByCosine(agent_id, query, /*brute_force=*/true);
+}
+
+absl::StatusOr<KnowledgeResult> SemanticStore::RankByCosine(absl::string_view agent_id,
+                                                            const KnowledgeQuery& query,
+                                                            bool brute_force) const {
   const Clock::time_point start = Clock::now();
   if (absl::Status s = ValidateTopK(query.top_k, *limits_); !s.ok()) return s;
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
-  if (!agent.ok()) return agent.status();
+  if (absl::Status s = ValidateFilter(query.filter, *limits_, "filter"); !s.ok()) return s;
+  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
+  if (!view.ok()) return view.status();
+  const SemanticGraph& graph = *view->graph;
   absl::StatusOr<std::vector<float>> embedding =
-      QueryEmbedding((*agent)->embedding, query.text, query.text_embedding, *limits_);
+      QueryEmbedding(view->agent->embedding, query.text, query.text_embedding, *limits_);
   if (!embedding.ok()) return embedding.status();
-  const SemanticGraph& graph = *(*agent)->semantic;
-  std::shared_lock lock(graph.mutex());
-  if (graph.dropped()) return AgentNotFound(agent_id);
-  SemanticReader reader(storage_, (*agent)->internal_id);
+  if (embedding->empty()) return absl::InvalidArgumentError("text: has no words to compare");
+  SemanticReader reader(storage_, view->agent->internal_id);
   const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
   const std::vector<uint32_t> candidates = Candidates(graph, filter);
+  // The reference re-scores every candidate from its stored vector; the fast path only those
+  // whose code brackets can reach the top k.
+  const std::vector<uint32_t> rescored =
+      brute_force ? candidates
+                  : TopKContenders(graph, candidates, CodeQuery(graph.layout(), *embedding),
+                                   query.top_k, pool_);
   absl::StatusOr<std::vector<Scored>> scored =
-      ExactSimilarities(graph, reader, candidates, *embedding, nullptr);
+      ExactSimilarities(graph, reader, rescored, *embedding, nullptr);
   if (!scored.ok()) return scored.status();
   absl::StatusOr<std::vector<ScoredKnowledge>> results =
       Publish(graph, reader, *std::move(scored), query.top_k);
@@ -326,11 +331,10 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
   }
   const uint32_t max_nodes = query.max_nodes == 0 ? limits_->max_neighbor_nodes : query.max_nodes;
   if (absl::Status s = ValidateFilter(query.filter, *limits_, "filter"); !s.ok()) return s;
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
-  if (!agent.ok()) return agent.status();
-  const SemanticGraph& graph = *(*agent)->semantic;
-  std::shared_lock lock(graph.mutex());
-  if (graph.dropped()) return AgentNotFound(agent_id);
+  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
+  if (!view.ok()) return view.status();
+  const SemanticGraph& graph = *view->graph;
+  const std::shared_ptr<AgentState>& agent = view->agent;
   absl::StatusOr<uint32_t> start = FindNodeSlot(graph, query.name, *limits_, "name");
   if (!start.ok()) return start.status();
   const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
@@ -360,7 +364,7 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
     }
     frontier = std::move(next);
   }
-  SemanticReader reader(storage_, (*agent)->internal_id);
+  SemanticReader reader(storage_, agent->internal_id);
   for (uint32_t u : order) {
     absl::StatusOr<SemanticNode> node = reader.Node(graph.node(u).key);
     if (!node.ok()) return node.status();
@@ -380,11 +384,9 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
   }
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  absl::StatusOr<std::vector<KnowledgeItemRecord>> records = reader.Items(ids);
-  if (!records.ok()) return records.status();
-  for (size_t i = 0; i < ids.size(); ++i) {
-    result.items.push_back(PublicItem(graph, (*records)[i], ids[i], false));
-  }
+  absl::StatusOr<std::vector<KnowledgeItem>> items = ItemsById(graph, reader, ids);
+  if (!items.ok()) return items.status();
+  result.items = *std::move(items);
   return result;
 }
 
@@ -411,17 +413,15 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   if (absl::Status s = ValidateString(query.text, limits_->max_text_bytes, "text"); !s.ok()) {
     return s;
   }
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
-  if (!agent.ok()) return agent.status();
-  const EmbeddingSpec& spec = (*agent)->embedding;
+  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
+  if (!view.ok()) return view.status();
+  const SemanticGraph& graph = *view->graph;
+  const EmbeddingSpec& spec = view->agent->embedding;
   if (absl::Status s = ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding");
       !s.ok()) {
     return s;
   }
-  const SemanticGraph& graph = *(*agent)->semantic;
-  std::shared_lock lock(graph.mutex());
-  if (graph.dropped()) return AgentNotFound(agent_id);
-  SemanticReader reader(storage_, (*agent)->internal_id);
+  SemanticReader reader(storage_, view->agent->internal_id);
 
   // Seeds: the names given and those the text mentions; the similarity criterion compares the
   // rest of the text, since the graph term already accounts for the names.
@@ -638,11 +638,10 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::History(
       !s.ok()) {
     return s;
   }
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = FindAgent(registry_, agent_id);
-  if (!agent.ok()) return agent.status();
-  const SemanticGraph& graph = *(*agent)->semantic;
-  std::shared_lock lock(graph.mutex());
-  if (graph.dropped()) return AgentNotFound(agent_id);
+  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
+  if (!view.ok()) return view.status();
+  const SemanticGraph& graph = *view->graph;
+  const std::shared_ptr<AgentState>& agent = view->agent;
   absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, subject, *limits_, "subject");
   if (!slot.ok()) return slot.status();
   const uint32_t predicate_id = graph.FindPredicate(predicate);
@@ -659,14 +658,8 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::History(
   });
   std::vector<uint64_t> ids;
   for (uint32_t s : slots) ids.push_back(graph.item(s).id);
-  SemanticReader reader(storage_, (*agent)->internal_id);
-  absl::StatusOr<std::vector<KnowledgeItemRecord>> records = reader.Items(ids);
-  if (!records.ok()) return records.status();
-  std::vector<KnowledgeItem> items;
-  for (size_t i = 0; i < ids.size(); ++i) {
-    items.push_back(PublicItem(graph, (*records)[i], ids[i], false));
-  }
-  return items;
+  SemanticReader reader(storage_, agent->internal_id);
+  return ItemsById(graph, reader, ids);
 }
 
 }  // namespace ella::engine

@@ -172,6 +172,23 @@ absl::Status CommitWithin(SemanticWriter& writer, AgentState& agent, const Engin
   return absl::OkStatus();
 }
 
+/// Stages a change on a writer under the agent's locks, checks the quota and commits; `done`
+/// then reads what it needs while the locks are still held.
+template <typename Stage, typename Done>
+absl::Status WriteLocked(RocksStorage* storage, AgentState& agent, absl::string_view agent_id,
+                         const EngineLimits& limits, absl::string_view field, Stage stage,
+                         Done done) {
+  std::lock_guard agent_lock(agent.mu);
+  if (agent.deleted) return AgentNotFound(agent_id);
+  SemanticGraph& graph = *agent.semantic;
+  std::unique_lock lock(graph.mutex());
+  SemanticWriter writer(storage, &graph, agent.internal_id, &agent.embedding);
+  if (absl::Status s = stage(writer); !s.ok()) return s;
+  if (absl::Status s = CommitWithin(writer, agent, limits, field); !s.ok()) return s;
+  done(writer, graph);
+  return absl::OkStatus();
+}
+
 /// Iterates one tag's records of an agent.
 template <typename Fn>
 absl::Status ForEachRecord(RocksStorage* storage, uint32_t agent, char tag, Fn fn) {
@@ -281,24 +298,28 @@ absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::Up
       return s;
     }
   }
-  std::lock_guard agent_lock(agent.mu);
-  if (agent.deleted) return AgentNotFound(agent_id);
-  SemanticGraph& graph = *agent.semantic;
-  std::unique_lock lock(graph.mutex());
-  SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
   std::vector<std::string> keys;
-  for (SemanticNode& node : nodes) {
-    keys.push_back(NameKey(node.name));
-    bool created = false;
-    if (absl::Status s = writer.UpsertNode(std::move(node), created); !s.ok()) return s;
-  }
-  if (absl::Status s = CommitWithin(writer, agent, *limits_, "nodes"); !s.ok()) return s;
   std::vector<SemanticNode> stored;
-  for (const std::string& key : keys) {
-    stored.push_back(writer.staged_node(key));
-    stored.back().item_count = graph.node(graph.FindNode(key)).live_items;
-  }
-  return std::make_pair(std::move(stored), writer.created_nodes());
+  uint32_t created = 0;
+  absl::Status written = WriteLocked(
+      storage_, agent, agent_id, *limits_, "nodes",
+      [&](SemanticWriter& writer) {
+        for (SemanticNode& node : nodes) {
+          keys.push_back(NameKey(node.name));
+          bool is_new = false;
+          if (absl::Status s = writer.UpsertNode(std::move(node), is_new); !s.ok()) return s;
+        }
+        return absl::OkStatus();
+      },
+      [&](const SemanticWriter& writer, const SemanticGraph& graph) {
+        for (const std::string& key : keys) {
+          stored.push_back(writer.staged_node(key));
+          stored.back().item_count = graph.node(graph.FindNode(key)).live_items;
+        }
+        created = writer.created_nodes();
+      });
+  if (!written.ok()) return written;
+  return std::make_pair(std::move(stored), created);
 }
 
 absl::StatusOr<uint64_t> SemanticStore::DeleteNode(absl::string_view agent_id,
@@ -350,15 +371,14 @@ absl::StatusOr<std::vector<PredicateSpec>> SemanticStore::DeclarePredicates(
       return s;
     }
   }
-  {
-    std::lock_guard agent_lock(agent.mu);
-    if (agent.deleted) return AgentNotFound(agent_id);
-    SemanticGraph& graph = *agent.semantic;
-    std::unique_lock lock(graph.mutex());
-    SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
-    for (const PredicateSpec& p : predicates) writer.DeclarePredicate(p);
-    if (absl::Status s = CommitWithin(writer, agent, *limits_, "predicates"); !s.ok()) return s;
-  }
+  absl::Status written = WriteLocked(
+      storage_, agent, agent_id, *limits_, "predicates",
+      [&](SemanticWriter& writer) {
+        for (const PredicateSpec& p : predicates) writer.DeclarePredicate(p);
+        return absl::OkStatus();
+      },
+      [](const SemanticWriter&, const SemanticGraph&) {});
+  if (!written.ok()) return written;
   std::vector<PredicateSpec> declared;
   absl::Status s =
       ForEachRecord(storage_, agent.internal_id, semantic_keys::kPredicate,
@@ -388,20 +408,24 @@ absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view
     if (!p.ok()) return p.status();
     prepared.push_back(*std::move(p));
   }
-  std::lock_guard agent_lock(agent.mu);
-  if (agent.deleted) return AgentNotFound(agent_id);
-  SemanticGraph& graph = *agent.semantic;
-  std::unique_lock lock(graph.mutex());
-  SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
-  for (size_t i = 0; i < prepared.size(); ++i) {
-    if (absl::Status s = writer.AddItem(std::move(prepared[i]), create_missing_nodes,
-                                        absl::StrCat("items[", i, "]"));
-        !s.ok()) {
-      return s;
-    }
-  }
-  if (absl::Status s = CommitWithin(writer, agent, *limits_, "items"); !s.ok()) return s;
-  return AddKnowledgeResult{writer.item_ids(), writer.closed_item_ids(), writer.created_nodes()};
+  AddKnowledgeResult result;
+  absl::Status written = WriteLocked(
+      storage_, agent, agent_id, *limits_, "items",
+      [&](SemanticWriter& writer) {
+        for (size_t i = 0; i < prepared.size(); ++i) {
+          if (absl::Status s = writer.AddItem(std::move(prepared[i]), create_missing_nodes,
+                                              absl::StrCat("items[", i, "]"));
+              !s.ok()) {
+            return s;
+          }
+        }
+        return absl::OkStatus();
+      },
+      [&](const SemanticWriter& writer, const SemanticGraph&) {
+        result = {writer.item_ids(), writer.closed_item_ids(), writer.created_nodes()};
+      });
+  if (!written.ok()) return written;
+  return result;
 }
 
 absl::StatusOr<std::pair<uint32_t, uint32_t>> SemanticStore::ImportSeed(absl::string_view agent_id,
@@ -426,27 +450,30 @@ absl::StatusOr<std::pair<uint32_t, uint32_t>> SemanticStore::ImportSeed(absl::st
     if (!p.ok()) return p.status();
     prepared.push_back(*std::move(p));
   }
-  std::lock_guard agent_lock(agent.mu);
-  if (agent.deleted) return AgentNotFound(agent_id);
-  SemanticGraph& graph = *agent.semantic;
-  std::unique_lock lock(graph.mutex());
-  SemanticWriter writer(storage_, &graph, agent.internal_id, &agent.embedding);
-  for (const PredicateSpec& p : plan->predicates) writer.DeclarePredicate(p);
   std::set<std::string> node_keys;
-  for (auto& [node, path] : plan->nodes) {
-    node_keys.insert(NameKey(node.name));
-    bool created = false;
-    if (absl::Status s = writer.UpsertNode(std::move(node), created); !s.ok()) return s;
-  }
-  for (size_t i = 0; i < prepared.size(); ++i) {
-    if (absl::Status s = writer.AddItem(std::move(prepared[i]), true, plan->items[i].second);
-        !s.ok()) {
-      return s;
-    }
-  }
-  if (absl::Status s = CommitWithin(writer, agent, *limits_, "json"); !s.ok()) return s;
-  return std::make_pair(static_cast<uint32_t>(node_keys.size()),
-                        static_cast<uint32_t>(writer.item_ids().size()));
+  uint32_t items = 0;
+  absl::Status written = WriteLocked(
+      storage_, agent, agent_id, *limits_, "json",
+      [&](SemanticWriter& writer) {
+        for (const PredicateSpec& p : plan->predicates) writer.DeclarePredicate(p);
+        for (auto& [node, path] : plan->nodes) {
+          node_keys.insert(NameKey(node.name));
+          bool created = false;
+          if (absl::Status s = writer.UpsertNode(std::move(node), created); !s.ok()) return s;
+        }
+        for (size_t i = 0; i < prepared.size(); ++i) {
+          if (absl::Status s = writer.AddItem(std::move(prepared[i]), true, plan->items[i].second);
+              !s.ok()) {
+            return s;
+          }
+        }
+        return absl::OkStatus();
+      },
+      [&](const SemanticWriter& writer, const SemanticGraph&) {
+        items = static_cast<uint32_t>(writer.item_ids().size());
+      });
+  if (!written.ok()) return written;
+  return std::make_pair(static_cast<uint32_t>(node_keys.size()), items);
 }
 
 }  // namespace ella::engine

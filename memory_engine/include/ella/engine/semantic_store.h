@@ -80,6 +80,9 @@ class SemanticStore {
                                                            absl::string_view json, TimeMicros time);
 
  private:
+  absl::StatusOr<KnowledgeResult> RankByCosine(absl::string_view agent_id,
+                                               const KnowledgeQuery& query, bool brute_force) const;
+
   RocksStorage* storage_;
   const AgentRegistry* registry_;
   const EngineLimits* limits_;
