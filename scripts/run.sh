@@ -7,6 +7,7 @@ source "$ROOT/scripts/common.sh"
 
 bash "$ROOT/scripts/setup-deps.sh"
 mkdir -p "$ROOT/build"
-build_tree "$ROOT/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo
+build_tree "$ROOT/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 echo "built: $ROOT/build/server/ella-memory-server and $ROOT/build/tools/ellactl"
 exec "$ROOT/build/server/ella-memory-server" --listen=127.0.0.1:50051 --data-dir=./ella-data "$@"

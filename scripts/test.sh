@@ -12,7 +12,8 @@ bash "$ROOT/scripts/setup-deps.sh"
 
 start=$(date +%s)
 mkdir -p "$ROOT/build"
-build_tree "$ROOT/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo
+build_tree "$ROOT/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 echo "== build: $(( $(date +%s) - start )) s"
 t=$(date +%s)
 (cd "$ROOT/build" && ctest --output-on-failure -j "$JOBS")
@@ -21,7 +22,7 @@ echo "== tests: $(( $(date +%s) - t )) s"
 t=$(date +%s)
 mkdir -p "$ROOT/build-asan"
 build_tree "$ROOT/build-asan" -DCMAKE_BUILD_TYPE=Debug -DELLA_SANITIZE=ON \
-  -DCMAKE_CXX_FLAGS_DEBUG="-g -O1"
+  -DCMAKE_CXX_FLAGS_DEBUG="-g1 -O1"
 echo "== sanitizer build: $(( $(date +%s) - t )) s"
 t=$(date +%s)
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1

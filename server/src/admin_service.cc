@@ -9,7 +9,7 @@ namespace {
 
 namespace v1 = ella::memory::v1;
 
-void ToProto(const engine::AccessToken& token, v1::AccessToken& out) {
+void TokenToProto(const engine::AccessToken& token, v1::AccessToken& out) {
   out.set_token_id(token.token_id);
   out.set_name(token.name);
   out.set_role(static_cast<v1::Role>(static_cast<int>(token.role)));
@@ -33,7 +33,7 @@ grpc::ServerUnaryReactor* AdminService::CreateToken(grpc::CallbackServerContext*
       request->name(), static_cast<engine::Role>(request->role()),
       {request->agent_ids().begin(), request->agent_ids().end()}, WallClockNow());
   if (created.ok()) {
-    ToProto(created->first, *response->mutable_token());
+    TokenToProto(created->first, *response->mutable_token());
     response->set_secret(created->second);
     spdlog::info("created {} token {} ({})", engine::RoleName(created->first.role),
                  created->first.token_id, created->first.name);
@@ -48,7 +48,7 @@ grpc::ServerUnaryReactor* AdminService::ListTokens(grpc::CallbackServerContext* 
     return FinishUnary(context, "ListTokens", s);
   }
   for (const engine::AccessToken& token : engine_->tokens().List()) {
-    ToProto(token, *response->add_tokens());
+    TokenToProto(token, *response->add_tokens());
   }
   return FinishUnary(context, "ListTokens", absl::OkStatus());
 }

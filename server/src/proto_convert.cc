@@ -9,14 +9,6 @@ namespace {
 constexpr int64_t kMinTimestampSeconds = -62135596800;
 constexpr int64_t kMaxTimestampSeconds = 253402300799;
 
-absl::StatusOr<std::optional<engine::TimeMicros>> OptionalTime(
-    bool present, const google::protobuf::Timestamp& timestamp, absl::string_view field) {
-  if (!present) return std::optional<engine::TimeMicros>();
-  absl::StatusOr<engine::TimeMicros> time = FromTimestamp(timestamp, field);
-  if (!time.ok()) return time.status();
-  return std::optional<engine::TimeMicros>(*time);
-}
-
 /// created_after / created_before as a range; `prefix` ("" or "filter.") names the fields.
 absl::StatusOr<engine::TimeRange> ToTimeRange(bool has_after,
                                               const google::protobuf::Timestamp& after,
@@ -52,6 +44,14 @@ absl::StatusOr<engine::TimeMicros> FromTimestamp(const google::protobuf::Timesta
         absl::StrCat(field, ": timestamp outside 0001-01-01 .. 9999-12-31 or nanos out of range"));
   }
   return timestamp.seconds() * 1000000 + timestamp.nanos() / 1000;
+}
+
+absl::StatusOr<std::optional<engine::TimeMicros>> OptionalTime(
+    bool present, const google::protobuf::Timestamp& timestamp, absl::string_view field) {
+  if (!present) return std::optional<engine::TimeMicros>();
+  absl::StatusOr<engine::TimeMicros> time = FromTimestamp(timestamp, field);
+  if (!time.ok()) return time.status();
+  return std::optional<engine::TimeMicros>(*time);
 }
 
 google::protobuf::Timestamp ToTimestamp(engine::TimeMicros time) {

@@ -6,14 +6,6 @@
 namespace ella::server {
 namespace {
 
-absl::StatusOr<std::optional<engine::TimeMicros>> OptionalTime(
-    bool present, const google::protobuf::Timestamp& timestamp, absl::string_view field) {
-  if (!present) return std::optional<engine::TimeMicros>();
-  absl::StatusOr<engine::TimeMicros> time = FromTimestamp(timestamp, field);
-  if (!time.ok()) return time.status();
-  return std::optional<engine::TimeMicros>(*time);
-}
-
 /// Sets `out` from an optional timestamp field, or returns why it cannot.
 #define ELLA_ASSIGN_TIME(out, has, value, field)                                                 \
   do {                                                                                           \

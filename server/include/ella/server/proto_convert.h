@@ -4,6 +4,8 @@
 // that only the wire format can get wrong (timestamps, unset-vs-zero); the engine checks the rest.
 #include <google/protobuf/timestamp.pb.h>
 
+#include <optional>
+
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "ella/engine/retrieval.h"
@@ -19,6 +21,9 @@ namespace v1 = ::ella::memory::v1;
 absl::StatusOr<engine::TimeMicros> FromTimestamp(const google::protobuf::Timestamp& timestamp,
                                                  absl::string_view field);
 google::protobuf::Timestamp ToTimestamp(engine::TimeMicros time);
+/// The timestamp when `present`, else nullopt; INVALID_ARGUMENT naming `field` when out of range.
+absl::StatusOr<std::optional<engine::TimeMicros>> OptionalTime(
+    bool present, const google::protobuf::Timestamp& timestamp, absl::string_view field);
 
 engine::AgentSpec FromProto(const v1::CreateAgentRequest& request);
 void ToProto(const engine::AgentInfo& info, v1::Agent& out);
