@@ -24,11 +24,6 @@ absl::StatusOr<engine::TimeRange> ToTimeRange(bool has_after,
   return engine::TimeRange{*from, *to};
 }
 
-std::optional<engine::Vec3> FromProto(bool present, const v1::Vec3& v) {
-  if (!present) return std::nullopt;
-  return engine::Vec3{v.x(), v.y(), v.z()};
-}
-
 template <typename Repeated>
 std::vector<std::string> ToVector(const Repeated& values) {
   return std::vector<std::string>(values.begin(), values.end());
@@ -52,6 +47,17 @@ absl::StatusOr<std::optional<engine::TimeMicros>> OptionalTime(
   absl::StatusOr<engine::TimeMicros> time = FromTimestamp(timestamp, field);
   if (!time.ok()) return time.status();
   return std::optional<engine::TimeMicros>(*time);
+}
+
+std::optional<engine::Vec3> FromProto(bool present, const v1::Vec3& v) {
+  if (!present) return std::nullopt;
+  return engine::Vec3{v.x(), v.y(), v.z()};
+}
+
+void ToProto(const engine::Vec3& v, v1::Vec3& out) {
+  out.set_x(v.x);
+  out.set_y(v.y);
+  out.set_z(v.z);
 }
 
 google::protobuf::Timestamp ToTimestamp(engine::TimeMicros time) {
@@ -119,11 +125,7 @@ void ToProto(const engine::Event& event, v1::Event& out) {
   out.set_event_id(event.event_id);
   *out.mutable_created_at() = ToTimestamp(event.created_at);
   *out.mutable_last_accessed_at() = ToTimestamp(event.last_accessed_at);
-  if (event.location) {
-    out.mutable_location()->set_x(event.location->x);
-    out.mutable_location()->set_y(event.location->y);
-    out.mutable_location()->set_z(event.location->z);
-  }
+  if (event.location) ToProto(*event.location, *out.mutable_location());
   out.set_place(event.place);
   out.set_description(event.description);
   out.set_image(event.image);

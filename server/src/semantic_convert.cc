@@ -22,9 +22,7 @@ absl::StatusOr<engine::SemanticNode> FromProto(const v1::Node& node, absl::strin
   out.type = node.type();
   out.description = node.description();
   out.attributes.insert(node.attributes().begin(), node.attributes().end());
-  if (node.has_location()) {
-    out.location = engine::Vec3{node.location().x(), node.location().y(), node.location().z()};
-  }
+  out.location = FromProto(node.has_location(), node.location());
   ELLA_ASSIGN_TIME(out.first_seen, node.has_first_seen(), node.first_seen(),
                    absl::StrCat(field, ".first_seen"));
   ELLA_ASSIGN_TIME(out.last_seen, node.has_last_seen(), node.last_seen(),
@@ -39,11 +37,7 @@ void ToProto(const engine::SemanticNode& node, v1::Node& out) {
   out.set_type(node.type);
   out.set_description(node.description);
   out.mutable_attributes()->insert(node.attributes.begin(), node.attributes.end());
-  if (node.location) {
-    out.mutable_location()->set_x(node.location->x);
-    out.mutable_location()->set_y(node.location->y);
-    out.mutable_location()->set_z(node.location->z);
-  }
+  if (node.location) ToProto(*node.location, *out.mutable_location());
   if (node.first_seen) *out.mutable_first_seen() = ToTimestamp(*node.first_seen);
   if (node.last_seen) *out.mutable_last_seen() = ToTimestamp(*node.last_seen);
   out.mutable_text_embedding()->Add(node.text_embedding.begin(), node.text_embedding.end());
@@ -159,10 +153,7 @@ absl::StatusOr<engine::ContextQuery> FromProto(const v1::ContextRequest& request
   absl::StatusOr<engine::TimeMicros> time = FromTimestamp(request.time(), "time");
   if (!time.ok()) return time.status();
   out.time = *time;
-  if (request.has_location()) {
-    out.location =
-        engine::Vec3{request.location().x(), request.location().y(), request.location().z()};
-  }
+  out.location = FromProto(request.has_location(), request.location());
   out.text = request.text();
   out.top_events = request.top_events() == 0 ? 10 : request.top_events();
   out.top_items = request.top_items() == 0 ? 10 : request.top_items();

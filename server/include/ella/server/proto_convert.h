@@ -21,6 +21,9 @@ namespace v1 = ::ella::memory::v1;
 absl::StatusOr<engine::TimeMicros> FromTimestamp(const google::protobuf::Timestamp& timestamp,
                                                  absl::string_view field);
 google::protobuf::Timestamp ToTimestamp(engine::TimeMicros time);
+/// A location field: nullopt when not `present`.
+std::optional<engine::Vec3> FromProto(bool present, const v1::Vec3& v);
+void ToProto(const engine::Vec3& v, v1::Vec3& out);
 /// The timestamp when `present`, else nullopt; INVALID_ARGUMENT naming `field` when out of range.
 absl::StatusOr<std::optional<engine::TimeMicros>> OptionalTime(
     bool present, const google::protobuf::Timestamp& timestamp, absl::string_view field);
