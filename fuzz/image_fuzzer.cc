@@ -3,12 +3,12 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "ella/engine/image_descriptor.h"
+#include "ella/perception/image_descriptor.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const absl::string_view encoded(reinterpret_cast<const char*>(data), size);
   constexpr uint64_t kMaxPixels = 1u << 20;  // small: decompression bombs must be refused fast
-  (void)ella::engine::CheckImageSize(encoded, kMaxPixels);
-  (void)ella::engine::DescribeImage(encoded, kMaxPixels);
+  (void)ella::perception::CheckImageSize(encoded, kMaxPixels);
+  (void)ella::perception::DescribeImage(encoded, kMaxPixels);
   return 0;
 }

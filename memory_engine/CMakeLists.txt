@@ -10,12 +10,16 @@ add_library(ella_memory_engine
   src/event_index.cc
   src/event_reader.cc
   src/exact_search.cc
-  src/image_descriptor.cc
   src/key_codec.cc
   src/knowledge_search.cc
   src/name_key.cc
+  src/object_layer.cc
+  src/occupancy_grid.cc
+  src/occupancy_render.cc
+  src/path_planner.cc
   src/record_codec.cc
   src/reference_scorer.cc
+  src/region_layer.cc
   src/relevance_clusters.cc
   src/rocks_storage.cc
   src/seed_import.cc
@@ -26,9 +30,13 @@ add_library(ella_memory_engine
   src/semantic_support.cc
   src/semantic_writer.cc
   src/search_pool.cc
+  src/spatial_codec.cc
+  src/spatial_queries.cc
+  src/spatial_store.cc
   src/text_embedder.cc
   src/validation.cc
-  src/vector_code.cc)
+  src/vector_code.cc
+  src/volume_grid.cc)
 add_library(ella::memory_engine ALIAS ella_memory_engine)
 target_include_directories(ella_memory_engine
   PUBLIC include
@@ -38,7 +46,7 @@ target_include_directories(ella_memory_engine
 # (same results, but the loops over candidates can vectorise).
 target_compile_options(ella_memory_engine PRIVATE ${ELLA_WARNINGS} -ffp-contract=off -fno-math-errno)
 target_link_libraries(ella_memory_engine
-  PUBLIC absl::status absl::statusor absl::strings
+  PUBLIC absl::status absl::statusor absl::strings ella::perception
   PRIVATE ella_storage_proto RocksDB::rocksdb-shared OpenCVLite::OpenCVLite Threads::Threads
     OpenSSL::Crypto nlohmann_json::nlohmann_json)
 

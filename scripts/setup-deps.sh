@@ -13,6 +13,8 @@ packages=(
   librocksdb-dev
   # image decoding and the built-in image descriptor
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
+  # perception geometry and spectral clustering of regions
+  libeigen3-dev
   # common libraries
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl
   # tests, and the fuzz targets (libFuzzer with clang)

@@ -2,7 +2,8 @@
 # dirs and real gRPC servers on ephemeral loopback ports throughout.
 include(GoogleTest)
 
-add_library(ella_test_support support/test_images.cc)
+add_library(ella_test_support support/test_images.cc support/synthetic_world.cc
+  support/spatial_helpers.cc)
 target_include_directories(ella_test_support PUBLIC support)
 target_link_libraries(ella_test_support PUBLIC ella::memory_engine GTest::gtest
   PRIVATE OpenCVLite::OpenCVLite)
@@ -11,18 +12,32 @@ add_executable(ella_engine_tests
   engine/agent_registry_test.cc
   engine/episodic_store_test.cc
   engine/exact_search_test.cc
-  engine/image_descriptor_test.cc
   engine/key_codec_test.cc
   engine/name_key_test.cc
+  engine/object_layer_test.cc
+  engine/occupancy_grid_test.cc
+  engine/path_planner_test.cc
   engine/reference_scorer_test.cc
+  engine/region_layer_test.cc
   engine/relevance_clusters_test.cc
   engine/semantic_store_test.cc
+  engine/spatial_store_test.cc
   engine/text_embedder_test.cc
   engine/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella_test_support
   GTest::gtest_main)
 gtest_discover_tests(ella_engine_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(ella_perception_tests
+  perception/camera_test.cc
+  perception/image_descriptor_test.cc
+  perception/object_candidates_test.cc
+  perception/volume_integrator_test.cc)
+target_compile_options(ella_perception_tests PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_perception_tests PRIVATE ella::perception ella_test_support
+  GTest::gtest_main)
+gtest_discover_tests(ella_perception_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(ella_server_tests
   server/auth_test.cc

@@ -21,6 +21,19 @@ absl::Status AgentNotFound(absl::string_view agent_id) {
   return absl::NotFoundError(absl::StrCat("agent \"", agent_id, "\" not found"));
 }
 
+absl::Status CheckByteQuota(const AgentState& agent, uint64_t max_bytes_per_agent, int64_t delta,
+                            absl::string_view field) {
+  const uint64_t stored = agent.quota_bytes();
+  if (max_bytes_per_agent == 0 || delta <= 0 ||
+      stored + static_cast<uint64_t>(delta) <= max_bytes_per_agent) {
+    return absl::OkStatus();
+  }
+  return absl::ResourceExhaustedError(absl::StrCat(
+      field, ": agent \"", agent.record.agent_id(), "\" stores ", stored, " bytes; ", delta,
+      " more would exceed its quota of ", max_bytes_per_agent,
+      " bytes (--max-bytes-per-agent); delete events, knowledge or spatial memory first"));
+}
+
 AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record) {
   AgentInfo info;
   info.agent_id = record.agent_id();
@@ -33,8 +46,9 @@ AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record) {
   return info;
 }
 
-AgentRegistry::AgentRegistry(RocksStorage* storage, const EngineLimits* limits)
-    : storage_(storage), limits_(limits) {}
+AgentRegistry::AgentRegistry(RocksStorage* storage, const EngineLimits* limits,
+                             const SpatialConfig* spatial)
+    : storage_(storage), limits_(limits), spatial_(spatial ? *spatial : SpatialConfig{}) {}
 
 AgentRegistry::~AgentRegistry() = default;
 
@@ -58,6 +72,7 @@ absl::Status AgentRegistry::Load() {
     state->index =
         std::make_unique<EventIndex>(state->embedding.text_dim, state->embedding.image_dim);
     state->semantic = std::make_unique<SemanticGraph>(state->embedding.text_dim);
+    state->spatial = std::make_unique<SpatialMap>(spatial_.objects);
     if (state->internal_id >= next_internal_id_) {
       return absl::DataLossError("agent internal id beyond the allocation counter");
     }
@@ -88,6 +103,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
   state->embedding = *embedding;
   state->index = std::make_unique<EventIndex>(embedding->text_dim, embedding->image_dim);
   state->semantic = std::make_unique<SemanticGraph>(embedding->text_dim);
+  state->spatial = std::make_unique<SpatialMap>(spatial_.objects);
   ella::memory::storage::AgentRecord& r = state->record;
   r.set_internal_id(state->internal_id);
   r.set_agent_id(spec.agent_id);
@@ -158,13 +174,15 @@ absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
   const std::string end = keys::AgentPrefixEnd(state.internal_id);
   rocksdb::WriteBatch batch;
   batch.Delete(storage_->handle(Family::kAgents), std::string(agent_id));
-  for (Family family :
-       {Family::kEvents, Family::kAccess, Family::kVectors, Family::kBlobs, Family::kSemantic}) {
+  for (Family family : {Family::kEvents, Family::kAccess, Family::kVectors, Family::kBlobs,
+                        Family::kSemantic, Family::kSpatial}) {
     batch.DeleteRange(storage_->handle(family), begin, end);
   }
   std::unique_lock semantic_lock(state.semantic->mutex());  // waits for running queries
+  std::unique_lock spatial_lock(state.spatial->mutex());
   if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
   state.semantic->MarkDropped();
+  state.spatial->MarkDropped();
   state.deleted = true;
   agents_.erase(it);
   return absl::OkStatus();

@@ -9,6 +9,7 @@
 #include "ella/memory/storage/records.pb.h"
 #include "event_index.h"
 #include "semantic_graph.h"
+#include "spatial_map.h"
 
 namespace ella::engine {
 
@@ -28,6 +29,11 @@ struct AgentState {
   /// Bytes of the agent's semantic records; guarded by mu, recomputed at start-up. The byte
   /// quota covers stored_bytes + semantic_bytes.
   uint64_t semantic_bytes = 0;
+  /// Bytes of the agent's spatial records (voxel blocks, objects); guarded by mu, recomputed
+  /// at start-up.
+  uint64_t spatial_bytes = 0;
+  /// What max_bytes_per_agent limits (the caller holds mu).
+  uint64_t quota_bytes() const { return stored_bytes + semantic_bytes + spatial_bytes; }
 
   /// The in-memory search index, filled from RocksDB at start-up. Writers hold `mu` and then
   /// index->mutex() exclusively around their RocksDB write (see EventIndex).
@@ -35,10 +41,18 @@ struct AgentState {
   /// The semantic graph, filled from RocksDB at start-up. Writers hold `mu` and then
   /// semantic->mutex() exclusively around their RocksDB write.
   std::unique_ptr<SemanticGraph> semantic;
+  /// Volume grids, occupancy maps and objects, filled from RocksDB at start-up; locked like
+  /// the semantic graph (SpatialMap).
+  std::unique_ptr<SpatialMap> spatial;
 };
 
 /// NOT_FOUND for an agent that does not exist (or was deleted meanwhile).
 absl::Status AgentNotFound(absl::string_view agent_id);
+
+/// RESOURCE_EXHAUSTED naming `field` when `delta` more bytes would take the agent past
+/// max_bytes_per_agent (0: no quota); the caller holds agent.mu.
+absl::Status CheckByteQuota(const AgentState& agent, uint64_t max_bytes_per_agent, int64_t delta,
+                            absl::string_view field);
 
 /// Reports an agent in the public form.
 AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record);

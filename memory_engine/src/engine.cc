@@ -15,6 +15,7 @@ Engine::Engine(const Config& config) : config_(config) {}
 
 Engine::~Engine() {
   tokens_.reset();
+  spatial_.reset();
   semantic_.reset();
   episodic_.reset();
   agents_.reset();
@@ -30,8 +31,8 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   absl::StatusOr<std::unique_ptr<RocksStorage>> storage = RocksStorage::Open(storage_config);
   if (!storage.ok()) return storage.status();
   engine->storage_ = *std::move(storage);
-  engine->agents_ =
-      std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits);
+  engine->agents_ = std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits,
+                                                    &engine->config_.spatial);
   if (absl::Status s = engine->agents_->Load(); !s.ok()) return s;
   engine->tokens_ = std::make_unique<AccessTokens>(engine->storage_.get());
   if (absl::Status s = engine->tokens_->Load(); !s.ok()) return s;
@@ -45,6 +46,10 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
       std::make_unique<SemanticStore>(engine->storage_.get(), engine->agents_.get(),
                                       &engine->config_.limits, engine->episodic_->search_pool());
   if (absl::Status s = engine->semantic_->LoadGraphs(); !s.ok()) return s;
+  engine->spatial_ = std::make_unique<SpatialStore>(
+      engine->storage_.get(), engine->agents_.get(), &engine->config_.limits,
+      &engine->config_.spatial, engine->semantic_.get());
+  if (absl::Status s = engine->spatial_->Load(); !s.ok()) return s;
   return engine;
 }
 

@@ -13,7 +13,7 @@
 #include "approximate_search.h"
 #include "candidate_set.h"
 #include "ella/engine/agent_registry.h"
-#include "ella/engine/image_descriptor.h"
+#include "ella/perception/image_descriptor.h"
 #include "event_index.h"
 #include "event_reader.h"
 #include "exact_search.h"
@@ -88,14 +88,16 @@ absl::Status EmbedImageIfMissing(const EmbeddingSpec& spec, const EngineLimits& 
   if (image.empty()) return absl::OkStatus();
   if (absl::Status s = CheckImageBytes(image, limits, image_field); !s.ok()) return s;
   if (!embedding.empty()) {
-    return WithField(CheckImageSize(image, limits.max_image_pixels).status(), image_field);
+    return WithField(perception::CheckImageSize(image, limits.max_image_pixels).status(),
+                     image_field);
   }
-  if (spec.image_model != kBuiltinImageModel) {
+  if (spec.image_model != perception::kBuiltinImageModel) {
     return absl::InvalidArgumentError(absl::StrCat(embedding_field,
                                                    ": required, the agent's image model \"",
                                                    spec.image_model, "\" is not built in"));
   }
-  absl::StatusOr<std::vector<float>> described = DescribeImage(image, limits.max_image_pixels);
+  absl::StatusOr<std::vector<float>> described =
+      perception::DescribeImage(image, limits.max_image_pixels);
   if (!described.ok()) return WithField(described.status(), image_field);
   embedding = *std::move(described);
   return absl::OkStatus();
@@ -130,14 +132,7 @@ absl::Status CheckQuotas(const AgentState& agent, const EngineLimits& limits, ui
                      events, " more would exceed its quota of ", limits.max_events_per_agent,
                      " (--max-events-per-agent); delete events first"));
   }
-  const uint64_t stored = agent.stored_bytes + agent.semantic_bytes;
-  if (limits.max_bytes_per_agent != 0 && stored + bytes > limits.max_bytes_per_agent) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("events: agent \"", agent.record.agent_id(), "\" stores ", stored, " bytes; ",
-                     bytes, " more would exceed its quota of ", limits.max_bytes_per_agent,
-                     " bytes (--max-bytes-per-agent); delete events or knowledge first"));
-  }
-  return absl::OkStatus();
+  return CheckByteQuota(agent, limits.max_bytes_per_agent, static_cast<int64_t>(bytes), "events");
 }
 
 /// Everything about a query that can be checked before reading any event.

@@ -14,7 +14,7 @@ namespace ella::engine {
 namespace {
 
 constexpr std::array<const char*, static_cast<size_t>(Family::kCount)> kFamilyNames = {
-    "default", "agents", "events", "access", "vectors", "blobs", "semantic"};
+    "default", "agents", "events", "access", "vectors", "blobs", "semantic", "spatial"};
 constexpr char kSchemaVersionKey[] = "schema_version";
 constexpr size_t kMinBlobBytes = 4096;  ///< images below this stay inline in the SST files
 

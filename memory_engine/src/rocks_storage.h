@@ -23,6 +23,7 @@ enum class Family : size_t {
   kVectors,   ///< agent | event | modality -> float32 values
   kBlobs,     ///< agent | event -> encoded image (BlobDB: large values kept out of the LSM)
   kSemantic,  ///< agent | tag | ... -> semantic memory records (semantic_codec.h)
+  kSpatial,   ///< agent | tag | ... -> voxel blocks, places, objects (spatial_codec.h)
   kCount,
 };
 

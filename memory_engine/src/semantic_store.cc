@@ -147,25 +147,13 @@ absl::Status CheckBatch(size_t count, const EngineLimits& limits, absl::string_v
   return absl::OkStatus();
 }
 
-/// RESOURCE_EXHAUSTED when `delta` more bytes would take the agent past its byte quota.
-absl::Status CheckByteQuota(const AgentState& agent, const EngineLimits& limits, int64_t delta,
-                            absl::string_view field) {
-  const uint64_t stored = agent.stored_bytes + agent.semantic_bytes;
-  if (limits.max_bytes_per_agent == 0 || delta <= 0 ||
-      stored + static_cast<uint64_t>(delta) <= limits.max_bytes_per_agent) {
-    return absl::OkStatus();
-  }
-  return absl::ResourceExhaustedError(
-      absl::StrCat(field, ": agent \"", agent.record.agent_id(), "\" stores ", stored, " bytes; ",
-                   delta, " more would exceed its quota of ", limits.max_bytes_per_agent,
-                   " bytes (--max-bytes-per-agent); delete events or knowledge first"));
-}
-
 /// Checks the quota, commits and accounts for the bytes (the caller holds agent.mu).
 absl::Status CommitWithin(SemanticWriter& writer, AgentState& agent, const EngineLimits& limits,
                           absl::string_view field) {
   const int64_t delta = writer.BytesDelta();
-  if (absl::Status s = CheckByteQuota(agent, limits, delta, field); !s.ok()) return s;
+  if (absl::Status s = CheckByteQuota(agent, limits.max_bytes_per_agent, delta, field); !s.ok()) {
+    return s;
+  }
   if (absl::Status s = writer.Commit(); !s.ok()) return s;
   agent.semantic_bytes = static_cast<uint64_t>(
       std::max<int64_t>(0, static_cast<int64_t>(agent.semantic_bytes) + delta));

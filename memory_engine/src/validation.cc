@@ -4,8 +4,8 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
-#include "ella/engine/image_descriptor.h"
 #include "ella/engine/text_embedder.h"
+#include "ella/perception/image_descriptor.h"
 
 namespace ella::engine {
 namespace {
@@ -149,7 +149,7 @@ absl::StatusOr<EmbeddingSpec> ResolveEmbeddingSpec(const EmbeddingSpec& requeste
                                                    const EngineLimits& limits) {
   EmbeddingSpec spec = requested;
   if (spec.text_model.empty()) spec.text_model = kBuiltinTextModel;
-  if (spec.image_model.empty()) spec.image_model = kBuiltinImageModel;
+  if (spec.image_model.empty()) spec.image_model = perception::kBuiltinImageModel;
   if (absl::Status s = ValidateString(spec.text_model, limits.max_short_string_bytes, "text_model");
       !s.ok()) {
     return s;
@@ -175,17 +175,17 @@ absl::StatusOr<EmbeddingSpec> ResolveEmbeddingSpec(const EmbeddingSpec& requeste
                                                    "]"));
   }
 
-  const bool builtin_image = spec.image_model == kBuiltinImageModel;
+  const bool builtin_image = spec.image_model == perception::kBuiltinImageModel;
   if (spec.image_dim == 0) {
     if (!builtin_image) {
       return absl::InvalidArgumentError(absl::StrCat(
           "image_dim: required for the external image model \"", spec.image_model, "\""));
     }
-    spec.image_dim = kGridImageDim;
+    spec.image_dim = perception::kGridImageDim;
   }
-  if (builtin_image && spec.image_dim != kGridImageDim) {
+  if (builtin_image && spec.image_dim != perception::kGridImageDim) {
     return absl::InvalidArgumentError(absl::StrCat("image_dim: the built-in image model has ",
-                                                   kGridImageDim, " dimensions, not ",
+                                                   perception::kGridImageDim, " dimensions, not ",
                                                    spec.image_dim));
   }
   if (spec.image_dim > limits.max_embedding_dim) {

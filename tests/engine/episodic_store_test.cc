@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "ella/engine/image_descriptor.h"
+#include "ella/perception/image_descriptor.h"
 #include "engine_fixture.h"
 #include "test_images.h"
 
@@ -334,7 +334,7 @@ TEST_F(EpisodicStoreTest, RetrieveEqualsTheScorerOverTheStoredEvents) {
         {e.event_id, e.last_accessed_at, e.location, e.text_embedding, e.image_embedding});
   }
   const std::vector<float> qt = HashedTextEmbedder(384).Embed(q.text);
-  const std::vector<float> qi = *DescribeImage(q.image, 1 << 20);
+  const std::vector<float> qi = *perception::DescribeImage(q.image, 1 << 20);
   ScoringQuery sq{q.time, q.location, qt, qi, q.top_k, q.params};
   const absl::StatusOr<Ranking> expected = ScoreReference(sq, candidates);
   ASSERT_TRUE(expected.ok());

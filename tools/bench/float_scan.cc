@@ -4,7 +4,7 @@
 #include <cmath>
 #include <thread>
 
-#include "ella/engine/image_descriptor.h"
+#include "ella/perception/image_descriptor.h"
 #include "ella/engine/text_embedder.h"
 
 namespace ella::tools::bench {
@@ -76,7 +76,7 @@ absl::StatusOr<std::vector<uint64_t>> FloatScanBaseline::Retrieve(
   if (!query.image_embedding.empty()) {
     AppendNormalised(query.image_embedding, image_dim_, image_query);
   } else if (!query.image.empty()) {
-    absl::StatusOr<std::vector<float>> d = engine::DescribeImage(query.image, 1u << 26);
+    absl::StatusOr<std::vector<float>> d = perception::DescribeImage(query.image, 1u << 26);
     if (!d.ok()) return d.status();
     AppendNormalised(*d, image_dim_, image_query);
   }

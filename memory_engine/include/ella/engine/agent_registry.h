@@ -10,6 +10,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "ella/engine/limits.h"
+#include "ella/engine/spatial_types.h"
 #include "ella/engine/types.h"
 
 namespace ella::engine {
@@ -21,7 +22,9 @@ struct AgentState;
 /// internal id prefix and no call reaches across agents.
 class AgentRegistry {
  public:
-  AgentRegistry(RocksStorage* storage, const EngineLimits* limits);
+  /// `spatial` configures each agent's spatial memory (null: the defaults).
+  AgentRegistry(RocksStorage* storage, const EngineLimits* limits,
+                const SpatialConfig* spatial = nullptr);
   ~AgentRegistry();
 
   /// Reads every agent record; called once when the engine opens.
@@ -44,6 +47,7 @@ class AgentRegistry {
  private:
   RocksStorage* storage_;
   const EngineLimits* limits_;
+  SpatialConfig spatial_;
   mutable std::shared_mutex mu_;  ///< guards agents_ and next_internal_id_
   std::map<std::string, std::shared_ptr<AgentState>, std::less<>> agents_;
   uint32_t next_internal_id_ = 1;

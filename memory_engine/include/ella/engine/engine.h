@@ -11,6 +11,7 @@
 #include "ella/engine/episodic_store.h"
 #include "ella/engine/limits.h"
 #include "ella/engine/semantic_store.h"
+#include "ella/engine/spatial_store.h"
 
 namespace ella::engine {
 
@@ -27,6 +28,7 @@ class Engine {
     EngineLimits limits;                   ///< request size limits
     /// Threads (the calling one included) that work on one large retrieval; 0 = one per core.
     size_t search_threads = 0;
+    SpatialConfig spatial;  ///< occupancy map, planner, object and region layers
   };
 
   /// Opens (or creates) the database, loads the agent registry and builds every agent's search
@@ -38,6 +40,7 @@ class Engine {
   AgentRegistry& agents() { return *agents_; }
   EpisodicStore& episodic() { return *episodic_; }
   SemanticStore& semantic() { return *semantic_; }
+  SpatialStore& spatial() { return *spatial_; }
   AccessTokens& tokens() { return *tokens_; }
   const EngineLimits& limits() const { return config_.limits; }
 
@@ -63,6 +66,7 @@ class Engine {
   std::unique_ptr<AgentRegistry> agents_;
   std::unique_ptr<EpisodicStore> episodic_;
   std::unique_ptr<SemanticStore> semantic_;
+  std::unique_ptr<SpatialStore> spatial_;
   std::unique_ptr<AccessTokens> tokens_;
 };
 

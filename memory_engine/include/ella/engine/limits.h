@@ -25,7 +25,13 @@ struct EngineLimits {
   uint32_t max_hops = 8;                         ///< Neighbors search depth
   uint32_t max_neighbor_nodes = 10000;           ///< nodes one Neighbors answer may hold
   uint32_t max_page_size = 1000;                 ///< nodes per ListNodes page
-  /// Bytes an agent may store (records, last-access times, vectors, images); 0: no quota.
+  size_t max_voxel_blocks_per_batch = 16384;     ///< blocks per IntegrateVoxels (a frame: ~2-4k)
+  size_t max_objects_per_batch = 256;            ///< observations per ObserveObjects
+  size_t max_points_per_object = 16384;          ///< points of one object observation
+  size_t max_path_points = 100000;               ///< points of a previous path
+  uint32_t max_map_side = 8192;                  ///< cells per side of an occupancy answer
+  /// Bytes an agent may store (records, last-access times, vectors, images, knowledge, voxels,
+  /// objects); 0: no quota.
   uint64_t max_bytes_per_agent = 0;
 };
 

@@ -1,4 +1,4 @@
-#include "ella/engine/image_descriptor.h"
+#include "ella/perception/image_descriptor.h"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include "ella/engine/retrieval.h"
 #include "test_images.h"
 
-namespace ella::engine {
+namespace ella::perception {
 namespace {
 
 using ::ella::testing::MakeSceneImage;
@@ -36,8 +36,8 @@ TEST(ImageDescriptorTest, SimilarScenesAreCloserThanDifferentOnes) {
       *DescribeImage(MakeSceneImage(128, 128, 0, 0, 255, 12, 72, ".jpg", 42), kManyPixels);
   const auto yellow_right =
       *DescribeImage(MakeSceneImage(128, 128, 0, 255, 255, 90, 10), kManyPixels);
-  EXPECT_GT(CosineSimilarity(red_left, red_left_noisy),
-            CosineSimilarity(red_left, yellow_right) + 0.05);
+  EXPECT_GT(engine::CosineSimilarity(red_left, red_left_noisy),
+            engine::CosineSimilarity(red_left, yellow_right) + 0.05);
 }
 
 TEST(ImageDescriptorTest, ProbeReadsDimensionsWithoutDecoding) {
@@ -73,4 +73,4 @@ TEST(ImageDescriptorTest, RefusesImagesAboveThePixelLimitBeforeDecoding) {
 }
 
 }  // namespace
-}  // namespace ella::engine
+}  // namespace ella::perception

@@ -1,4 +1,4 @@
-#include "ella/engine/image_descriptor.h"
+#include "ella/perception/image_descriptor.h"
 
 #include <array>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 
-namespace ella::engine {
+namespace ella::perception {
 namespace {
 
 constexpr int kWorkingSize = 128;  ///< pixels per side after resizing: detail beyond is noise here
@@ -138,6 +138,31 @@ absl::StatusOr<ImageSize> CheckImageSize(absl::string_view encoded, uint64_t max
   return size;
 }
 
+std::vector<float> DescribePixels(const cv::Mat& bgr) {
+  cv::Mat small, hsv, gray, gx, gy, magnitude, angle;
+  cv::resize(bgr, small, cv::Size(kWorkingSize, kWorkingSize), 0, 0, cv::INTER_AREA);
+  cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
+  cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
+  cv::Sobel(gray, gx, CV_32F, 1, 0);
+  cv::Sobel(gray, gy, CV_32F, 0, 1);
+  cv::cartToPolar(gx, gy, magnitude, angle, /*angleInDegrees=*/true);
+
+  std::vector<float> out;
+  out.reserve(kGridImageDim);
+  constexpr int kCell = kWorkingSize / kGrid;
+  for (int gy_cell = 0; gy_cell < kGrid; ++gy_cell) {
+    for (int gx_cell = 0; gx_cell < kGrid; ++gx_cell) {
+      DescribeCell(hsv, magnitude, angle, cv::Rect(gx_cell * kCell, gy_cell * kCell, kCell, kCell),
+                   out);
+    }
+  }
+  double norm = 0.0;
+  for (float v : out) norm += static_cast<double>(v) * v;
+  const float inv = static_cast<float>(1.0 / std::sqrt(norm));  // colour bins sum to 1: norm > 0
+  for (float& v : out) v *= inv;
+  return out;
+}
+
 absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint64_t max_pixels) {
   if (absl::Status s = CheckImageSize(encoded, max_pixels).status(); !s.ok()) return s;
   try {
@@ -145,31 +170,10 @@ absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint
                       const_cast<char*>(encoded.data()));
     const cv::Mat bgr = cv::imdecode(raw, cv::IMREAD_COLOR);
     if (bgr.empty()) return absl::InvalidArgumentError("image could not be decoded");
-    cv::Mat small, hsv, gray, gx, gy, magnitude, angle;
-    cv::resize(bgr, small, cv::Size(kWorkingSize, kWorkingSize), 0, 0, cv::INTER_AREA);
-    cv::cvtColor(small, hsv, cv::COLOR_BGR2HSV);
-    cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
-    cv::Sobel(gray, gx, CV_32F, 1, 0);
-    cv::Sobel(gray, gy, CV_32F, 0, 1);
-    cv::cartToPolar(gx, gy, magnitude, angle, /*angleInDegrees=*/true);
-
-    std::vector<float> out;
-    out.reserve(kGridImageDim);
-    constexpr int kCell = kWorkingSize / kGrid;
-    for (int gy_cell = 0; gy_cell < kGrid; ++gy_cell) {
-      for (int gx_cell = 0; gx_cell < kGrid; ++gx_cell) {
-        DescribeCell(hsv, magnitude, angle,
-                     cv::Rect(gx_cell * kCell, gy_cell * kCell, kCell, kCell), out);
-      }
-    }
-    double norm = 0.0;
-    for (float v : out) norm += static_cast<double>(v) * v;
-    const float inv = static_cast<float>(1.0 / std::sqrt(norm));  // colour bins sum to 1: norm > 0
-    for (float& v : out) v *= inv;
-    return out;
+    return DescribePixels(bgr);
   } catch (const cv::Exception& e) {
     return absl::InvalidArgumentError(absl::StrCat("image could not be decoded: ", e.what()));
   }
 }
 
-}  // namespace ella::engine
+}  // namespace ella::perception

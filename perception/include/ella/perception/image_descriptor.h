@@ -5,8 +5,9 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "opencv2/core/mat.hpp"
 
-namespace ella::engine {
+namespace ella::perception {
 
 /// Name of the built-in image descriptor recorded in an agent's embedding spec.
 inline constexpr char kBuiltinImageModel[] = "ella-grid-image-v1";
@@ -25,6 +26,9 @@ absl::StatusOr<ImageSize> ProbeImage(absl::string_view encoded);
 /// ProbeImage plus the size limit: INVALID_ARGUMENT unless 0 < width x height <= max_pixels.
 absl::StatusOr<ImageSize> CheckImageSize(absl::string_view encoded, uint64_t max_pixels);
 
+/// The descriptor of decoded 8-bit BGR pixels (any size of at least 1 x 1), e.g. an object's crop.
+std::vector<float> DescribePixels(const cv::Mat& bgr);
+
 /// Offline image embedding with no model file: decodes PNG/JPEG, resizes to 128 x 128 and, on a
 /// 4 x 4 grid, concatenates per cell an HSV colour histogram (hue for saturated pixels, grey
 /// level otherwise) and a histogram of gradient orientations weighted by edge strength (noise-level
@@ -32,4 +36,4 @@ absl::StatusOr<ImageSize> CheckImageSize(absl::string_view encoded, uint64_t max
 /// when the bytes are not a decodable PNG/JPEG or exceed max_pixels.
 absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint64_t max_pixels);
 
-}  // namespace ella::engine
+}  // namespace ella::perception

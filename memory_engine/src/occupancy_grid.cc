@@ -1,0 +1,199 @@
+#include "occupancy_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_set>
+
+namespace ella::engine {
+namespace {
+
+constexpr float kUnknownHeight = std::numeric_limits<float>::quiet_NaN();
+
+}  // namespace
+
+CellIndex OccupancyGrid::CellOf(double x, double y) const {
+  return {static_cast<int32_t>(std::floor(x / config_.cell_size_m)),
+          static_cast<int32_t>(std::floor(y / config_.cell_size_m))};
+}
+
+uint64_t OccupancyGrid::BlockKey(CellIndex c, size_t& offset) const {
+  const int32_t n = config_.cells_per_block;
+  const int32_t bx = perception::FloorDiv(c.x, n), by = perception::FloorDiv(c.y, n);
+  offset = static_cast<size_t>((c.y - by * n) * n + (c.x - bx * n));
+  return PackXy(bx, by);
+}
+
+const OccupancyGrid::Block* OccupancyGrid::FindBlock(CellIndex c, size_t& offset) const {
+  auto it = blocks_.find(BlockKey(c, offset));
+  return it == blocks_.end() ? nullptr : &it->second;
+}
+
+CellState OccupancyGrid::State(CellIndex c) const {
+  size_t offset = 0;
+  const Block* b = FindBlock(c, offset);
+  return b == nullptr ? CellState::kUnknown : b->state[offset];
+}
+
+float OccupancyGrid::Height(CellIndex c) const {
+  size_t offset = 0;
+  const Block* b = FindBlock(c, offset);
+  return b == nullptr ? kUnknownHeight : b->height[offset];
+}
+
+float OccupancyGrid::StandingHeight(const VolumeGrid& volume, CellIndex c,
+                                    std::vector<int32_t>& zs) const {
+  // The voxel columns whose centres fall in the cell (one when voxels are as large as cells).
+  const double voxel = volume.voxel_size_m(), cell = config_.cell_size_m;
+  const auto first = static_cast<int32_t>(std::floor(c.x * cell / voxel)) - 1;
+  const auto last = static_cast<int32_t>(std::floor((c.x + 1) * cell / voxel)) + 1;
+  const auto first_y = static_cast<int32_t>(std::floor(c.y * cell / voxel)) - 1;
+  const auto last_y = static_cast<int32_t>(std::floor((c.y + 1) * cell / voxel)) + 1;
+  zs.clear();
+  for (int32_t vx = first; vx <= last; ++vx) {
+    if (static_cast<int32_t>(std::floor((vx + 0.5) * voxel / cell)) != c.x) continue;
+    for (int32_t vy = first_y; vy <= last_y; ++vy) {
+      if (static_cast<int32_t>(std::floor((vy + 0.5) * voxel / cell)) != c.y) continue;
+      volume.ColumnVoxels(vx, vy, zs);
+    }
+  }
+  if (zs.empty()) return kUnknownHeight;
+  std::sort(zs.begin(), zs.end());
+  zs.erase(std::unique(zs.begin(), zs.end()), zs.end());
+  // The lowest surface with a person's height of free space above it; a column with none
+  // (a wall seen higher than a person) stands at its top.
+  for (size_t i = 0; i < zs.size(); ++i) {
+    const double top = (zs[i] + 1) * voxel;
+    if (i + 1 == zs.size() || zs[i + 1] * voxel - top >= config_.person_height_m) {
+      return static_cast<float>(top);
+    }
+  }
+  return static_cast<float>((zs.back() + 1) * voxel);
+}
+
+CellState OccupancyGrid::ComputeState(CellIndex c) const {
+  const float h = Height(c);
+  if (std::isnan(h)) return CellState::kUnknown;
+  for (int32_t dy = -1; dy <= 1; ++dy) {
+    for (int32_t dx = -1; dx <= 1; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      const float n = Height({c.x + dx, c.y + dy});
+      if (!std::isnan(n) && std::abs(n - h) > config_.max_step_m) return CellState::kObstacle;
+    }
+  }
+  return CellState::kFree;
+}
+
+uint64_t OccupancyGrid::Update(const VolumeGrid& volume, const std::vector<ColumnIndex>& columns) {
+  const double ratio = volume.voxel_size_m() / config_.cell_size_m;
+  std::unordered_set<uint64_t> cells;
+  for (const ColumnIndex& col : columns) {
+    cells.insert(PackXy(static_cast<int32_t>(std::floor((col.x + 0.5) * ratio)),
+                        static_cast<int32_t>(std::floor((col.y + 0.5) * ratio))));
+  }
+  const int32_t n = config_.cells_per_block;
+  const auto unpack = [](uint64_t key) {
+    return CellIndex{static_cast<int32_t>(static_cast<uint32_t>(key >> 32)),
+                     static_cast<int32_t>(static_cast<uint32_t>(key))};
+  };
+  std::vector<int32_t> scratch;
+  std::unordered_set<uint64_t> restate;
+  uint64_t changed = 0;
+  for (uint64_t key : cells) {
+    const CellIndex c = unpack(key);
+    size_t offset = 0;
+    auto [it, inserted] = blocks_.try_emplace(BlockKey(c, offset));
+    if (inserted) {
+      it->second.height.assign(static_cast<size_t>(n * n), kUnknownHeight);
+      it->second.state.assign(static_cast<size_t>(n * n), CellState::kUnknown);
+    }
+    float& height = it->second.height[offset];
+    const float updated = StandingHeight(volume, c, scratch);
+    if (updated == height || (std::isnan(updated) && std::isnan(height))) continue;
+    height = updated;
+    ++changed;
+    for (int32_t dy = -1; dy <= 1; ++dy) {
+      for (int32_t dx = -1; dx <= 1; ++dx) restate.insert(PackXy(c.x + dx, c.y + dy));
+    }
+  }
+  for (uint64_t key : restate) {
+    const CellIndex c = unpack(key);
+    size_t offset = 0;
+    auto it = blocks_.find(BlockKey(c, offset));
+    if (it == blocks_.end()) continue;  // an unknown neighbour stays unknown
+    const CellState state = ComputeState(c);
+    CellState& stored = it->second.state[offset];
+    if (stored != state && !cells.contains(key)) ++changed;
+    stored = state;
+  }
+  return changed;
+}
+
+OccupancyStats OccupancyGrid::Stats() const {
+  OccupancyStats stats;
+  for (const auto& [key, block] : blocks_) {
+    for (CellState s : block.state) {
+      if (s == CellState::kUnknown) continue;
+      ++stats.known_cells;
+      (s == CellState::kFree ? stats.free_cells : stats.obstacle_cells)++;
+    }
+  }
+  if (auto bounds = KnownBounds()) {
+    const double cell = config_.cell_size_m;
+    stats.bounds = Rect2{bounds->first.x * cell, bounds->first.y * cell,
+                         (bounds->second.x + 1) * cell, (bounds->second.y + 1) * cell};
+  }
+  return stats;
+}
+
+std::optional<std::pair<CellIndex, CellIndex>> OccupancyGrid::KnownBounds() const {
+  std::optional<std::pair<CellIndex, CellIndex>> bounds;
+  const int32_t n = config_.cells_per_block;
+  for (const auto& [key, block] : blocks_) {
+    const int32_t bx = static_cast<int32_t>(static_cast<uint32_t>(key >> 32));
+    const int32_t by = static_cast<int32_t>(static_cast<uint32_t>(key));
+    for (int32_t i = 0; i < n * n; ++i) {
+      if (block.state[static_cast<size_t>(i)] == CellState::kUnknown) continue;
+      const CellIndex c{bx * n + i % n, by * n + i / n};
+      if (!bounds) {
+        bounds = {c, c};
+        continue;
+      }
+      bounds->first = {std::min(bounds->first.x, c.x), std::min(bounds->first.y, c.y)};
+      bounds->second = {std::max(bounds->second.x, c.x), std::max(bounds->second.y, c.y)};
+    }
+  }
+  return bounds;
+}
+
+void OccupancyGrid::CopyWindow(CellIndex min, uint32_t width, uint32_t height,
+                               std::vector<CellState>& states, std::vector<float>* heights) const {
+  const size_t cells = static_cast<size_t>(width) * height;
+  states.assign(cells, CellState::kUnknown);
+  if (heights != nullptr) heights->assign(cells, kUnknownHeight);
+  // Walks the window block by block, so the cost is one hash lookup per block.
+  const int32_t n = config_.cells_per_block;
+  const int32_t max_x = min.x + static_cast<int32_t>(width) - 1;
+  const int32_t max_y = min.y + static_cast<int32_t>(height) - 1;
+  for (int32_t by = perception::FloorDiv(min.y, n); by <= perception::FloorDiv(max_y, n); ++by) {
+    for (int32_t bx = perception::FloorDiv(min.x, n); bx <= perception::FloorDiv(max_x, n); ++bx) {
+      auto it = blocks_.find(PackXy(bx, by));
+      if (it == blocks_.end()) continue;
+      for (int32_t ly = 0; ly < n; ++ly) {
+        const int32_t y = by * n + ly;
+        if (y < min.y || y > max_y) continue;
+        for (int32_t lx = 0; lx < n; ++lx) {
+          const int32_t x = bx * n + lx;
+          if (x < min.x || x > max_x) continue;
+          const size_t out =
+              static_cast<size_t>(y - min.y) * width + static_cast<size_t>(x - min.x);
+          const size_t in = static_cast<size_t>(ly * n + lx);
+          states[out] = it->second.state[in];
+          if (heights != nullptr) (*heights)[out] = it->second.height[in];
+        }
+      }
+    }
+  }
+}
+
+}  // namespace ella::engine

@@ -1,0 +1,18 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "ella/engine/spatial_types.h"
+
+namespace ella::engine {
+
+/// A PNG of an occupancy window coloured like the paper's coverage figure: explored (free)
+/// cells red, obstacles and building footprints white, unknown black, the path green; north
+/// (+y) up, one pixel per window cell.
+absl::StatusOr<std::string> RenderOccupancyPng(const OccupancyWindow& window,
+                                               const std::vector<Vec3>& path,
+                                               const std::vector<Building>& buildings);
+
+}  // namespace ella::engine

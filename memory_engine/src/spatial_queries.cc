@@ -1,0 +1,247 @@
+// SpatialStore: queries (places, occupancy, paths, objects, regions).
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "ella/engine/semantic_store.h"
+#include "ella/engine/spatial_store.h"
+#include "path_planner.h"
+#include "region_layer.h"
+#include "spatial_support.h"
+#include "validation.h"
+
+namespace ella::engine {
+namespace {
+
+/// Coordinates beyond this (1000 km) are certainly mistakes, and would overflow cell indices.
+constexpr double kMaxCoordinateM = 1e6;
+
+bool InRange(double v) { return std::isfinite(v) && std::abs(v) <= kMaxCoordinateM; }
+
+absl::Status ValidateRect(const Rect2& r, absl::string_view field) {
+  if (!InRange(r.min_x) || !InRange(r.min_y) || !InRange(r.max_x) || !InRange(r.max_y)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": coordinates must be finite and within 1e6 m"));
+  }
+  if (r.min_x > r.max_x || r.min_y > r.max_y) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": min must not exceed max"));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ValidatePoint(const Vec2& p, absl::string_view field) {
+  if (!InRange(p.x) || !InRange(p.y)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": coordinates must be finite and within 1e6 m"));
+  }
+  return absl::OkStatus();
+}
+
+/// "min_x,min_y,max_x,max_y" in metres.
+std::optional<Rect2> ParseFootprint(const std::string& text) {
+  const std::vector<std::string> parts = absl::StrSplit(text, ',');
+  if (parts.size() != 4) return std::nullopt;
+  double v[4];
+  for (size_t i = 0; i < 4; ++i) {
+    if (!absl::SimpleAtod(parts[i], &v[i])) return std::nullopt;
+  }
+  const Rect2 r{v[0], v[1], v[2], v[3]};
+  if (!ValidateRect(r, "footprint").ok()) return std::nullopt;
+  return r;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<PlaceInfo>> SpatialStore::Places(absl::string_view agent_id) const {
+  return ReadSpatial(
+      *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<std::vector<PlaceInfo>> {
+        std::vector<PlaceInfo> out;
+        for (const auto& [name, place] : map.places) {
+          out.push_back({name, place->volume.voxel_size_m(), place->volume.block_count(),
+                         place->volume.voxel_count(), place->occupancy.Stats()});
+        }
+        return out;
+      });
+}
+
+absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_id,
+                                                        absl::string_view place,
+                                                        const std::optional<Rect2>& bounds,
+                                                        uint32_t max_side) const {
+  if (bounds) {
+    if (absl::Status s = ValidateRect(*bounds, "bounds"); !s.ok()) return s;
+  }
+  if (max_side == 0 || max_side > limits_->max_map_side) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_side: must be 1 to ", limits_->max_map_side, ", got ", max_side));
+  }
+  return ReadSpatial(
+      *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<OccupancyWindow> {
+        absl::StatusOr<const PlaceMap*> found = FindPlace(map, place);
+        if (!found.ok()) return found.status();
+        const OccupancyGrid& grid = (*found)->occupancy;
+        OccupancyWindow window;
+        window.cell_size_m = grid.cell_size_m();
+        CellIndex min, max;
+        if (bounds) {
+          min = grid.CellOf(bounds->min_x, bounds->min_y);
+          max = grid.CellOf(bounds->max_x, bounds->max_y);
+        } else if (auto known = grid.KnownBounds()) {
+          min = known->first, max = known->second;
+        } else {
+          return window;  // nothing known yet
+        }
+        const uint64_t w = static_cast<uint64_t>(max.x - min.x) + 1;
+        const uint64_t h = static_cast<uint64_t>(max.y - min.y) + 1;
+        const uint64_t stride = (std::max(w, h) + max_side - 1) / max_side;
+        window.width = static_cast<uint32_t>((w + stride - 1) / stride);
+        window.height = static_cast<uint32_t>((h + stride - 1) / stride);
+        window.origin_x = min.x * grid.cell_size_m();
+        window.origin_y = min.y * grid.cell_size_m();
+        window.cell_size_m = grid.cell_size_m() * static_cast<double>(stride);
+        window.cells.assign(static_cast<size_t>(window.width) * window.height, CellState::kUnknown);
+        window.heights.assign(window.cells.size(), std::nanf(""));
+        // Row by row of output cells, so a stride-thinned window of a large map needs only
+        // one band of full-resolution cells at a time.
+        std::vector<CellState> band;
+        std::vector<float> band_heights;
+        for (uint32_t oy = 0; oy < window.height; ++oy) {
+          const int32_t y0 = min.y + static_cast<int32_t>(oy * stride);
+          const auto rows = static_cast<uint32_t>(std::min<uint64_t>(stride, max.y - y0 + 1));
+          grid.CopyWindow({min.x, y0}, static_cast<uint32_t>(w), rows, band, &band_heights);
+          for (uint32_t r = 0; r < rows; ++r) {
+            for (uint64_t x = 0; x < w; ++x) {
+              const size_t in = static_cast<size_t>(r) * w + x;
+              const size_t out = static_cast<size_t>(oy) * window.width + x / stride;
+              if (band[in] > window.cells[out]) {  // obstacle > free > unknown
+                window.cells[out] = band[in];
+                window.heights[out] = band_heights[in];
+              }
+            }
+          }
+        }
+        return window;
+      });
+}
+
+absl::StatusOr<PathResult> SpatialStore::PlanPath(absl::string_view agent_id,
+                                                  const PathQuery& query) const {
+  if (absl::Status s = ValidatePoint(query.start, "start"); !s.ok()) return s;
+  if (absl::Status s = ValidateRect(query.goal, "goal"); !s.ok()) return s;
+  if (query.previous_path.size() > limits_->max_path_points) {
+    return absl::ResourceExhaustedError(absl::StrCat("previous_path: ", query.previous_path.size(),
+                                                     " points exceed the limit of ",
+                                                     limits_->max_path_points));
+  }
+  for (size_t i = 0; i < query.previous_path.size(); ++i) {
+    if (absl::Status s =
+            ValidatePoint(query.previous_path[i], absl::StrCat("previous_path[", i, "]"));
+        !s.ok()) {
+      return s;
+    }
+  }
+  return ReadSpatial(*registry_, agent_id,
+                     [&](const SpatialMap& map) -> absl::StatusOr<PathResult> {
+                       absl::StatusOr<const PlaceMap*> found = FindPlace(map, query.place);
+                       if (!found.ok()) return found.status();
+                       return engine::PlanPath((*found)->occupancy, config_->planner, query);
+                     });
+}
+
+absl::StatusOr<SpatialObject> SpatialStore::GetObject(absl::string_view agent_id,
+                                                      uint64_t object_id) const {
+  return ReadSpatial(
+      *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<SpatialObject> {
+        const SpatialObject* o = map.objects.Find(object_id);
+        if (o == nullptr) {
+          return absl::NotFoundError(
+              absl::StrCat("object ", object_id, " of agent \"", agent_id, "\" does not exist"));
+        }
+        return *o;
+      });
+}
+
+absl::StatusOr<std::vector<SpatialObject>> SpatialStore::ListObjects(
+    absl::string_view agent_id, const ObjectQuery& query) const {
+  if (query.near) {
+    if (absl::Status s = ValidateLocation(query.near, "near"); !s.ok()) return s;
+  }
+  if (!std::isfinite(query.radius_m) || query.radius_m < 0) {
+    return absl::InvalidArgumentError("radius_m: must be finite and not negative");
+  }
+  if (query.limit == 0 || query.limit > limits_->max_page_size) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("limit: must be 1 to ", limits_->max_page_size, ", got ", query.limit));
+  }
+  if (absl::Status s = ValidateStringList(query.tags, *limits_, "tags"); !s.ok()) return s;
+  return ReadSpatial(*registry_, agent_id,
+                     [&](const SpatialMap& map) -> absl::StatusOr<std::vector<SpatialObject>> {
+                       std::vector<SpatialObject> out;
+                       for (const SpatialObject* o : map.objects.Query(query)) {
+                         out.push_back(*o);
+                         if (!query.include_points) out.back().points.clear();
+                       }
+                       return out;
+                     });
+}
+
+absl::StatusOr<std::vector<Building>> SpatialStore::BuildingsFromSemantic(
+    absl::string_view agent_id) const {
+  std::vector<Building> out;
+  std::string token;
+  do {
+    absl::StatusOr<NodePage> page =
+        semantic_->ListNodes(agent_id, {"building", "place"}, limits_->max_page_size, token);
+    if (!page.ok()) return page.status();
+    for (const SemanticNode& node : page->nodes) {
+      if (!node.location) continue;
+      auto attribute = node.attributes.find("footprint");
+      std::optional<Rect2> footprint =
+          attribute == node.attributes.end() ? std::nullopt : ParseFootprint(attribute->second);
+      if (!footprint) {
+        const double half = config_->regions.default_footprint_m / 2;
+        footprint = Rect2{node.location->x - half, node.location->y - half, node.location->x + half,
+                          node.location->y + half};
+      }
+      out.push_back({node.name, *footprint});
+    }
+    token = page->next_page_token;
+  } while (!token.empty());
+  return out;
+}
+
+absl::StatusOr<RegionsResult> SpatialStore::Regions(absl::string_view agent_id,
+                                                    absl::string_view place,
+                                                    std::vector<Building> buildings) const {
+  for (size_t i = 0; i < buildings.size(); ++i) {
+    const std::string field = absl::StrCat("buildings[", i, "]");
+    if (buildings[i].name.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ".name: empty"));
+    }
+    if (absl::Status s =
+            ValidateString(buildings[i].name, limits_->max_short_string_bytes, field + ".name");
+        !s.ok()) {
+      return s;
+    }
+    if (absl::Status s = ValidateRect(buildings[i].footprint, field + ".footprint"); !s.ok()) {
+      return s;
+    }
+  }
+  if (buildings.empty()) {
+    absl::StatusOr<std::vector<Building>> known = BuildingsFromSemantic(agent_id);
+    if (!known.ok()) return known.status();
+    buildings = *std::move(known);
+  }
+  return ReadSpatial(*registry_, agent_id,
+                     [&](const SpatialMap& map) -> absl::StatusOr<RegionsResult> {
+                       // Without a map of the place, buildings cluster by distance alone.
+                       const OccupancyGrid empty(config_->occupancy);
+                       absl::StatusOr<const PlaceMap*> found = FindPlace(map, place);
+                       return ComputeRegions(found.ok() ? (*found)->occupancy : empty,
+                                             config_->regions, std::move(buildings));
+                     });
+}
+
+}  // namespace ella::engine

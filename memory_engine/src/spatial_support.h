@@ -1,0 +1,61 @@
+#pragma once
+
+// Helpers shared by the spatial store's writes and queries.
+#include <memory>
+#include <shared_mutex>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "agent_state.h"
+#include "ella/engine/agent_registry.h"
+#include "ella/engine/limits.h"
+#include "rocks_storage.h"
+#include "spatial_codec.h"
+
+namespace ella::engine {
+
+/// Calls fn(key, value) for each record of one tag of an agent's spatial records.
+template <typename Fn>
+absl::Status ForEachSpatialRecord(RocksStorage* storage, uint32_t agent, char tag, Fn fn) {
+  const std::string begin = spatial_keys::TagBegin(agent, tag);
+  const std::string end = spatial_keys::TagEnd(agent, tag);
+  rocksdb::Slice upper(end);
+  rocksdb::ReadOptions options;
+  options.iterate_upper_bound = &upper;
+  std::unique_ptr<rocksdb::Iterator> it = storage->NewIterator(Family::kSpatial, options);
+  for (it->Seek(begin); it->Valid(); it->Next()) {
+    const rocksdb::Slice k = it->key(), v = it->value();
+    if (absl::Status s =
+            fn(std::string_view(k.data(), k.size()), std::string_view(v.data(), v.size()));
+        !s.ok()) {
+      return s;
+    }
+  }
+  return FromRocks(it->status(), "reading spatial records");
+}
+
+/// Runs fn(map) with the agent's spatial map locked for reading; NOT_FOUND when the agent is
+/// absent or deleted meanwhile.
+template <typename Fn>
+auto ReadSpatial(const AgentRegistry& registry, absl::string_view agent_id, Fn fn)
+    -> decltype(fn(std::declval<const SpatialMap&>())) {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry.Find(agent_id);
+  if (!found.ok()) return found.status();
+  const SpatialMap& map = *(*found)->spatial;
+  std::shared_lock lock(map.mutex());
+  if (map.dropped()) return AgentNotFound(agent_id);
+  return fn(map);
+}
+
+/// The place's map, or NOT_FOUND naming it.
+inline absl::StatusOr<const PlaceMap*> FindPlace(const SpatialMap& map, absl::string_view place) {
+  auto it = map.places.find(place);
+  if (it == map.places.end()) {
+    return absl::NotFoundError(
+        absl::StrCat("place \"", place, "\": no volume grid yet (integrate voxels first)"));
+  }
+  return it->second.get();
+}
+
+}  // namespace ella::engine

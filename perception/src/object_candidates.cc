@@ -1,0 +1,115 @@
+#include "ella/perception/object_candidates.h"
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "depth_pixels.h"
+#include "ella/perception/image_descriptor.h"
+
+namespace ella::perception {
+namespace {
+
+struct MaskExtent {
+  uint32_t pixels = 0;
+  uint32_t u_min = UINT32_MAX, v_min = UINT32_MAX, u_max = 0, v_max = 0;
+};
+
+/// The crop around a mask with a margin, as BGR pixels for the describer.
+cv::Mat CropBgr(const RgbdFrame& frame, const MaskExtent& e, uint32_t margin) {
+  const int u0 = static_cast<int>(e.u_min > margin ? e.u_min - margin : 0);
+  const int v0 = static_cast<int>(e.v_min > margin ? e.v_min - margin : 0);
+  const int u1 = static_cast<int>(std::min(e.u_max + margin, frame.width - 1));
+  const int v1 = static_cast<int>(std::min(e.v_max + margin, frame.height - 1));
+  const cv::Mat rgb(static_cast<int>(frame.height), static_cast<int>(frame.width), CV_8UC3,
+                    const_cast<uint8_t*>(frame.rgb.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb(cv::Rect(u0, v0, u1 - u0 + 1, v1 - v0 + 1)), bgr, cv::COLOR_RGB2BGR);
+  return bgr;
+}
+
+}  // namespace
+
+CropDescriber BuiltinCropDescriber() {
+  return
+      [](const cv::Mat& bgr) -> absl::StatusOr<std::vector<float>> { return DescribePixels(bgr); };
+}
+
+absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
+    const RgbdFrame& frame, const LabelledMasks& masks, const CandidateConfig& config,
+    const CropDescriber& describe) {
+  absl::StatusOr<PinholeCamera> camera = PinholeCamera::FromFrame(frame);
+  if (!camera.ok()) return camera.status();
+  const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
+  if (masks.labels.size() != pixels) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("masks.labels: expected ", pixels, " values, got ", masks.labels.size()));
+  }
+  if (frame.rgb.empty()) {
+    return absl::InvalidArgumentError("frame.rgb: object candidates need the colour image");
+  }
+  std::map<uint32_t, MaskExtent> extents;
+  for (const auto& [label, tag] : masks.tags) extents[label];
+  for (uint32_t v = 0; v < frame.height; ++v) {
+    for (uint32_t u = 0; u < frame.width; ++u) {
+      auto it = extents.find(masks.labels[static_cast<size_t>(v) * frame.width + u]);
+      if (it == extents.end()) continue;
+      MaskExtent& e = it->second;
+      ++e.pixels;
+      e.u_min = std::min(e.u_min, u), e.u_max = std::max(e.u_max, u);
+      e.v_min = std::min(e.v_min, v), e.v_max = std::max(e.v_max, v);
+    }
+  }
+  for (const auto& [label, e] : extents) {
+    if (e.pixels == 0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "masks.tags[", label, "] (\"", masks.tags.at(label), "\"): the mask covers no pixel"));
+    }
+  }
+
+  std::map<uint32_t, PointCloud> clouds;
+  ForEachDepthPixel(frame, *camera, config.depth, nullptr,
+                    [&](uint32_t pixel, const Eigen::Vector3d& world, const uint8_t* rgb) {
+                      const uint32_t label = masks.labels[pixel];
+                      if (!extents.contains(label)) return;
+                      PointCloud& c = clouds[label];
+                      c.points.push_back(world.cast<float>());
+                      c.colors.push_back({rgb[0], rgb[1], rgb[2]});
+                      c.pixels.push_back(pixel);
+                    });
+
+  std::vector<ObjectCandidate> out;
+  for (auto& [label, cloud] : clouds) {
+    if (cloud.points.size() < config.min_pixels) continue;
+    ObjectCandidate c;
+    c.label = label;
+    c.tag = masks.tags.at(label);
+    c.pixel_count = static_cast<uint32_t>(cloud.points.size());
+    PointCloud sparse = DownsampleToVoxels(cloud, config.voxel_size_m);
+    const size_t stride = (sparse.points.size() + config.max_points - 1) / config.max_points;
+    for (size_t i = 0; i < sparse.points.size(); i += std::max<size_t>(stride, 1)) {
+      c.points.push_back(sparse.points[i]);
+    }
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    c.bbox_min = c.bbox_max = c.points.front();
+    for (const Eigen::Vector3f& p : c.points) {
+      sum += p.cast<double>();
+      c.bbox_min = c.bbox_min.cwiseMin(p);
+      c.bbox_max = c.bbox_max.cwiseMax(p);
+    }
+    c.centroid = (sum / static_cast<double>(c.points.size())).cast<float>();
+    try {
+      absl::StatusOr<std::vector<float>> feature =
+          describe(CropBgr(frame, extents.at(label), config.crop_margin_px));
+      if (!feature.ok()) return feature.status();
+      c.feature = *std::move(feature);
+    } catch (const cv::Exception& e) {
+      return absl::InternalError(
+          absl::StrCat("describing the crop of label ", label, ": ", e.what()));
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace ella::perception

@@ -1,0 +1,92 @@
+#include "ella/perception/volume_integrator.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_cat.h"
+#include "depth_pixels.h"
+
+namespace ella::perception {
+namespace {
+
+size_t SlotOf(uint64_t key, size_t mask) {
+  return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+}
+
+uint8_t Mean(uint32_t sum, uint32_t count) {
+  return static_cast<uint8_t>((sum + count / 2) / count);
+}
+
+}  // namespace
+
+VolumeIntegrator::VolumeIntegrator(const Config& config) : config_(config) {}
+
+void VolumeIntegrator::Add(uint64_t key, const uint8_t* rgb) {
+  const size_t mask = table_.size() - 1;
+  for (size_t slot = SlotOf(key, mask);; slot = (slot + 1) & mask) {
+    Slot& s = table_[slot];
+    if (s.key == 0) {
+      s.key = key;
+      used_.push_back(static_cast<uint32_t>(slot));
+    } else if (s.key != key) {
+      continue;
+    }
+    ++s.hits;
+    s.r += rgb[0];
+    s.g += rgb[1];
+    s.b += rgb[2];
+    return;
+  }
+}
+
+absl::StatusOr<VoxelDelta> VolumeIntegrator::Integrate(const RgbdFrame& frame,
+                                                       const std::vector<uint8_t>* keep) {
+  if (!(config_.voxel_size_m > 0.0) || !std::isfinite(config_.voxel_size_m)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("voxel_size_m: must be positive, got ", config_.voxel_size_m));
+  }
+  absl::StatusOr<PinholeCamera> camera = PinholeCamera::FromFrame(frame);
+  if (!camera.ok()) return camera.status();
+  if (absl::Status s = CheckKeepMask(frame, keep); !s.ok()) return s;
+
+  // At most one voxel per pixel: a table of twice the pixel count never fills past half.
+  const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
+  size_t capacity = 1024;
+  while (capacity < 2 * pixels) capacity *= 2;
+  if (table_.size() < capacity) table_.assign(capacity, Slot{});
+  used_.clear();
+  const double voxel = config_.voxel_size_m;
+  ForEachDepthPixel(frame, *camera, config_.depth, keep,
+                    [&](uint32_t, const Eigen::Vector3d& world, const uint8_t* rgb) {
+                      if (std::optional<uint64_t> key = PackedVoxelKey(world, voxel)) {
+                        Add(*key, rgb);
+                      }
+                    });
+
+  struct Entry {
+    BlockIndex block;
+    VoxelSample sample;
+  };
+  std::vector<Entry> entries;
+  entries.reserve(used_.size());
+  for (uint32_t slot : used_) {
+    Slot& s = table_[slot];
+    const VoxelCoord v = UnpackVoxel(s.key);
+    entries.push_back({BlockOf(v), VoxelSample{LocalIndex(v), s.hits, Mean(s.r, s.hits),
+                                               Mean(s.g, s.hits), Mean(s.b, s.hits)}});
+    s = Slot{};  // leaves the table empty for the next frame
+  }
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return a.block != b.block ? a.block < b.block : a.sample.index < b.sample.index;
+  });
+  VoxelDelta delta;
+  delta.voxel_size_m = voxel;
+  for (const Entry& e : entries) {
+    if (delta.blocks.empty() || delta.blocks.back().block != e.block) {
+      delta.blocks.push_back({e.block, {}});
+    }
+    delta.blocks.back().voxels.push_back(e.sample);
+  }
+  return delta;
+}
+
+}  // namespace ella::perception
