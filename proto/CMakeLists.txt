@@ -5,7 +5,8 @@ set(ELLA_API_PROTOS
   ella/memory/v1/agent_registry.proto
   ella/memory/v1/episodic_memory.proto
   ella/memory/v1/admin.proto
-  ella/memory/v1/semantic_memory.proto)
+  ella/memory/v1/semantic_memory.proto
+  ella/memory/v1/spatial_memory.proto)
 
 add_library(ella_proto ${ELLA_API_PROTOS})
 add_library(ella::proto ALIAS ella_proto)

@@ -7,6 +7,8 @@ add_library(ella_server
   src/proto_convert.cc
   src/semantic_convert.cc
   src/semantic_memory_service.cc
+  src/spatial_convert.cc
+  src/spatial_memory_service.cc
   src/status_mapping.cc)
 add_library(ella::server ALIAS ella_server)
 target_include_directories(ella_server PUBLIC include PRIVATE src)

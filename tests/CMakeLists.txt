@@ -44,6 +44,7 @@ add_executable(ella_server_tests
   server/tls_test.cc
   server/proto_convert_test.cc
   server/semantic_memory_test.cc
+  server/spatial_memory_test.cc
   server/server_integration_test.cc)
 target_compile_options(ella_server_tests PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_server_tests PRIVATE ella_server_internal ella::client

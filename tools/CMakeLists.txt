@@ -10,6 +10,7 @@ add_library(ella_tools
   ellactl/knowledge_commands.cc
   ellactl/output.cc
   ellactl/retrieve_command.cc
+  ellactl/spatial_commands.cc
   ellactl/values.cc)
 add_library(ella::tools ALIAS ella_tools)
 target_include_directories(ella_tools PUBLIC ellactl)
@@ -24,7 +25,8 @@ target_link_libraries(ellactl PRIVATE ella::tools)
 
 # ella-bench: retrieval latency as memory grows (in-process and over loopback gRPC).
 add_library(ella_bench bench/bench_runner.cc bench/bench_util.cc bench/float_scan.cc
-  bench/knowledge_runner.cc bench/load_runner.cc bench/report.cc bench/synthetic_town.cc)
+  bench/knowledge_runner.cc bench/load_runner.cc bench/report.cc bench/spatial_runner.cc
+  bench/street_town.cc bench/synthetic_town.cc)
 target_include_directories(ella_bench PUBLIC bench)
 target_compile_options(ella_bench PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_bench PUBLIC ella::tools ella::server ella::client ella::proto

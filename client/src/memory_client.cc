@@ -62,6 +62,7 @@ MemoryClient::MemoryClient(const ClientConfig& config) : config_(config) {
   episodic_ = v1::EpisodicMemory::NewStub(channel_);
   admin_ = v1::Admin::NewStub(channel_);
   semantic_ = v1::SemanticMemory::NewStub(channel_);
+  spatial_ = v1::SpatialMemory::NewStub(channel_);
 }
 
 void MemoryClient::PrepareContext(grpc::ClientContext& context) const {
@@ -259,6 +260,44 @@ absl::StatusOr<v1::ImportSeedKnowledgeResponse> MemoryClient::ImportSeedKnowledg
 
 absl::StatusOr<v1::ContextResponse> MemoryClient::Context(const v1::ContextRequest& request) {
   return Unary(*semantic_, &v1::SemanticMemory::Stub::Context, request);
+}
+
+absl::StatusOr<v1::IntegrateVoxelsResponse> MemoryClient::IntegrateVoxels(
+    const v1::IntegrateVoxelsRequest& request) {
+  return Unary(*spatial_, &v1::SpatialMemory::Stub::IntegrateVoxels, request);
+}
+
+absl::StatusOr<v1::ObserveObjectsResponse> MemoryClient::ObserveObjects(
+    const v1::ObserveObjectsRequest& request) {
+  return Unary(*spatial_, &v1::SpatialMemory::Stub::ObserveObjects, request);
+}
+
+absl::StatusOr<v1::ListPlacesResponse> MemoryClient::ListPlaces(
+    const v1::ListPlacesRequest& request) {
+  return Unary(*spatial_, &v1::SpatialMemory::Stub::ListPlaces, request);
+}
+
+absl::StatusOr<v1::GetOccupancyMapResponse> MemoryClient::GetOccupancyMap(
+    const v1::GetOccupancyMapRequest& request) {
+  return Unary(*spatial_, &v1::SpatialMemory::Stub::GetOccupancyMap, request);
+}
+
+absl::StatusOr<v1::PlanPathResponse> MemoryClient::PlanPath(const v1::PlanPathRequest& request) {
+  return Unary(*spatial_, &v1::SpatialMemory::Stub::PlanPath, request);
+}
+
+absl::StatusOr<v1::GetObjectResponse> MemoryClient::GetObject(const v1::GetObjectRequest& request) {
+  return Unary(*spatial_, &v1::SpatialMemory::Stub::GetObject, request);
+}
+
+absl::StatusOr<v1::ListObjectsResponse> MemoryClient::ListObjects(
+    const v1::ListObjectsRequest& request) {
+  return Unary(*spatial_, &v1::SpatialMemory::Stub::ListObjects, request);
+}
+
+absl::StatusOr<v1::GetRegionsResponse> MemoryClient::GetRegions(
+    const v1::GetRegionsRequest& request) {
+  return Unary(*spatial_, &v1::SpatialMemory::Stub::GetRegions, request);
 }
 
 }  // namespace ella::client

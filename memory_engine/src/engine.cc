@@ -55,6 +55,8 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
 
 absl::Status Engine::Flush() { return storage_->FlushAndSync(); }
 
+absl::Status Engine::Compact() { return storage_->CompactAll(); }
+
 absl::StatusOr<uint64_t> Engine::Checkpoint(const std::string& out_dir) {
   namespace fs = std::filesystem;
   if (out_dir.empty()) return absl::InvalidArgumentError("out_dir: must not be empty");

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_set>
+#include <unordered_map>
 
 namespace ella::engine {
 namespace {
@@ -71,38 +71,28 @@ float OccupancyGrid::StandingHeight(const VolumeGrid& volume, CellIndex c,
   return static_cast<float>((zs.back() + 1) * voxel);
 }
 
-CellState OccupancyGrid::ComputeState(CellIndex c) const {
-  const float h = Height(c);
-  if (std::isnan(h)) return CellState::kUnknown;
-  for (int32_t dy = -1; dy <= 1; ++dy) {
-    for (int32_t dx = -1; dx <= 1; ++dx) {
-      if (dx == 0 && dy == 0) continue;
-      const float n = Height({c.x + dx, c.y + dy});
-      if (!std::isnan(n) && std::abs(n - h) > config_.max_step_m) return CellState::kObstacle;
-    }
-  }
-  return CellState::kFree;
-}
-
 uint64_t OccupancyGrid::Update(const VolumeGrid& volume, const std::vector<ColumnIndex>& columns) {
   const double ratio = volume.voxel_size_m() / config_.cell_size_m;
-  std::unordered_set<uint64_t> cells;
+  std::vector<uint64_t> cells;
+  cells.reserve(columns.size());
   for (const ColumnIndex& col : columns) {
-    cells.insert(PackXy(static_cast<int32_t>(std::floor((col.x + 0.5) * ratio)),
-                        static_cast<int32_t>(std::floor((col.y + 0.5) * ratio))));
+    cells.push_back(PackXy(static_cast<int32_t>(std::floor((col.x + 0.5) * ratio)),
+                           static_cast<int32_t>(std::floor((col.y + 0.5) * ratio))));
   }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+
+  // Standing heights of the touched cells; which cells of which blocks changed.
   const int32_t n = config_.cells_per_block;
-  const auto unpack = [](uint64_t key) {
-    return CellIndex{static_cast<int32_t>(static_cast<uint32_t>(key >> 32)),
-                     static_cast<int32_t>(static_cast<uint32_t>(key))};
-  };
+  std::unordered_map<uint64_t, std::vector<bool>> height_changed;  ///< by block key
   std::vector<int32_t> scratch;
-  std::unordered_set<uint64_t> restate;
   uint64_t changed = 0;
   for (uint64_t key : cells) {
-    const CellIndex c = unpack(key);
+    const CellIndex c{static_cast<int32_t>(static_cast<uint32_t>(key >> 32)),
+                      static_cast<int32_t>(static_cast<uint32_t>(key))};
     size_t offset = 0;
-    auto [it, inserted] = blocks_.try_emplace(BlockKey(c, offset));
+    const uint64_t block_key = BlockKey(c, offset);
+    auto [it, inserted] = blocks_.try_emplace(block_key);
     if (inserted) {
       it->second.height.assign(static_cast<size_t>(n * n), kUnknownHeight);
       it->second.state.assign(static_cast<size_t>(n * n), CellState::kUnknown);
@@ -112,19 +102,74 @@ uint64_t OccupancyGrid::Update(const VolumeGrid& volume, const std::vector<Colum
     if (updated == height || (std::isnan(updated) && std::isnan(height))) continue;
     height = updated;
     ++changed;
+    std::vector<bool>& flags = height_changed[block_key];
+    flags.resize(static_cast<size_t>(n * n));
+    flags[offset] = true;
+  }
+
+  // States of every cell in a block with a changed height or next to one, a block at a time.
+  std::vector<uint64_t> restate;
+  for (const auto& [block_key, flags] : height_changed) {
+    const auto bx = static_cast<int32_t>(static_cast<uint32_t>(block_key >> 32));
+    const auto by = static_cast<int32_t>(static_cast<uint32_t>(block_key));
     for (int32_t dy = -1; dy <= 1; ++dy) {
-      for (int32_t dx = -1; dx <= 1; ++dx) restate.insert(PackXy(c.x + dx, c.y + dy));
+      for (int32_t dx = -1; dx <= 1; ++dx) restate.push_back(PackXy(bx + dx, by + dy));
     }
   }
-  for (uint64_t key : restate) {
-    const CellIndex c = unpack(key);
-    size_t offset = 0;
-    auto it = blocks_.find(BlockKey(c, offset));
-    if (it == blocks_.end()) continue;  // an unknown neighbour stays unknown
-    const CellState state = ComputeState(c);
-    CellState& stored = it->second.state[offset];
-    if (stored != state && !cells.contains(key)) ++changed;
-    stored = state;
+  std::sort(restate.begin(), restate.end());
+  restate.erase(std::unique(restate.begin(), restate.end()), restate.end());
+  for (uint64_t block_key : restate) {
+    auto it = blocks_.find(block_key);
+    if (it == blocks_.end()) continue;  // unknown cells stay unknown
+    auto flags = height_changed.find(block_key);
+    changed += RestateBlock(block_key, it->second,
+                            flags == height_changed.end() ? nullptr : &flags->second);
+  }
+  return changed;
+}
+
+uint64_t OccupancyGrid::RestateBlock(uint64_t block_key, Block& block,
+                                     const std::vector<bool>* height_changed) const {
+  // The block's heights with a one-cell border from its neighbours.
+  const int32_t n = config_.cells_per_block, side = n + 2;
+  const auto bx = static_cast<int32_t>(static_cast<uint32_t>(block_key >> 32));
+  const auto by = static_cast<int32_t>(static_cast<uint32_t>(block_key));
+  std::vector<float> patch(static_cast<size_t>(side * side), kUnknownHeight);
+  for (int32_t dy = -1; dy <= 1; ++dy) {
+    for (int32_t dx = -1; dx <= 1; ++dx) {
+      auto it = blocks_.find(PackXy(bx + dx, by + dy));
+      if (it == blocks_.end()) continue;
+      for (int32_t ly = 0; ly < n; ++ly) {
+        const int32_t py = dy * n + ly + 1;
+        if (py < 0 || py >= side) continue;
+        for (int32_t lx = 0; lx < n; ++lx) {
+          const int32_t px = dx * n + lx + 1;
+          if (px < 0 || px >= side) continue;
+          patch[static_cast<size_t>(py * side + px)] =
+              it->second.height[static_cast<size_t>(ly * n + lx)];
+        }
+      }
+    }
+  }
+  uint64_t changed = 0;
+  for (int32_t ly = 0; ly < n; ++ly) {
+    for (int32_t lx = 0; lx < n; ++lx) {
+      const float h = patch[static_cast<size_t>((ly + 1) * side + lx + 1)];
+      CellState state = std::isnan(h) ? CellState::kUnknown : CellState::kFree;
+      for (int32_t dy = -1; dy <= 1 && state == CellState::kFree; ++dy) {
+        for (int32_t dx = -1; dx <= 1; ++dx) {
+          const float nh = patch[static_cast<size_t>((ly + 1 + dy) * side + lx + 1 + dx)];
+          if (!std::isnan(nh) && std::abs(nh - h) > config_.max_step_m) {
+            state = CellState::kObstacle;
+            break;
+          }
+        }
+      }
+      const auto i = static_cast<size_t>(ly * n + lx);
+      if (block.state[i] == state) continue;
+      block.state[i] = state;
+      if (height_changed == nullptr || !(*height_changed)[i]) ++changed;
+    }
   }
   return changed;
 }

@@ -48,7 +48,10 @@ class OccupancyGrid {
   uint64_t BlockKey(CellIndex c, size_t& offset) const;
   const Block* FindBlock(CellIndex c, size_t& offset) const;
   float StandingHeight(const VolumeGrid& volume, CellIndex c, std::vector<int32_t>& scratch) const;
-  CellState ComputeState(CellIndex c) const;
+  /// Recomputes the states of a block's cells from its heights and its neighbours'; returns how
+  /// many changed, not counting cells whose height changed (already counted).
+  uint64_t RestateBlock(uint64_t block_key, Block& block,
+                        const std::vector<bool>* height_changed) const;
 
   OccupancyConfig config_;
   std::unordered_map<uint64_t, Block> blocks_;  ///< PackXy(block x, block y)

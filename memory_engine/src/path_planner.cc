@@ -74,8 +74,8 @@ class WindowSearch {
   /// tolerance, ends at the goal and enters no obstacle; its cost is filled in.
   bool ReusePrevious(const PathQuery& query, const CellBox& goal, PathResult& out) const;
 
-  /// A* from start to any non-obstacle cell of goal.
-  PathResult Search(CellIndex start, const CellBox& goal) const;
+  /// A* from start to any non-obstacle cell of goal, the heuristic scaled by `weight`.
+  PathResult Search(CellIndex start, const CellBox& goal, double weight) const;
 
  private:
   void ComputeObstacleDistance();
@@ -184,7 +184,7 @@ bool WindowSearch::ReusePrevious(const PathQuery& query, const CellBox& goal,
   return true;
 }
 
-PathResult WindowSearch::Search(CellIndex start, const CellBox& goal) const {
+PathResult WindowSearch::Search(CellIndex start, const CellBox& goal, double weight) const {
   PathResult result;
   const size_t n = states_.size();
   std::vector<float> g(n, std::numeric_limits<float>::infinity());
@@ -194,7 +194,7 @@ PathResult WindowSearch::Search(CellIndex start, const CellBox& goal) const {
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   const size_t s = IndexOf(start);
   g[s] = 0.0f;
-  open.push({static_cast<float>(Heuristic(start, goal)), static_cast<uint32_t>(s)});
+  open.push({static_cast<float>(weight * Heuristic(start, goal)), static_cast<uint32_t>(s)});
   size_t reached = SIZE_MAX;
   while (!open.empty()) {
     const size_t i = open.top().second;
@@ -220,7 +220,8 @@ PathResult WindowSearch::Search(CellIndex start, const CellBox& goal) const {
       if (cand >= g[j]) continue;
       g[j] = cand;
       parent[j] = dir;
-      open.push({cand + static_cast<float>(Heuristic(nc, goal)), static_cast<uint32_t>(j)});
+      open.push(
+          {cand + static_cast<float>(weight * Heuristic(nc, goal)), static_cast<uint32_t>(j)});
     }
   }
   if (reached == SIZE_MAX) return result;
@@ -272,7 +273,7 @@ absl::StatusOr<PathResult> PlanPath(const OccupancyGrid& grid, const PlannerConf
     const WindowSearch search(grid, config, box);
     PathResult result;
     if (attempt == 0 && search.ReusePrevious(query, goal, result)) return result;
-    result = search.Search(start, goal);
+    result = search.Search(start, goal, query.heuristic_weight > 0 ? query.heuristic_weight : 1.0);
     if (result.found || attempt == 1) return result;
     // Not found near the straight line: a detour may lead through the rest of the known map.
     const auto known = grid.KnownBounds();

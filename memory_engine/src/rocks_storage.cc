@@ -30,6 +30,12 @@ rocksdb::ColumnFamilyOptions FamilyOptions(Family family,
     table.whole_key_filtering = true;
   }
   options.table_factory.reset(rocksdb::NewBlockBasedTableFactory(table));
+  if (family == Family::kSpatial) {
+    // Voxel blocks are rewritten as frames arrive and dominate an agent's bytes: LZ4 while
+    // they churn, ZSTD once they settle in the last level.
+    options.compression = rocksdb::kLZ4Compression;
+    options.bottommost_compression = rocksdb::kZSTD;
+  }
   if (family == Family::kBlobs) {
     options.enable_blob_files = true;
     options.min_blob_size = kMinBlobBytes;
@@ -142,6 +148,19 @@ absl::Status RocksStorage::FlushAndSync() {
     return s;
   }
   return FromRocks(db_->SyncWAL(), "sync WAL");
+}
+
+absl::Status RocksStorage::CompactAll() {
+  if (absl::Status s = FlushAndSync(); !s.ok()) return s;
+  rocksdb::CompactRangeOptions options;
+  options.bottommost_level_compaction = rocksdb::BottommostLevelCompaction::kForce;
+  for (rocksdb::ColumnFamilyHandle* handle : handles_) {
+    if (absl::Status s = FromRocks(db_->CompactRange(options, handle, nullptr, nullptr), "compact");
+        !s.ok()) {
+      return s;
+    }
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace ella::engine

@@ -61,6 +61,9 @@ class RocksStorage {
   /// Flushes memtables and syncs the WAL: on clean shutdown, so restarts are quick, and before
   /// measuring the data directory.
   absl::Status FlushAndSync();
+  /// Flushes, then compacts every family down to its last level (old versions of rewritten
+  /// records go), e.g. before measuring what the data really takes.
+  absl::Status CompactAll();
 
  private:
   RocksStorage() = default;

@@ -82,36 +82,50 @@ std::vector<float> ReadFloats(const std::string& bytes) {
 }  // namespace
 
 std::string EncodeVoxelBlock(const std::vector<perception::VoxelSample>& voxels) {
-  std::string out;
-  out.reserve(1 + voxels.size() * kBytesPerVoxel);
-  out.push_back(kVoxelBlockVersion);
-  for (const perception::VoxelSample& v : voxels) {
-    const uint16_t hits = static_cast<uint16_t>(std::min<uint32_t>(v.hits, 65535));
-    out.push_back(static_cast<char>(v.index & 0xff));
-    out.push_back(static_cast<char>(v.index >> 8));
-    out.push_back(static_cast<char>(hits & 0xff));
-    out.push_back(static_cast<char>(hits >> 8));
-    out.push_back(static_cast<char>(v.r));
-    out.push_back(static_cast<char>(v.g));
-    out.push_back(static_cast<char>(v.b));
+  // Planar: all indices, then all hits, then all colours. Neighbouring values are alike in each
+  // plane (ascending indices, similar counts, one surface's colour), which compresses well.
+  const size_t n = voxels.size();
+  std::string out(1 + 2 + n * kBytesPerVoxel, '\0');
+  auto* p = reinterpret_cast<uint8_t*>(out.data());
+  p[0] = kVoxelBlockVersion;
+  p[1] = static_cast<uint8_t>(n & 0xff);
+  p[2] = static_cast<uint8_t>(n >> 8);
+  uint8_t* index = p + 3;
+  uint8_t* hits = index + 2 * n;
+  uint8_t* rgb = hits + 2 * n;
+  for (size_t i = 0; i < n; ++i) {
+    const perception::VoxelSample& v = voxels[i];
+    const auto h = static_cast<uint16_t>(std::min<uint32_t>(v.hits, 65535));
+    index[2 * i] = static_cast<uint8_t>(v.index & 0xff);
+    index[2 * i + 1] = static_cast<uint8_t>(v.index >> 8);
+    hits[2 * i] = static_cast<uint8_t>(h & 0xff);
+    hits[2 * i + 1] = static_cast<uint8_t>(h >> 8);
+    rgb[3 * i] = v.r, rgb[3 * i + 1] = v.g, rgb[3 * i + 2] = v.b;
   }
   return out;
 }
 
 absl::StatusOr<std::vector<perception::VoxelSample>> DecodeVoxelBlock(std::string_view value) {
-  if (value.empty() || value[0] != kVoxelBlockVersion || (value.size() - 1) % kBytesPerVoxel != 0) {
+  const auto* p = reinterpret_cast<const uint8_t*>(value.data());
+  if (value.size() < 3 || p[0] != kVoxelBlockVersion) {
     return absl::DataLossError("malformed voxel block record");
   }
-  std::vector<perception::VoxelSample> voxels((value.size() - 1) / kBytesPerVoxel);
-  const auto* p = reinterpret_cast<const uint8_t*>(value.data()) + 1;
-  for (perception::VoxelSample& v : voxels) {
-    v.index = static_cast<uint16_t>(p[0] | (p[1] << 8));
-    v.hits = static_cast<uint32_t>(p[2] | (p[3] << 8));
-    v.r = p[4], v.g = p[5], v.b = p[6];
+  const size_t n = static_cast<size_t>(p[1] | (p[2] << 8));
+  if (value.size() != 3 + n * kBytesPerVoxel) {
+    return absl::DataLossError("malformed voxel block record");
+  }
+  const uint8_t* index = p + 3;
+  const uint8_t* hits = index + 2 * n;
+  const uint8_t* rgb = hits + 2 * n;
+  std::vector<perception::VoxelSample> voxels(n);
+  for (size_t i = 0; i < n; ++i) {
+    perception::VoxelSample& v = voxels[i];
+    v.index = static_cast<uint16_t>(index[2 * i] | (index[2 * i + 1] << 8));
+    v.hits = static_cast<uint32_t>(hits[2 * i] | (hits[2 * i + 1] << 8));
+    v.r = rgb[3 * i], v.g = rgb[3 * i + 1], v.b = rgb[3 * i + 2];
     if (v.index >= perception::kVoxelsPerBlock) {
       return absl::DataLossError("voxel index beyond the block in a stored record");
     }
-    p += kBytesPerVoxel;
   }
   return voxels;
 }

@@ -30,8 +30,9 @@ std::string TagEnd(uint32_t agent, char tag);
 bool ParseVoxelBlock(std::string_view key, uint32_t& place_id, perception::BlockIndex& block);
 }  // namespace spatial_keys
 
-/// Stored voxels of one block, by ascending index: a version byte, then 7 bytes per voxel
-/// (index and hits as little-endian uint16, hits saturating at 65535, then R, G, B).
+/// Stored voxels of one block, by ascending index: a version byte, the count (uint16), then
+/// planes of the indices and hits (little-endian uint16, hits saturating at 65535) and of
+/// R, G, B: 7 bytes per voxel.
 std::string EncodeVoxelBlock(const std::vector<perception::VoxelSample>& voxels);
 absl::StatusOr<std::vector<perception::VoxelSample>> DecodeVoxelBlock(std::string_view value);
 

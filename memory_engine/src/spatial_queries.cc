@@ -7,6 +7,7 @@
 #include "absl/strings/str_split.h"
 #include "ella/engine/semantic_store.h"
 #include "ella/engine/spatial_store.h"
+#include "occupancy_render.h"
 #include "path_planner.h"
 #include "region_layer.h"
 #include "spatial_support.h"
@@ -64,6 +65,13 @@ absl::StatusOr<std::vector<PlaceInfo>> SpatialStore::Places(absl::string_view ag
         }
         return out;
       });
+}
+
+absl::StatusOr<uint64_t> SpatialStore::StoredBytes(absl::string_view agent_id) const {
+  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
+  if (!found.ok()) return found.status();
+  std::lock_guard lock((*found)->mu);
+  return (*found)->spatial_bytes;
 }
 
 absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_id,
@@ -126,10 +134,42 @@ absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_
       });
 }
 
+absl::StatusOr<std::string> SpatialStore::RenderOccupancy(
+    const OccupancyWindow& window, const std::vector<Vec3>& path,
+    const std::vector<Building>& buildings) const {
+  if (path.size() > limits_->max_path_points) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "path: ", path.size(), " points exceed the limit of ", limits_->max_path_points));
+  }
+  for (size_t i = 0; i < path.size(); ++i) {
+    if (absl::Status s = ValidatePoint({path[i].x, path[i].y}, absl::StrCat("path[", i, "]"));
+        !s.ok()) {
+      return s;
+    }
+  }
+  if (buildings.size() > config_->regions.max_buildings) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "buildings: ", buildings.size(), " exceed the limit of ", config_->regions.max_buildings));
+  }
+  for (size_t i = 0; i < buildings.size(); ++i) {
+    if (absl::Status s =
+            ValidateRect(buildings[i].footprint, absl::StrCat("buildings[", i, "].footprint"));
+        !s.ok()) {
+      return s;
+    }
+  }
+  return RenderOccupancyPng(window, path, buildings);
+}
+
 absl::StatusOr<PathResult> SpatialStore::PlanPath(absl::string_view agent_id,
                                                   const PathQuery& query) const {
   if (absl::Status s = ValidatePoint(query.start, "start"); !s.ok()) return s;
   if (absl::Status s = ValidateRect(query.goal, "goal"); !s.ok()) return s;
+  if (!(query.heuristic_weight == 0 ||
+        (query.heuristic_weight >= 1 && query.heuristic_weight <= 10))) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("heuristic_weight: 0 (exact A*) or 1 to 10, got ", query.heuristic_weight));
+  }
   if (query.previous_path.size() > limits_->max_path_points) {
     return absl::ResourceExhaustedError(absl::StrCat("previous_path: ", query.previous_path.size(),
                                                      " points exceed the limit of ",

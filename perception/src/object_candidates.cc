@@ -61,7 +61,7 @@ absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
     }
   }
   for (const auto& [label, e] : extents) {
-    if (e.pixels == 0) {
+    if (e.pixels == 0 && !config.allow_absent_labels) {
       return absl::InvalidArgumentError(absl::StrCat(
           "masks.tags[", label, "] (\"", masks.tags.at(label), "\"): the mask covers no pixel"));
     }

@@ -20,7 +20,22 @@ uint8_t Mean(uint32_t sum, uint32_t count) {
 
 VolumeIntegrator::VolumeIntegrator(const Config& config) : config_(config) {}
 
+void VolumeIntegrator::Grow() {
+  std::vector<Slot> old(table_.size() * 2);
+  old.swap(table_);
+  std::vector<uint32_t> filled;
+  filled.swap(used_);
+  const size_t mask = table_.size() - 1;
+  for (uint32_t i : filled) {
+    size_t slot = SlotOf(old[i].key, mask);
+    while (table_[slot].key != 0) slot = (slot + 1) & mask;
+    table_[slot] = old[i];
+    used_.push_back(static_cast<uint32_t>(slot));
+  }
+}
+
 void VolumeIntegrator::Add(uint64_t key, const uint8_t* rgb) {
+  if (2 * (used_.size() + 1) > table_.size()) Grow();  // at most half full: short probes
   const size_t mask = table_.size() - 1;
   for (size_t slot = SlotOf(key, mask);; slot = (slot + 1) & mask) {
     Slot& s = table_[slot];
@@ -48,11 +63,11 @@ absl::StatusOr<VoxelDelta> VolumeIntegrator::Integrate(const RgbdFrame& frame,
   if (!camera.ok()) return camera.status();
   if (absl::Status s = CheckKeepMask(frame, keep); !s.ok()) return s;
 
-  // At most one voxel per pixel: a table of twice the pixel count never fills past half.
-  const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
+  // Sized for four times the previous frame's voxels, so that it stays small enough for the
+  // cache (a frame has far fewer voxels than pixels) and rarely grows mid-frame.
   size_t capacity = 1024;
-  while (capacity < 2 * pixels) capacity *= 2;
-  if (table_.size() < capacity) table_.assign(capacity, Slot{});
+  while (capacity < 4 * last_voxels_) capacity *= 2;
+  if (table_.size() != capacity) table_.assign(capacity, Slot{});
   used_.clear();
   const double voxel = config_.voxel_size_m;
   ForEachDepthPixel(frame, *camera, config_.depth, keep,
@@ -66,6 +81,7 @@ absl::StatusOr<VoxelDelta> VolumeIntegrator::Integrate(const RgbdFrame& frame,
     BlockIndex block;
     VoxelSample sample;
   };
+  last_voxels_ = used_.size();
   std::vector<Entry> entries;
   entries.reserve(used_.size());
   for (uint32_t slot : used_) {

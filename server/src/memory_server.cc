@@ -17,6 +17,7 @@
 #include "episodic_memory_service.h"
 #include "reactor_util.h"
 #include "semantic_memory_service.h"
+#include "spatial_memory_service.h"
 
 namespace ella::server {
 namespace {
@@ -111,6 +112,8 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
       std::make_unique<EpisodicMemoryService>(server->engine_.get(), server->auth_.get());
   server->semantic_service_ =
       std::make_unique<SemanticMemoryService>(server->engine_.get(), server->auth_.get());
+  server->spatial_service_ =
+      std::make_unique<SpatialMemoryService>(server->engine_.get(), server->auth_.get());
   server->admin_service_ =
       std::make_unique<AdminService>(server->engine_.get(), server->auth_.get());
 
@@ -130,6 +133,7 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   builder.RegisterService(server->agents_service_.get());
   builder.RegisterService(server->episodic_service_.get());
   builder.RegisterService(server->semantic_service_.get());
+  builder.RegisterService(server->spatial_service_.get());
   builder.RegisterService(server->admin_service_.get());
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {

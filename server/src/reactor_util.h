@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "absl/status/status.h"
+#include "authorizer.h"
 #include "ella/engine/types.h"
 #include "status_mapping.h"
 
@@ -48,6 +49,18 @@ inline grpc::ServerUnaryReactor* FinishUnary(grpc::CallbackServerContext* contex
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
   reactor->Finish(ToGrpcStatus(status));
   return reactor;
+}
+
+/// Checks the caller may read (or, with `writes`, write) the agent, then finishes with what
+/// `serve` returns.
+template <typename Serve>
+grpc::ServerUnaryReactor* HandleAgentCall(grpc::CallbackServerContext* context,
+                                          const Authorizer* auth, const char* method,
+                                          const std::string& agent_id, bool writes, Serve serve) {
+  if (absl::Status s = auth->CheckAgent(*context, agent_id, writes); !s.ok()) {
+    return FinishUnary(context, method, s);
+  }
+  return FinishUnary(context, method, serve());
 }
 
 }  // namespace ella::server

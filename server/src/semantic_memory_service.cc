@@ -6,96 +6,87 @@
 #include "semantic_convert.h"
 
 namespace ella::server {
-namespace {
-
-/// Checks the caller may read (or write) the agent, then finishes with what `serve` returns.
-template <typename Serve>
-grpc::ServerUnaryReactor* Handle(grpc::CallbackServerContext* context, const Authorizer* auth,
-                                 const char* method, const std::string& agent_id, bool writes,
-                                 Serve serve) {
-  if (absl::Status s = auth->CheckAgent(*context, agent_id, writes); !s.ok()) {
-    return FinishUnary(context, method, s);
-  }
-  return FinishUnary(context, method, serve());
-}
-
-}  // namespace
 
 grpc::ServerUnaryReactor* SemanticMemoryService::UpsertNodes(grpc::CallbackServerContext* context,
                                                              const v1::UpsertNodesRequest* request,
                                                              v1::UpsertNodesResponse* response) {
-  return Handle(context, auth_, "UpsertNodes", request->agent_id(), true, [&]() -> absl::Status {
-    std::vector<engine::SemanticNode> nodes;
-    for (int i = 0; i < request->nodes_size(); ++i) {
-      absl::StatusOr<engine::SemanticNode> node =
-          FromProto(request->nodes(i), absl::StrCat("nodes[", i, "]"));
-      if (!node.ok()) return node.status();
-      nodes.push_back(*std::move(node));
-    }
-    auto stored = engine_->semantic().UpsertNodes(request->agent_id(), std::move(nodes));
-    if (!stored.ok()) return stored.status();
-    for (const engine::SemanticNode& n : stored->first) ToProto(n, *response->add_nodes());
-    response->set_created(stored->second);
-    return absl::OkStatus();
-  });
+  return HandleAgentCall(
+      context, auth_, "UpsertNodes", request->agent_id(), true, [&]() -> absl::Status {
+        std::vector<engine::SemanticNode> nodes;
+        for (int i = 0; i < request->nodes_size(); ++i) {
+          absl::StatusOr<engine::SemanticNode> node =
+              FromProto(request->nodes(i), absl::StrCat("nodes[", i, "]"));
+          if (!node.ok()) return node.status();
+          nodes.push_back(*std::move(node));
+        }
+        auto stored = engine_->semantic().UpsertNodes(request->agent_id(), std::move(nodes));
+        if (!stored.ok()) return stored.status();
+        for (const engine::SemanticNode& n : stored->first) ToProto(n, *response->add_nodes());
+        response->set_created(stored->second);
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::GetNode(grpc::CallbackServerContext* context,
                                                          const v1::GetNodeRequest* request,
                                                          v1::GetNodeResponse* response) {
-  return Handle(context, auth_, "GetNode", request->agent_id(), false, [&]() -> absl::Status {
-    engine::SemanticStore& store = engine_->semantic();
-    absl::StatusOr<engine::SemanticNode> node = store.GetNode(request->agent_id(), request->name());
-    if (!node.ok()) return node.status();
-    ToProto(*node, *response->mutable_node());
-    if (request->include_items()) {
-      auto items = store.NodeItems(request->agent_id(), request->name());
-      if (!items.ok()) return items.status();
-      for (const engine::KnowledgeItem& i : *items) ToProto(i, *response->add_items());
-    }
-    if (request->max_event_ids() > 0) {
-      if (request->max_event_ids() > engine_->limits().max_events_per_batch) {
-        return absl::ResourceExhaustedError(absl::StrCat("max_event_ids: exceeds the limit of ",
-                                                         engine_->limits().max_events_per_batch));
-      }
-      auto events =
-          store.EventsNaming(request->agent_id(), request->name(), request->max_event_ids());
-      if (!events.ok()) return events.status();
-      response->mutable_event_ids()->Add(events->begin(), events->end());
-    }
-    return absl::OkStatus();
-  });
+  return HandleAgentCall(
+      context, auth_, "GetNode", request->agent_id(), false, [&]() -> absl::Status {
+        engine::SemanticStore& store = engine_->semantic();
+        absl::StatusOr<engine::SemanticNode> node =
+            store.GetNode(request->agent_id(), request->name());
+        if (!node.ok()) return node.status();
+        ToProto(*node, *response->mutable_node());
+        if (request->include_items()) {
+          auto items = store.NodeItems(request->agent_id(), request->name());
+          if (!items.ok()) return items.status();
+          for (const engine::KnowledgeItem& i : *items) ToProto(i, *response->add_items());
+        }
+        if (request->max_event_ids() > 0) {
+          if (request->max_event_ids() > engine_->limits().max_events_per_batch) {
+            return absl::ResourceExhaustedError(absl::StrCat(
+                "max_event_ids: exceeds the limit of ", engine_->limits().max_events_per_batch));
+          }
+          auto events =
+              store.EventsNaming(request->agent_id(), request->name(), request->max_event_ids());
+          if (!events.ok()) return events.status();
+          response->mutable_event_ids()->Add(events->begin(), events->end());
+        }
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::ListNodes(grpc::CallbackServerContext* context,
                                                            const v1::ListNodesRequest* request,
                                                            v1::ListNodesResponse* response) {
-  return Handle(context, auth_, "ListNodes", request->agent_id(), false, [&]() -> absl::Status {
-    const std::vector<std::string> types(request->types().begin(), request->types().end());
-    auto page = engine_->semantic().ListNodes(request->agent_id(), types, request->page_size(),
-                                              request->page_token());
-    if (!page.ok()) return page.status();
-    for (const engine::SemanticNode& n : page->nodes) ToProto(n, *response->add_nodes());
-    response->set_next_page_token(page->next_page_token);
-    return absl::OkStatus();
-  });
+  return HandleAgentCall(
+      context, auth_, "ListNodes", request->agent_id(), false, [&]() -> absl::Status {
+        const std::vector<std::string> types(request->types().begin(), request->types().end());
+        auto page = engine_->semantic().ListNodes(request->agent_id(), types, request->page_size(),
+                                                  request->page_token());
+        if (!page.ok()) return page.status();
+        for (const engine::SemanticNode& n : page->nodes) ToProto(n, *response->add_nodes());
+        response->set_next_page_token(page->next_page_token);
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::DeleteNode(grpc::CallbackServerContext* context,
                                                             const v1::DeleteNodeRequest* request,
                                                             v1::DeleteNodeResponse* response) {
-  return Handle(context, auth_, "DeleteNode", request->agent_id(), true, [&]() -> absl::Status {
-    absl::StatusOr<uint64_t> deleted =
-        engine_->semantic().DeleteNode(request->agent_id(), request->name());
-    if (deleted.ok()) response->set_deleted_items(*deleted);
-    return deleted.status();
-  });
+  return HandleAgentCall(context, auth_, "DeleteNode", request->agent_id(), true,
+                         [&]() -> absl::Status {
+                           absl::StatusOr<uint64_t> deleted =
+                               engine_->semantic().DeleteNode(request->agent_id(), request->name());
+                           if (deleted.ok()) response->set_deleted_items(*deleted);
+                           return deleted.status();
+                         });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::DeclarePredicates(
     grpc::CallbackServerContext* context, const v1::DeclarePredicatesRequest* request,
     v1::DeclarePredicatesResponse* response) {
-  return Handle(
+  return HandleAgentCall(
       context, auth_, "DeclarePredicates", request->agent_id(), true, [&]() -> absl::Status {
         std::vector<engine::PredicateSpec> predicates;
         for (const v1::Predicate& p : request->predicates()) {
@@ -115,99 +106,106 @@ grpc::ServerUnaryReactor* SemanticMemoryService::DeclarePredicates(
 grpc::ServerUnaryReactor* SemanticMemoryService::AddKnowledge(
     grpc::CallbackServerContext* context, const v1::AddKnowledgeRequest* request,
     v1::AddKnowledgeResponse* response) {
-  return Handle(context, auth_, "AddKnowledge", request->agent_id(), true, [&]() -> absl::Status {
-    std::vector<engine::KnowledgeItem> items;
-    for (int i = 0; i < request->items_size(); ++i) {
-      absl::StatusOr<engine::KnowledgeItem> item =
-          FromProto(request->items(i), absl::StrCat("items[", i, "]"));
-      if (!item.ok()) return item.status();
-      items.push_back(*std::move(item));
-    }
-    auto added = engine_->semantic().AddKnowledge(request->agent_id(), std::move(items),
-                                                  request->create_missing_nodes());
-    if (!added.ok()) return added.status();
-    response->mutable_item_ids()->Add(added->item_ids.begin(), added->item_ids.end());
-    response->mutable_closed_item_ids()->Add(added->closed_item_ids.begin(),
-                                             added->closed_item_ids.end());
-    response->set_created_nodes(added->created_nodes);
-    return absl::OkStatus();
-  });
+  return HandleAgentCall(
+      context, auth_, "AddKnowledge", request->agent_id(), true, [&]() -> absl::Status {
+        std::vector<engine::KnowledgeItem> items;
+        for (int i = 0; i < request->items_size(); ++i) {
+          absl::StatusOr<engine::KnowledgeItem> item =
+              FromProto(request->items(i), absl::StrCat("items[", i, "]"));
+          if (!item.ok()) return item.status();
+          items.push_back(*std::move(item));
+        }
+        auto added = engine_->semantic().AddKnowledge(request->agent_id(), std::move(items),
+                                                      request->create_missing_nodes());
+        if (!added.ok()) return added.status();
+        response->mutable_item_ids()->Add(added->item_ids.begin(), added->item_ids.end());
+        response->mutable_closed_item_ids()->Add(added->closed_item_ids.begin(),
+                                                 added->closed_item_ids.end());
+        response->set_created_nodes(added->created_nodes);
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::QueryKnowledge(
     grpc::CallbackServerContext* context, const v1::QueryKnowledgeRequest* request,
     v1::QueryKnowledgeResponse* response) {
-  return Handle(context, auth_, "QueryKnowledge", request->agent_id(), false,
-                [&]() -> absl::Status {
-                  absl::StatusOr<engine::KnowledgeQuery> query = FromProto(*request);
-                  if (!query.ok()) return query.status();
-                  auto result = engine_->semantic().Query(request->agent_id(), *query);
-                  if (!result.ok()) return result.status();
-                  for (const engine::ScoredKnowledge& s : result->results) {
-                    ToProto(s, *response->add_results());
-                  }
-                  response->set_candidates(result->candidates);
-                  response->set_elapsed_us(result->elapsed_us);
-                  return absl::OkStatus();
-                });
+  return HandleAgentCall(context, auth_, "QueryKnowledge", request->agent_id(), false,
+                         [&]() -> absl::Status {
+                           absl::StatusOr<engine::KnowledgeQuery> query = FromProto(*request);
+                           if (!query.ok()) return query.status();
+                           auto result = engine_->semantic().Query(request->agent_id(), *query);
+                           if (!result.ok()) return result.status();
+                           for (const engine::ScoredKnowledge& s : result->results) {
+                             ToProto(s, *response->add_results());
+                           }
+                           response->set_candidates(result->candidates);
+                           response->set_elapsed_us(result->elapsed_us);
+                           return absl::OkStatus();
+                         });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::Neighbors(grpc::CallbackServerContext* context,
                                                            const v1::NeighborsRequest* request,
                                                            v1::NeighborsResponse* response) {
-  return Handle(context, auth_, "Neighbors", request->agent_id(), false, [&]() -> absl::Status {
-    absl::StatusOr<engine::NeighborsQuery> query = FromProto(*request);
-    if (!query.ok()) return query.status();
-    auto result = engine_->semantic().Neighbors(request->agent_id(), *query);
-    if (!result.ok()) return result.status();
-    for (const auto& [node, distance] : result->nodes) {
-      v1::NodeAtDistance* out = response->add_nodes();
-      ToProto(node, *out->mutable_node());
-      out->set_distance(distance);
-    }
-    for (const engine::KnowledgeItem& i : result->items) ToProto(i, *response->add_items());
-    response->set_truncated(result->truncated);
-    return absl::OkStatus();
-  });
+  return HandleAgentCall(context, auth_, "Neighbors", request->agent_id(), false,
+                         [&]() -> absl::Status {
+                           absl::StatusOr<engine::NeighborsQuery> query = FromProto(*request);
+                           if (!query.ok()) return query.status();
+                           auto result = engine_->semantic().Neighbors(request->agent_id(), *query);
+                           if (!result.ok()) return result.status();
+                           for (const auto& [node, distance] : result->nodes) {
+                             v1::NodeAtDistance* out = response->add_nodes();
+                             ToProto(node, *out->mutable_node());
+                             out->set_distance(distance);
+                           }
+                           for (const engine::KnowledgeItem& i : result->items)
+                             ToProto(i, *response->add_items());
+                           response->set_truncated(result->truncated);
+                           return absl::OkStatus();
+                         });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::MultiHop(grpc::CallbackServerContext* context,
                                                           const v1::MultiHopRequest* request,
                                                           v1::MultiHopResponse* response) {
-  return Handle(context, auth_, "MultiHop", request->agent_id(), false, [&]() -> absl::Status {
-    absl::StatusOr<engine::MultiHopQuery> query = FromProto(*request);
-    if (!query.ok()) return query.status();
-    auto result = engine_->semantic().MultiHop(request->agent_id(), *query);
-    if (!result.ok()) return result.status();
-    for (const engine::ScoredKnowledge& s : result->results) ToProto(s, *response->add_results());
-    for (const auto& [node, mass] : result->nodes) {
-      v1::ScoredNode* out = response->add_nodes();
-      ToProto(node, *out->mutable_node());
-      out->set_graph(mass);
-    }
-    for (const std::string& seed : result->seeds) response->add_seeds(seed);
-    response->set_candidates(result->candidates);
-    response->set_elapsed_us(result->elapsed_us);
-    return absl::OkStatus();
-  });
+  return HandleAgentCall(context, auth_, "MultiHop", request->agent_id(), false,
+                         [&]() -> absl::Status {
+                           absl::StatusOr<engine::MultiHopQuery> query = FromProto(*request);
+                           if (!query.ok()) return query.status();
+                           auto result = engine_->semantic().MultiHop(request->agent_id(), *query);
+                           if (!result.ok()) return result.status();
+                           for (const engine::ScoredKnowledge& s : result->results)
+                             ToProto(s, *response->add_results());
+                           for (const auto& [node, mass] : result->nodes) {
+                             v1::ScoredNode* out = response->add_nodes();
+                             ToProto(node, *out->mutable_node());
+                             out->set_graph(mass);
+                           }
+                           for (const std::string& seed : result->seeds) response->add_seeds(seed);
+                           response->set_candidates(result->candidates);
+                           response->set_elapsed_us(result->elapsed_us);
+                           return absl::OkStatus();
+                         });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::History(grpc::CallbackServerContext* context,
                                                          const v1::HistoryRequest* request,
                                                          v1::HistoryResponse* response) {
-  return Handle(context, auth_, "History", request->agent_id(), false, [&]() -> absl::Status {
-    auto items =
-        engine_->semantic().History(request->agent_id(), request->subject(), request->predicate());
-    if (!items.ok()) return items.status();
-    for (const engine::KnowledgeItem& i : *items) ToProto(i, *response->add_items());
-    return absl::OkStatus();
-  });
+  return HandleAgentCall(context, auth_, "History", request->agent_id(), false,
+                         [&]() -> absl::Status {
+                           auto items = engine_->semantic().History(
+                               request->agent_id(), request->subject(), request->predicate());
+                           if (!items.ok()) return items.status();
+                           for (const engine::KnowledgeItem& i : *items)
+                             ToProto(i, *response->add_items());
+                           return absl::OkStatus();
+                         });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::ImportSeedKnowledge(
     grpc::CallbackServerContext* context, const v1::ImportSeedKnowledgeRequest* request,
     v1::ImportSeedKnowledgeResponse* response) {
-  return Handle(
+  return HandleAgentCall(
       context, auth_, "ImportSeedKnowledge", request->agent_id(), true, [&]() -> absl::Status {
         if (!request->has_time()) {
           return absl::InvalidArgumentError(
@@ -227,23 +225,23 @@ grpc::ServerUnaryReactor* SemanticMemoryService::Context(grpc::CallbackServerCon
                                                          const v1::ContextRequest* request,
                                                          v1::ContextResponse* response) {
   // Marking the events as accessed writes.
-  return Handle(context, auth_, "Context", request->agent_id(), !request->read_only(),
-                [&]() -> absl::Status {
-                  absl::StatusOr<engine::ContextQuery> query = FromProto(*request);
-                  if (!query.ok()) return query.status();
-                  query->interrupted = InterruptionOf(context);
-                  auto result = engine_->Context(request->agent_id(), *query);
-                  if (!result.ok()) return result.status();
-                  for (const engine::ScoredEvent& e : result->events) {
-                    ToProto(e, *response->add_events());
-                  }
-                  for (const engine::ScoredKnowledge& s : result->items) {
-                    ToProto(s, *response->add_items());
-                  }
-                  for (const std::string& seed : result->seeds) response->add_seeds(seed);
-                  response->set_elapsed_us(result->elapsed_us);
-                  return absl::OkStatus();
-                });
+  return HandleAgentCall(context, auth_, "Context", request->agent_id(), !request->read_only(),
+                         [&]() -> absl::Status {
+                           absl::StatusOr<engine::ContextQuery> query = FromProto(*request);
+                           if (!query.ok()) return query.status();
+                           query->interrupted = InterruptionOf(context);
+                           auto result = engine_->Context(request->agent_id(), *query);
+                           if (!result.ok()) return result.status();
+                           for (const engine::ScoredEvent& e : result->events) {
+                             ToProto(e, *response->add_events());
+                           }
+                           for (const engine::ScoredKnowledge& s : result->items) {
+                             ToProto(s, *response->add_items());
+                           }
+                           for (const std::string& seed : result->seeds) response->add_seeds(seed);
+                           response->set_elapsed_us(result->elapsed_us);
+                           return absl::OkStatus();
+                         });
 }
 
 }  // namespace ella::server

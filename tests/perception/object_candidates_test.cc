@@ -65,6 +65,9 @@ TEST(ObjectCandidatesTest, BadMasksAreRejectedNamingTheField) {
   absl::Status status = ExtractObjectCandidates(s.frame, s.masks, {}).status();
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(status.message().find("masks.tags[42]"), std::string::npos);
+  CandidateConfig lenient;
+  lenient.allow_absent_labels = true;
+  EXPECT_EQ(ExtractObjectCandidates(s.frame, s.masks, lenient)->size(), 2u);
   s = TwoObjects();
   s.masks.labels.resize(5);
   status = ExtractObjectCandidates(s.frame, s.masks, {}).status();

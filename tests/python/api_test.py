@@ -29,6 +29,7 @@ def generate_stubs(out_dir):
         "ella/memory/v1/agent_registry.proto",
         "ella/memory/v1/episodic_memory.proto",
         "ella/memory/v1/semantic_memory.proto",
+        "ella/memory/v1/spatial_memory.proto",
     ]
     subprocess.run(
         [ARGS.protoc, "-I", ARGS.proto_dir, "-I", "/usr/include", f"--python_out={out_dir}",
@@ -38,7 +39,9 @@ def generate_stubs(out_dir):
     from ella.memory.v1 import agent_registry_pb2, agent_registry_pb2_grpc
     from ella.memory.v1 import episodic_memory_pb2, episodic_memory_pb2_grpc, types_pb2
     from ella.memory.v1 import semantic_memory_pb2, semantic_memory_pb2_grpc
+    from ella.memory.v1 import spatial_memory_pb2, spatial_memory_pb2_grpc
     return argparse.Namespace(reg=agent_registry_pb2, reg_grpc=agent_registry_pb2_grpc,
+                              spa=spatial_memory_pb2, spa_grpc=spatial_memory_pb2_grpc,
                               epi=episodic_memory_pb2, epi_grpc=episodic_memory_pb2_grpc,
                               sem=semantic_memory_pb2, sem_grpc=semantic_memory_pb2_grpc,
                               types=types_pb2)
@@ -137,6 +140,7 @@ class ApiTest(unittest.TestCase):
         cls.registry = STUBS.reg_grpc.AgentRegistryStub(cls.channel)
         cls.episodic = STUBS.epi_grpc.EpisodicMemoryStub(cls.channel)
         cls.semantic = STUBS.sem_grpc.SemanticMemoryStub(cls.channel)
+        cls.spatial = STUBS.spa_grpc.SpatialMemoryStub(cls.channel)
 
     @classmethod
     def tearDownClass(cls):
@@ -337,6 +341,67 @@ class ApiTest(unittest.TestCase):
         self.assertIn("wrote", ellactl("graph", "py-bob", "--out", dot))
         with open(dot) as f:
             self.assertIn('"red team" -> "old cafe" [label="meets_at"]', f.read())
+
+    def test_8_spatial_memory_from_python_and_the_readme_verbs(self):
+        """Voxel blocks packed by hand in Python: 20 m x 20 m of ground with a 2 m wall across
+        x = 10 m except a gap at y in [8, 12); the occupancy map and a path through the gap."""
+        self.registry.CreateAgent(STUBS.reg.CreateAgentRequest(agent_id="py-walker"))
+        blocks = {}
+        def voxel(x, y, z):  # 0.1 m voxels, 8 x 8 x 8 per block, x fastest within a block
+            key = (x // 8, y // 8, z // 8)
+            blocks.setdefault(key, set()).add(((z % 8) * 8 + y % 8) * 8 + x % 8)
+        for x in range(200):
+            for y in range(200):
+                voxel(x, y, -1)  # ground: the voxel just below z = 0
+                if x in (100, 101) and not 80 <= y < 120:
+                    for z in range(20):
+                        voxel(x, y, z)
+        request = STUBS.spa.IntegrateVoxelsRequest(agent_id="py-walker", voxel_size_m=0.1)
+        for (bx, by, bz), indices in sorted(blocks.items()):
+            b = request.blocks.add(x=bx, y=by, z=bz)
+            b.indices.extend(sorted(indices))
+            b.hits.extend([1] * len(indices))
+        reply = self.spatial.IntegrateVoxels(request)
+        self.assertEqual(reply.voxels_added, 200 * 200 + 2 * 160 * 20)
+        occupancy = self.spatial.GetOccupancyMap(STUBS.spa.GetOccupancyMapRequest(
+            agent_id="py-walker", include_cells=True, max_side=200))
+        self.assertEqual((occupancy.width, occupancy.height), (200, 200))
+        cell = lambda x, y: occupancy.cells[y * occupancy.width + x]
+        self.assertEqual(cell(50, 50), STUBS.spa.CELL_STATE_FREE)
+        self.assertEqual(cell(100, 50), STUBS.spa.CELL_STATE_OBSTACLE)
+        self.assertEqual(cell(100, 100), STUBS.spa.CELL_STATE_FREE)  # the gap
+        plan = STUBS.spa.PlanPathRequest(agent_id="py-walker", heuristic_weight=1)
+        plan.start.x, plan.start.y = 2, 2
+        plan.goal.min_x = plan.goal.max_x = 18
+        plan.goal.min_y = plan.goal.max_y = 2
+        path = self.spatial.PlanPath(plan)
+        self.assertTrue(path.found)
+        crossing = [(a, b) for a, b in zip(path.waypoints, path.waypoints[1:])
+                    if (a.x - 10.1) * (b.x - 10.1) <= 0]
+        self.assertTrue(crossing)
+        for a, b in crossing:
+            y = a.y + (10.1 - a.x) / ((b.x - a.x) or 1e-9) * (b.y - a.y)
+            self.assertTrue(8 <= y < 12, f"crossed the wall at y = {y}")
+        bad = STUBS.spa.IntegrateVoxelsRequest(agent_id="py-walker", voxel_size_m=0.1)
+        bad.blocks.add(indices=[1, 2], hits=[1])
+        with self.assertRaises(self.grpc.RpcError) as caught:
+            self.spatial.IntegrateVoxels(bad)
+        self.assertEqual(caught.exception.code(), self.grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("blocks[0].hits", caught.exception.details())
+
+        def ellactl(*words):
+            out = subprocess.run([ARGS.ellactl, "--server", self.server.address, *words],
+                                 capture_output=True, text=True)
+            self.assertEqual(out.returncode, 0, out.stderr)
+            return out.stdout
+        self.assertIn("(open space)", ellactl("places", "py-walker"))
+        png = os.path.join(self.tmp, "walker.png")
+        self.assertIn("200x200 cells", ellactl("map", "py-walker", "--png", png,
+                                               "--from", "2,2", "--to", "18,2"))
+        with open(png, "rb") as f:
+            self.assertEqual(f.read(4), b"\x89PNG")
+        route = ellactl("path", "py-walker", "--from", "2,2", "--to", "18,2")
+        self.assertIn("cells expanded", route)
 
     def test_6_auth_tokens_and_checkpoint_through_ellactl_and_python(self):
         data_dir = tempfile.mkdtemp(prefix="ella-auth-")

@@ -231,6 +231,67 @@ std::vector<Probe> AllProbes(const std::string& scratch_dir) {
          r.mutable_time()->set_seconds(1746090000);
          return c.Context(r).status();
        }},
+      {"IntegrateVoxels", Probe::kWrite,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::IntegrateVoxelsRequest r;
+         r.set_agent_id(a);
+         r.set_voxel_size_m(0.1);
+         v1::VoxelBlock* b = r.add_blocks();
+         b->add_indices(0);
+         b->add_hits(1);
+         return c.IntegrateVoxels(r).status();
+       }},
+      {"ObserveObjects", Probe::kWrite,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::ObserveObjectsRequest r;
+         r.set_agent_id(a);
+         r.mutable_time()->set_seconds(1746090000);
+         v1::ObjectObservation* o = r.add_observations();
+         o->set_tag("bench");
+         o->add_points(1.0f);
+         o->add_points(2.0f);
+         o->add_points(0.0f);
+         o->add_feature(1.0f);
+         o->add_feature(0.0f);
+         return c.ObserveObjects(r).status();
+       }},
+      {"ListPlaces", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::ListPlacesRequest r;
+         r.set_agent_id(a);
+         return c.ListPlaces(r).status();
+       }},
+      {"GetOccupancyMap", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::GetOccupancyMapRequest r;
+         r.set_agent_id(a);
+         return c.GetOccupancyMap(r).status();
+       }},
+      {"PlanPath", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::PlanPathRequest r;
+         r.set_agent_id(a);
+         return c.PlanPath(r).status();
+       }},
+      {"GetObject", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::GetObjectRequest r;
+         r.set_agent_id(a);
+         r.set_object_id(1);
+         return c.GetObject(r).status();
+       }},
+      {"ListObjects", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::ListObjectsRequest r;
+         r.set_agent_id(a);
+         return c.ListObjects(r).status();
+       }},
+      {"GetRegions", Probe::kRead,
+       [](client::MemoryClient& c, const std::string& a) {
+         v1::GetRegionsRequest r;
+         r.set_agent_id(a);
+         return c.GetRegions(r).status();
+       }},
       {"CreateAgent", Probe::kAdmin,
        [counter](client::MemoryClient& c, const std::string&) {
          v1::CreateAgentRequest r;

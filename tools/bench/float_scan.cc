@@ -4,8 +4,8 @@
 #include <cmath>
 #include <thread>
 
-#include "ella/perception/image_descriptor.h"
 #include "ella/engine/text_embedder.h"
+#include "ella/perception/image_descriptor.h"
 
 namespace ella::tools::bench {
 namespace {

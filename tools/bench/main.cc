@@ -13,6 +13,7 @@
 #include "knowledge_runner.h"
 #include "load_runner.h"
 #include "report.h"
+#include "spatial_runner.h"
 #include "values.h"
 
 namespace ella::tools::bench {
@@ -42,7 +43,51 @@ constexpr char kUsage[] =
     "Knowledge mode: ella-bench --knowledge [--sizes 10000,100000] [--queries 200]\n"
     "  one agent's semantic memory grows to each size (a synthetic community); QueryKnowledge\n"
     "  (exact vs the brute-force reference) and MultiHop are timed in-process and over gRPC.\n"
-    "  Writes knowledge.csv and knowledge.md; --quick uses 2000 and 5000 items.\n";
+    "  Writes knowledge.csv and knowledge.md; --quick uses 2000 and 5000 items.\n\n"
+    "Spatial mode: ella-bench --spatial [--hours 9] [--side 512]\n"
+    "  one agent walks a 600 m x 600 m street town at 1 frame/s; each RGB-D frame becomes a\n"
+    "  voxel delta (timed against an unordered_map baseline), is stored and updates the\n"
+    "  occupancy map; then A* plans corner to corner and the stored bytes are compared with\n"
+    "  the paper's 161 MB per agent. Writes spatial.md and map.png; --quick walks 60 frames.\n";
+
+/// The spatial mode's flags and run.
+int RunSpatialMode(const Args& args) {
+  SpatialBenchConfig config;
+  if (args.Has("quick")) config.hours = 60.0 / 3600;
+  if (std::optional<std::string> v = args.Get("hours")) {
+    absl::StatusOr<double> hours = ParseDouble(*v, "hours");
+    if (!hours.ok() || *hours <= 0 || *hours > 48) {
+      std::cerr << "ella-bench: --hours: > 0 and at most 48\n";
+      return 2;
+    }
+    config.hours = *hours;
+  }
+  if (std::optional<std::string> v = args.Get("side")) {
+    absl::StatusOr<uint64_t> side = ParseUint(*v, "side");
+    if (!side.ok() || *side < 16 || *side > 4096) {
+      std::cerr << "ella-bench: --side: 16 to 4096 pixels\n";
+      return 2;
+    }
+    config.side = static_cast<uint32_t>(*side);
+  }
+  config.work_dir = args.Get("work-dir").value_or("");
+  config.out_dir = args.Get("out").value_or("ella-bench-out");
+  spdlog::set_level(spdlog::level::warn);
+  absl::StatusOr<SpatialBenchResult> result = RunSpatialBench(config);
+  if (!result.ok()) {
+    std::cerr << "\nella-bench: " << result.status() << "\n";
+    return 1;
+  }
+  if (absl::Status s = WriteSpatialReport(config, *result); !s.ok()) {
+    std::cerr << "ella-bench: " << s.message() << "\n";
+    return 1;
+  }
+  std::ifstream table(config.out_dir + "/spatial.md");
+  std::cout << "ella-bench --spatial on " << std::thread::hardware_concurrency()
+            << " cores (perception and storage on one thread)\n\n"
+            << table.rdbuf() << "\nwrote " << config.out_dir << "/spatial.md, map.png\n";
+  return 0;
+}
 
 /// The knowledge mode's flags and run.
 int RunKnowledgeMode(const Args& args) {
@@ -145,9 +190,10 @@ int RunLoadMode(const Args& args) {
 
 int Main(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
-  const OptionSpec spec{{"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir",
-                         "methods", "search-threads", "agents", "duration", "client-threads"},
-                        {"paper-dims", "quick", "help", "load", "knowledge"}};
+  const OptionSpec spec{
+      {"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir", "methods",
+       "search-threads", "agents", "duration", "client-threads", "hours", "side"},
+      {"paper-dims", "quick", "help", "load", "knowledge", "spatial"}};
   absl::StatusOr<Args> args = Args::Parse(words, spec);
   if (!args.ok() || !args->positional().empty()) {
     std::cerr << "ella-bench: "
@@ -163,6 +209,7 @@ int Main(int argc, char** argv) {
   }
   if (args->Has("load")) return RunLoadMode(*args);
   if (args->Has("knowledge")) return RunKnowledgeMode(*args);
+  if (args->Has("spatial")) return RunSpatialMode(*args);
   BenchConfig config;
   if (args->Has("quick")) {
     config.sizes = {1000, 3000};

@@ -34,6 +34,7 @@ std::vector<Command> EventCommands();
 std::vector<Command> GraphCommands();
 std::vector<Command> KnowledgeCommands();
 std::vector<Command> RetrieveCommands();
+std::vector<Command> SpatialCommands();
 
 /// Prints an event for people (one table row) or scripts (JSON line).
 void PrintEvents(const std::vector<ella::memory::v1::Event>& events, CommandContext& ctx);

@@ -20,8 +20,8 @@ const OptionSpec kGlobalOptions{
 
 std::vector<Command> AllCommands() {
   std::vector<Command> all = AgentCommands();
-  for (auto* more :
-       {&EventCommands, &RetrieveCommands, &KnowledgeCommands, &GraphCommands, &AdminCommands}) {
+  for (auto* more : {&EventCommands, &RetrieveCommands, &KnowledgeCommands, &GraphCommands,
+                     &SpatialCommands, &AdminCommands}) {
     std::vector<Command> commands = (*more)();
     all.insert(all.end(), commands.begin(), commands.end());
   }

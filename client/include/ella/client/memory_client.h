@@ -12,6 +12,7 @@
 #include "ella/memory/v1/agent_registry.grpc.pb.h"
 #include "ella/memory/v1/episodic_memory.grpc.pb.h"
 #include "ella/memory/v1/semantic_memory.grpc.pb.h"
+#include "ella/memory/v1/spatial_memory.grpc.pb.h"
 
 namespace ella::client {
 
@@ -73,6 +74,19 @@ class MemoryClient {
       const v1::ImportSeedKnowledgeRequest& request);
   absl::StatusOr<v1::ContextResponse> Context(const v1::ContextRequest& request);
 
+  // Spatial memory (see the SpatialMemory service in spatial_memory.proto).
+  absl::StatusOr<v1::IntegrateVoxelsResponse> IntegrateVoxels(
+      const v1::IntegrateVoxelsRequest& request);
+  absl::StatusOr<v1::ObserveObjectsResponse> ObserveObjects(
+      const v1::ObserveObjectsRequest& request);
+  absl::StatusOr<v1::ListPlacesResponse> ListPlaces(const v1::ListPlacesRequest& request);
+  absl::StatusOr<v1::GetOccupancyMapResponse> GetOccupancyMap(
+      const v1::GetOccupancyMapRequest& request);
+  absl::StatusOr<v1::PlanPathResponse> PlanPath(const v1::PlanPathRequest& request);
+  absl::StatusOr<v1::GetObjectResponse> GetObject(const v1::GetObjectRequest& request);
+  absl::StatusOr<v1::ListObjectsResponse> ListObjects(const v1::ListObjectsRequest& request);
+  absl::StatusOr<v1::GetRegionsResponse> GetRegions(const v1::GetRegionsRequest& request);
+
   // Administration (admin tokens only).
   absl::StatusOr<v1::CreateTokenResponse> CreateToken(const v1::CreateTokenRequest& request);
   absl::StatusOr<std::vector<v1::AccessToken>> ListTokens();
@@ -94,6 +108,7 @@ class MemoryClient {
   std::unique_ptr<v1::EpisodicMemory::Stub> episodic_;
   std::unique_ptr<v1::Admin::Stub> admin_;
   std::unique_ptr<v1::SemanticMemory::Stub> semantic_;
+  std::unique_ptr<v1::SpatialMemory::Stub> spatial_;
   absl::Status setup_;  ///< why the channel could not be made, if it could not
 };
 

@@ -51,6 +51,9 @@ class Engine {
 
   /// Flushes memtables and syncs the WAL (the destructor does too). The engine stays usable.
   absl::Status Flush();
+  /// Flush plus a full compaction: superseded versions of rewritten records (voxel blocks,
+  /// last-access times) are dropped and the rest is compressed in the last level.
+  absl::Status Compact();
 
   /// Writes a consistent copy of the database to `out_dir` while serving (a RocksDB
   /// checkpoint); opening an engine on it restores everything. Returns the copy's size in

@@ -53,12 +53,20 @@ class SpatialStore {
       const std::vector<ObjectObservation>& observations);
 
   absl::StatusOr<std::vector<PlaceInfo>> Places(absl::string_view agent_id) const;
+  /// Bytes of the agent's spatial records in RocksDB (keys and values, before compression).
+  absl::StatusOr<uint64_t> StoredBytes(absl::string_view agent_id) const;
 
   /// The occupancy map over `bounds` (default: the known cells), thinned by a whole stride so
   /// that neither side exceeds max_side cells.
   absl::StatusOr<OccupancyWindow> Occupancy(absl::string_view agent_id, absl::string_view place,
                                             const std::optional<Rect2>& bounds,
                                             uint32_t max_side) const;
+
+  /// A PNG of a window coloured like the paper's coverage figure (explored red, obstacles and
+  /// buildings white, unknown black, the path green).
+  absl::StatusOr<std::string> RenderOccupancy(const OccupancyWindow& window,
+                                              const std::vector<Vec3>& path,
+                                              const std::vector<Building>& buildings) const;
 
   absl::StatusOr<PathResult> PlanPath(absl::string_view agent_id, const PathQuery& query) const;
 

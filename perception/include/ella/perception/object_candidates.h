@@ -40,6 +40,9 @@ struct CandidateConfig {
   uint32_t min_pixels = 20;     ///< masks with fewer valid-depth pixels are too far or too small
   size_t max_points = 4096;     ///< evenly thinned beyond this, bounding what one object stores
   uint32_t crop_margin_px = 4;  ///< context around the mask's bounding box in the crop
+  /// A tagged label without pixels is an error by default (a detector never returns an empty
+  /// mask); set when passing a simulator's whole label table, most of which is out of view.
+  bool allow_absent_labels = false;
 };
 
 /// Computes a visual feature from an 8-bit BGR crop; a real model (CLIP behind an HTTP
@@ -51,7 +54,7 @@ CropDescriber BuiltinCropDescriber();
 
 /// One candidate per tagged label with at least min_pixels valid pixels, by ascending label.
 /// INVALID_ARGUMENT for a bad frame, a frame without RGB, a label image of the wrong size, or a
-/// tagged label that covers no pixel (an empty mask).
+/// tagged label that covers no pixel (an empty mask) unless allow_absent_labels.
 absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
     const RgbdFrame& frame, const LabelledMasks& masks, const CandidateConfig& config,
     const CropDescriber& describe = BuiltinCropDescriber());

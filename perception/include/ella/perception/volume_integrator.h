@@ -37,10 +37,12 @@ class VolumeIntegrator {
     uint32_t r = 0, g = 0, b = 0;
   };
   void Add(uint64_t key, const uint8_t* rgb);
+  void Grow();
 
   Config config_;
   std::vector<Slot> table_;     ///< open addressing, linear probing, power-of-two size
   std::vector<uint32_t> used_;  ///< slots filled by the current frame
+  size_t last_voxels_ = 0;      ///< distinct voxels of the previous frame
 };
 
 }  // namespace ella::perception

@@ -19,6 +19,7 @@ class AgentRegistryService;
 class Authorizer;
 class EpisodicMemoryService;
 class SemanticMemoryService;
+class SpatialMemoryService;
 
 /// ella-memory-server as an object: the engine plus the gRPC services over it, also health
 /// checking and reflection. Tests run it in-process on an ephemeral loopback port.
@@ -55,6 +56,7 @@ class MemoryServer {
   std::unique_ptr<AgentRegistryService> agents_service_;
   std::unique_ptr<EpisodicMemoryService> episodic_service_;
   std::unique_ptr<SemanticMemoryService> semantic_service_;
+  std::unique_ptr<SpatialMemoryService> spatial_service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   bool shut_down_ = false;

@@ -1,0 +1,232 @@
+// ellactl places|map|path|objects|regions: an agent's spatial memory for people.
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "commands.h"
+#include "output.h"
+#include "values.h"
+
+namespace ella::tools {
+namespace {
+
+namespace v1 = ::ella::memory::v1;
+
+absl::StatusOr<std::string> OneAgent(const Args& args) {
+  if (args.positional().size() != 1) return UsageError("expected one AGENT_ID");
+  return args.positional()[0];
+}
+
+/// "x,y" (a point) or "x0,y0,x1,y1" (a rectangle).
+absl::StatusOr<v1::Rect> ParseRect(const std::string& text, const std::string& option) {
+  absl::StatusOr<std::vector<float>> v = ParseFloatList(text, option);
+  if (!v.ok() || (v->size() != 2 && v->size() != 4)) {
+    return UsageError(absl::StrCat("--", option, ": expected x,y or x0,y0,x1,y1"));
+  }
+  v1::Rect r;
+  r.set_min_x((*v)[0]);
+  r.set_min_y((*v)[1]);
+  r.set_max_x(v->size() == 4 ? (*v)[2] : (*v)[0]);
+  r.set_max_y(v->size() == 4 ? (*v)[3] : (*v)[1]);
+  return r;
+}
+
+absl::StatusOr<v1::PlanPathResponse> Plan(const Args& args, CommandContext& ctx,
+                                          const std::string& agent_id) {
+  const std::optional<std::string> from = args.Get("from"), to = args.Get("to");
+  if (!from || !to) return UsageError("--from X,Y and --to X,Y[,X1,Y1] are required");
+  v1::PlanPathRequest request;
+  request.set_agent_id(agent_id);
+  request.set_place(args.Get("place").value_or(""));
+  absl::StatusOr<v1::Vec3> start = ParseLocation(*from, "from");
+  if (!start.ok()) return UsageError(start.status().message());
+  *request.mutable_start() = *start;
+  absl::StatusOr<v1::Rect> goal = ParseRect(*to, "to");
+  if (!goal.ok()) return goal.status();
+  *request.mutable_goal() = *goal;
+  if (std::optional<std::string> weight = args.Get("weight")) {
+    absl::StatusOr<double> w = ParseDouble(*weight, "weight");
+    if (!w.ok()) return UsageError(w.status().message());
+    request.set_heuristic_weight(*w);
+  }
+  return ctx.client->PlanPath(request);
+}
+
+absl::Status Places(const Args& args, CommandContext& ctx) {
+  absl::StatusOr<std::string> agent = OneAgent(args);
+  if (!agent.ok()) return agent.status();
+  v1::ListPlacesRequest request;
+  request.set_agent_id(*agent);
+  absl::StatusOr<v1::ListPlacesResponse> places = ctx.client->ListPlaces(request);
+  if (!places.ok()) return places.status();
+  if (ctx.json) {
+    for (const v1::Place& p : places->places()) *ctx.out << ToJsonLine(p) << '\n';
+    return absl::OkStatus();
+  }
+  Table table({"PLACE", "VOXEL_M", "BLOCKS", "VOXELS", "FREE", "OBSTACLE", "BOUNDS"});
+  for (const v1::Place& p : places->places()) {
+    const v1::Rect& b = p.bounds();
+    table.AddRow(
+        {p.place().empty() ? "(open space)" : p.place(), absl::StrFormat("%.3f", p.voxel_size_m()),
+         absl::StrCat(p.blocks()), absl::StrCat(p.voxels()), absl::StrCat(p.free_cells()),
+         absl::StrCat(p.obstacle_cells()),
+         p.has_bounds()
+             ? absl::StrFormat("%.1f,%.1f .. %.1f,%.1f", b.min_x(), b.min_y(), b.max_x(), b.max_y())
+             : "-"});
+  }
+  table.Print(*ctx.out);
+  return absl::OkStatus();
+}
+
+absl::Status Map(const Args& args, CommandContext& ctx) {
+  absl::StatusOr<std::string> agent = OneAgent(args);
+  if (!agent.ok()) return agent.status();
+  const std::optional<std::string> out = args.Get("png");
+  if (!out) return UsageError("--png FILE.png is required");
+  v1::GetOccupancyMapRequest request;
+  request.set_agent_id(*agent);
+  request.set_place(args.Get("place").value_or(""));
+  request.set_render_png(true);
+  if (std::optional<std::string> bounds = args.Get("bounds")) {
+    absl::StatusOr<v1::Rect> r = ParseRect(*bounds, "bounds");
+    if (!r.ok()) return r.status();
+    *request.mutable_bounds() = *r;
+  }
+  if (std::optional<std::string> side = args.Get("max-side")) {
+    absl::StatusOr<uint64_t> n = ParseUint(*side, "max-side");
+    if (!n.ok() || *n == 0 || *n > UINT32_MAX) return UsageError("--max-side: a positive integer");
+    request.set_max_side(static_cast<uint32_t>(*n));
+  }
+  if (args.Has("from") || args.Has("to")) {
+    absl::StatusOr<v1::PlanPathResponse> path = Plan(args, ctx, *agent);
+    if (!path.ok()) return path.status();
+    *request.mutable_path() = path->waypoints();
+  }
+  absl::StatusOr<v1::GetOccupancyMapResponse> map = ctx.client->GetOccupancyMap(request);
+  if (!map.ok()) return map.status();
+  std::ofstream file(*out, std::ios::binary);
+  file << map->png();
+  if (!file.good()) return absl::UnavailableError(absl::StrCat(*out, ": cannot write"));
+  if (ctx.json) {
+    v1::GetOccupancyMapResponse summary = *map;
+    summary.clear_png();
+    *ctx.out << ToJsonLine(summary) << '\n';
+    return absl::OkStatus();
+  }
+  *ctx.out << absl::StrFormat(
+      "wrote %s: %ux%u cells of %.2f m from (%.1f, %.1f); %u free, %u obstacle cells known\n"
+      "colours: red explored, white obstacles, black unknown, green the path\n",
+      *out, map->width(), map->height(), map->cell_size_m(), map->origin_x(), map->origin_y(),
+      map->free_cells(), map->obstacle_cells());
+  return absl::OkStatus();
+}
+
+absl::Status Path(const Args& args, CommandContext& ctx) {
+  absl::StatusOr<std::string> agent = OneAgent(args);
+  if (!agent.ok()) return agent.status();
+  absl::StatusOr<v1::PlanPathResponse> path = Plan(args, ctx, *agent);
+  if (!path.ok()) return path.status();
+  if (ctx.json) {
+    *ctx.out << ToJsonLine(*path) << '\n';
+    return absl::OkStatus();
+  }
+  if (!path->found()) {
+    *ctx.out << "no path (" << path->expanded() << " cells expanded)\n";
+    return absl::NotFoundError("no path between --from and --to on the known map");
+  }
+  *ctx.out << absl::StrFormat("%.1f m, cost %.1f, %u cells expanded%s\n", path->length_m(),
+                              path->cost(), path->expanded(),
+                              path->reused_previous() ? " (previous path kept)" : "");
+  for (const v1::Vec3& w : path->waypoints()) *ctx.out << FormatLocation(w) << '\n';
+  return absl::OkStatus();
+}
+
+absl::Status Objects(const Args& args, CommandContext& ctx) {
+  absl::StatusOr<std::string> agent = OneAgent(args);
+  if (!agent.ok()) return agent.status();
+  v1::ListObjectsRequest request;
+  request.set_agent_id(*agent);
+  if (std::optional<std::string> place = args.Get("place")) request.set_place(*place);
+  for (const std::string& tag : args.GetAll("tag")) request.add_tags(tag);
+  if (std::optional<std::string> near = args.Get("near")) {
+    absl::StatusOr<v1::Vec3> p = ParseLocation(*near, "near");
+    if (!p.ok()) return UsageError(p.status().message());
+    *request.mutable_near() = *p;
+  }
+  if (std::optional<std::string> radius = args.Get("radius")) {
+    absl::StatusOr<double> r = ParseDouble(*radius, "radius");
+    if (!r.ok()) return UsageError(r.status().message());
+    request.set_radius_m(*r);
+  }
+  if (std::optional<std::string> limit = args.Get("limit")) {
+    absl::StatusOr<uint64_t> n = ParseUint(*limit, "limit");
+    if (!n.ok() || *n > UINT32_MAX) return UsageError("--limit: bad value");
+    request.set_limit(static_cast<uint32_t>(*n));
+  }
+  absl::StatusOr<v1::ListObjectsResponse> objects = ctx.client->ListObjects(request);
+  if (!objects.ok()) return objects.status();
+  if (ctx.json) {
+    for (v1::SpatialObject o : objects->objects()) {
+      o.clear_feature();
+      *ctx.out << ToJsonLine(o) << '\n';
+    }
+    return absl::OkStatus();
+  }
+  Table table({"ID", "TAG", "PLACE", "CENTROID", "SEEN", "LAST_SEEN"});
+  for (const v1::SpatialObject& o : objects->objects()) {
+    table.AddRow({absl::StrCat(o.object_id()), o.tag() + (o.dynamic() ? " (dynamic)" : ""),
+                  o.place(), FormatLocation(o.centroid()), absl::StrCat(o.observations()),
+                  FormatTime(o.last_seen())});
+  }
+  table.Print(*ctx.out);
+  return absl::OkStatus();
+}
+
+absl::Status Regions(const Args& args, CommandContext& ctx) {
+  absl::StatusOr<std::string> agent = OneAgent(args);
+  if (!agent.ok()) return agent.status();
+  v1::GetRegionsRequest request;
+  request.set_agent_id(*agent);
+  request.set_place(args.Get("place").value_or(""));
+  absl::StatusOr<v1::GetRegionsResponse> regions = ctx.client->GetRegions(request);
+  if (!regions.ok()) return regions.status();
+  if (ctx.json) {
+    *ctx.out << ToJsonLine(*regions) << '\n';
+    return absl::OkStatus();
+  }
+  Table table({"REGION", "CENTER", "BUILDINGS"});
+  for (const v1::Region& r : regions->regions()) {
+    table.AddRow({absl::StrCat(r.region_id()),
+                  absl::StrFormat("%.1f,%.1f", r.center_x(), r.center_y()),
+                  absl::StrJoin(r.buildings(), ", ")});
+  }
+  table.Print(*ctx.out);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+std::vector<Command> SpatialCommands() {
+  return {
+      {"places", "AGENT_ID", "the agent's volume grids and occupancy counts, per place",
+       OptionSpec{{}, {}}, Places},
+      {"map",
+       "AGENT_ID --png FILE.png [--place P] [--bounds X0,Y0,X1,Y1] [--max-side N] "
+       "[--from X,Y --to X,Y[,X1,Y1] [--weight W]]",
+       "render the occupancy map (coloured like the paper's figure), optionally with a path",
+       OptionSpec{{"png", "place", "bounds", "max-side", "from", "to", "weight"}, {}}, Map},
+      {"path", "AGENT_ID --from X,Y --to X,Y[,X1,Y1] [--place P] [--weight W]",
+       "plan a path with A* on the occupancy map to a point or a region (--weight > 1: "
+       "weighted A*, faster, at most W times the optimal cost)",
+       OptionSpec{{"from", "to", "place", "weight"}, {}}, Path},
+      {"objects", "AGENT_ID [--place P] [--tag T]... [--near X,Y[,Z]] [--radius M] [--limit N]",
+       "list the agent's objects, nearest first with --near",
+       OptionSpec{{"place", "tag", "near", "radius", "limit"}, {}}, Objects},
+      {"regions", "AGENT_ID [--place P]",
+       "cluster the buildings the agent knows (semantic nodes with a location) into regions",
+       OptionSpec{{"place"}, {}}, Regions},
+  };
+}
+
+}  // namespace ella::tools
