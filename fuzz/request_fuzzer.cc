@@ -5,6 +5,8 @@
 #include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -13,6 +15,7 @@
 #include "ella/memory/v1/agent_registry.grpc.pb.h"
 #include "ella/memory/v1/episodic_memory.grpc.pb.h"
 #include "ella/memory/v1/semantic_memory.grpc.pb.h"
+#include "ella/memory/v1/spatial_memory.grpc.pb.h"
 #include "ella/server/memory_server.h"
 
 namespace {
@@ -27,6 +30,7 @@ struct Target {
   std::unique_ptr<v1::EpisodicMemory::Stub> episodic;
   std::unique_ptr<v1::Admin::Stub> admin;
   std::unique_ptr<v1::SemanticMemory::Stub> semantic;
+  std::unique_ptr<v1::SpatialMemory::Stub> spatial;
 };
 
 Target* target = nullptr;
@@ -46,14 +50,47 @@ bool Parse(const std::string& bytes, Request& request, bool aim) {
   return true;
 }
 
-/// One unary SemanticMemory call with the bytes as its request.
-template <typename Request, typename Response>
-void CallSemantic(grpc::Status (v1::SemanticMemory::Stub::*method)(grpc::ClientContext*,
-                                                                   const Request&, Response*),
-                  const std::string& bytes, bool aim, grpc::ClientContext& context) {
+/// One unary call on `stub` with the bytes as its request, after `bound` limits its work.
+template <typename Stub, typename Request, typename Response, typename Bound>
+void Call(Stub& stub, grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
+          const std::string& bytes, bool aim, grpc::ClientContext& context, Bound bound) {
   Request r;
   Response out;
-  if (Parse(bytes, r, aim)) (void)(target->semantic.get()->*method)(&context, r, &out);
+  if (!Parse(bytes, r, aim)) return;
+  bound(r);
+  (void)(stub.*method)(&context, r, &out);
+}
+
+template <typename Stub, typename Request, typename Response>
+void Call(Stub& stub, grpc::Status (Stub::*method)(grpc::ClientContext*, const Request&, Response*),
+          const std::string& bytes, bool aim, grpc::ClientContext& context) {
+  Call(stub, method, bytes, aim, context, [](Request&) {});
+}
+
+/// Coordinates within +-50 m: a search window of 1 M cells at most, so one input cannot take
+/// minutes (the service's own limits allow 40 M-cell windows).
+double Near(double v) { return std::isfinite(v) ? std::clamp(v, -50.0, 50.0) : v; }
+
+void BoundPlan(v1::PlanPathRequest& r) {
+  r.mutable_start()->set_x(Near(r.start().x()));
+  r.mutable_start()->set_y(Near(r.start().y()));
+  v1::Rect& g = *r.mutable_goal();
+  g.set_min_x(Near(g.min_x())), g.set_min_y(Near(g.min_y()));
+  g.set_max_x(Near(g.max_x())), g.set_max_y(Near(g.max_y()));
+  for (v1::Vec3& p : *r.mutable_previous_path()) p.set_x(Near(p.x())), p.set_y(Near(p.y()));
+}
+
+void BoundMap(v1::GetOccupancyMapRequest& r) {
+  if (r.max_side() == 0 || r.max_side() > 256) r.set_max_side(256);
+}
+
+void BoundRegions(v1::GetRegionsRequest& r) {
+  while (r.buildings_size() > 16) r.mutable_buildings()->RemoveLast();
+  for (v1::Building& b : *r.mutable_buildings()) {
+    v1::Rect& f = *b.mutable_footprint();
+    f.set_min_x(Near(f.min_x())), f.set_min_y(Near(f.min_y()));
+    f.set_max_x(Near(f.max_x())), f.set_max_y(Near(f.max_y()));
+  }
 }
 
 }  // namespace
@@ -77,6 +114,7 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   target->episodic = v1::EpisodicMemory::NewStub(channel);
   target->admin = v1::Admin::NewStub(channel);
   target->semantic = v1::SemanticMemory::NewStub(channel);
+  target->spatial = v1::SpatialMemory::NewStub(channel);
   EnsureAgent();
   std::atexit([] { std::filesystem::remove_all(target->dir); });
   return 0;
@@ -90,7 +128,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
   using S = v1::SemanticMemory::Stub;
-  switch (selector % 23) {
+  using P = v1::SpatialMemory::Stub;
+  v1::SemanticMemory::Stub& semantic = *target->semantic;
+  v1::SpatialMemory::Stub& spatial = *target->spatial;
+  switch (selector % 31) {
     case 0: {
       v1::AddEventsRequest r;
       v1::AddEventsResponse out;
@@ -153,40 +194,64 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       break;
     }
     case 11:
-      CallSemantic(&S::UpsertNodes, bytes, aim, context);
+      Call(semantic, &S::UpsertNodes, bytes, aim, context);
       break;
     case 12:
-      CallSemantic(&S::GetNode, bytes, aim, context);
+      Call(semantic, &S::GetNode, bytes, aim, context);
       break;
     case 13:
-      CallSemantic(&S::ListNodes, bytes, aim, context);
+      Call(semantic, &S::ListNodes, bytes, aim, context);
       break;
     case 14:
-      CallSemantic(&S::DeleteNode, bytes, aim, context);
+      Call(semantic, &S::DeleteNode, bytes, aim, context);
       break;
     case 15:
-      CallSemantic(&S::DeclarePredicates, bytes, aim, context);
+      Call(semantic, &S::DeclarePredicates, bytes, aim, context);
       break;
     case 16:
-      CallSemantic(&S::AddKnowledge, bytes, aim, context);
+      Call(semantic, &S::AddKnowledge, bytes, aim, context);
       break;
     case 17:
-      CallSemantic(&S::QueryKnowledge, bytes, aim, context);
+      Call(semantic, &S::QueryKnowledge, bytes, aim, context);
       break;
     case 18:
-      CallSemantic(&S::Neighbors, bytes, aim, context);
+      Call(semantic, &S::Neighbors, bytes, aim, context);
       break;
     case 19:
-      CallSemantic(&S::MultiHop, bytes, aim, context);
+      Call(semantic, &S::MultiHop, bytes, aim, context);
       break;
     case 20:
-      CallSemantic(&S::History, bytes, aim, context);
+      Call(semantic, &S::History, bytes, aim, context);
       break;
     case 21:
-      CallSemantic(&S::ImportSeedKnowledge, bytes, aim, context);
+      Call(semantic, &S::ImportSeedKnowledge, bytes, aim, context);
       break;
     case 22:
-      CallSemantic(&S::Context, bytes, aim, context);
+      Call(semantic, &S::Context, bytes, aim, context);
+      break;
+    case 23:
+      Call(spatial, &P::IntegrateVoxels, bytes, aim, context);
+      break;
+    case 24:
+      Call(spatial, &P::ObserveObjects, bytes, aim, context);
+      break;
+    case 25:
+      Call(spatial, &P::ListPlaces, bytes, aim, context);
+      break;
+    case 26:
+      Call(spatial, &P::GetOccupancyMap, bytes, aim, context, BoundMap);
+      break;
+    case 27:
+      Call(spatial, &P::PlanPath, bytes, aim, context, BoundPlan);
+      break;
+    case 28:
+      Call(spatial, &P::GetObject, bytes, aim, context);
+      break;
+    case 29:
+      Call(spatial, &P::ListObjects, bytes, aim, context);
+      break;
+    case 30:
+      Call(spatial, &P::GetRegions, bytes, aim, context, BoundRegions);
       break;
     case 9: {
       v1::CreateTokenRequest r;

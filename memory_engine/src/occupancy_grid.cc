@@ -211,34 +211,55 @@ std::optional<std::pair<CellIndex, CellIndex>> OccupancyGrid::KnownBounds() cons
   return bounds;
 }
 
+void OccupancyGrid::ForEachKnownCell(
+    CellIndex min, CellIndex max,
+    const std::function<void(CellIndex, CellState, float)>& visit) const {
+  const int32_t n = config_.cells_per_block;
+  const int64_t bx0 = perception::FloorDiv(min.x, n), bx1 = perception::FloorDiv(max.x, n);
+  const int64_t by0 = perception::FloorDiv(min.y, n), by1 = perception::FloorDiv(max.y, n);
+  const auto visit_block = [&](int32_t bx, int32_t by, const Block& block) {
+    for (int32_t ly = 0; ly < n; ++ly) {
+      const int32_t y = by * n + ly;
+      if (y < min.y || y > max.y) continue;
+      for (int32_t lx = 0; lx < n; ++lx) {
+        const int32_t x = bx * n + lx;
+        if (x < min.x || x > max.x) continue;
+        const auto i = static_cast<size_t>(ly * n + lx);
+        if (block.state[i] != CellState::kUnknown) visit({x, y}, block.state[i], block.height[i]);
+      }
+    }
+  };
+  // Whichever is fewer: the window's blocks (one lookup each) or the stored blocks.
+  if ((bx1 - bx0 + 1) * (by1 - by0 + 1) <= static_cast<int64_t>(blocks_.size())) {
+    for (int64_t by = by0; by <= by1; ++by) {
+      for (int64_t bx = bx0; bx <= bx1; ++bx) {
+        auto it = blocks_.find(PackXy(static_cast<int32_t>(bx), static_cast<int32_t>(by)));
+        if (it != blocks_.end()) {
+          visit_block(static_cast<int32_t>(bx), static_cast<int32_t>(by), it->second);
+        }
+      }
+    }
+    return;
+  }
+  for (const auto& [key, block] : blocks_) {
+    const auto bx = static_cast<int32_t>(static_cast<uint32_t>(key >> 32));
+    const auto by = static_cast<int32_t>(static_cast<uint32_t>(key));
+    if (bx >= bx0 && bx <= bx1 && by >= by0 && by <= by1) visit_block(bx, by, block);
+  }
+}
+
 void OccupancyGrid::CopyWindow(CellIndex min, uint32_t width, uint32_t height,
                                std::vector<CellState>& states, std::vector<float>* heights) const {
   const size_t cells = static_cast<size_t>(width) * height;
   states.assign(cells, CellState::kUnknown);
   if (heights != nullptr) heights->assign(cells, kUnknownHeight);
-  // Walks the window block by block, so the cost is one hash lookup per block.
-  const int32_t n = config_.cells_per_block;
-  const int32_t max_x = min.x + static_cast<int32_t>(width) - 1;
-  const int32_t max_y = min.y + static_cast<int32_t>(height) - 1;
-  for (int32_t by = perception::FloorDiv(min.y, n); by <= perception::FloorDiv(max_y, n); ++by) {
-    for (int32_t bx = perception::FloorDiv(min.x, n); bx <= perception::FloorDiv(max_x, n); ++bx) {
-      auto it = blocks_.find(PackXy(bx, by));
-      if (it == blocks_.end()) continue;
-      for (int32_t ly = 0; ly < n; ++ly) {
-        const int32_t y = by * n + ly;
-        if (y < min.y || y > max_y) continue;
-        for (int32_t lx = 0; lx < n; ++lx) {
-          const int32_t x = bx * n + lx;
-          if (x < min.x || x > max_x) continue;
-          const size_t out =
-              static_cast<size_t>(y - min.y) * width + static_cast<size_t>(x - min.x);
-          const size_t in = static_cast<size_t>(ly * n + lx);
-          states[out] = it->second.state[in];
-          if (heights != nullptr) (*heights)[out] = it->second.height[in];
-        }
-      }
-    }
-  }
+  const CellIndex max{min.x + static_cast<int32_t>(width) - 1,
+                      min.y + static_cast<int32_t>(height) - 1};
+  ForEachKnownCell(min, max, [&](CellIndex c, CellState state, float standing) {
+    const size_t out = static_cast<size_t>(c.y - min.y) * width + static_cast<size_t>(c.x - min.x);
+    states[out] = state;
+    if (heights != nullptr) (*heights)[out] = standing;
+  });
 }
 
 }  // namespace ella::engine

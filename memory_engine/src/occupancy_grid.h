@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <unordered_map>
 #include <vector>
@@ -34,6 +35,11 @@ class OccupancyGrid {
   OccupancyStats Stats() const;
   /// Known cells' bounding box in cell indices (inclusive), if any.
   std::optional<std::pair<CellIndex, CellIndex>> KnownBounds() const;
+
+  /// Calls visit(cell, state, height) for every known cell in [min, max] (inclusive); the cost
+  /// is bounded by the smaller of the window's block count and the map's.
+  void ForEachKnownCell(CellIndex min, CellIndex max,
+                        const std::function<void(CellIndex, CellState, float)>& visit) const;
 
   /// Copies states (and heights when asked) of cells [min, min + size) into row-major arrays.
   void CopyWindow(CellIndex min, uint32_t width, uint32_t height, std::vector<CellState>& states,

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -76,5 +77,25 @@ class RocksStorage {
 
 /// Converts a RocksDB status into an absl one, prefixed with what was being done.
 absl::Status FromRocks(const rocksdb::Status& status, absl::string_view context);
+
+/// Calls fn(key after `begin`, value) for each record of `family` in [begin, end) in key
+/// order, stopping at the first error; `what` names the scan in RocksDB errors.
+template <typename Fn>
+absl::Status ForEachInRange(RocksStorage& storage, Family family, const std::string& begin,
+                            const std::string& end, absl::string_view what, Fn fn) {
+  rocksdb::Slice upper(end);
+  rocksdb::ReadOptions options;
+  options.iterate_upper_bound = &upper;
+  std::unique_ptr<rocksdb::Iterator> it = storage.NewIterator(family, options);
+  for (it->Seek(begin); it->Valid(); it->Next()) {
+    const rocksdb::Slice key = it->key();
+    if (absl::Status s =
+            fn(std::string_view(key.data() + begin.size(), key.size() - begin.size()), it->value());
+        !s.ok()) {
+      return s;
+    }
+  }
+  return FromRocks(it->status(), what);
+}
 
 }  // namespace ella::engine

@@ -180,21 +180,8 @@ absl::Status WriteLocked(RocksStorage* storage, AgentState& agent, absl::string_
 /// Iterates one tag's records of an agent.
 template <typename Fn>
 absl::Status ForEachRecord(RocksStorage* storage, uint32_t agent, char tag, Fn fn) {
-  const std::string begin = semantic_keys::TagBegin(agent, tag);
-  const std::string end = semantic_keys::TagEnd(agent, tag);
-  rocksdb::Slice upper(end);
-  rocksdb::ReadOptions options;
-  options.iterate_upper_bound = &upper;
-  std::unique_ptr<rocksdb::Iterator> it = storage->NewIterator(Family::kSemantic, options);
-  for (it->Seek(begin); it->Valid(); it->Next()) {
-    const rocksdb::Slice key = it->key();
-    if (absl::Status s =
-            fn(std::string_view(key.data() + begin.size(), key.size() - begin.size()), it->value());
-        !s.ok()) {
-      return s;
-    }
-  }
-  return FromRocks(it->status(), "loading semantic memory");
+  return ForEachInRange(*storage, Family::kSemantic, semantic_keys::TagBegin(agent, tag),
+                        semantic_keys::TagEnd(agent, tag), "loading semantic memory", fn);
 }
 
 }  // namespace

@@ -51,10 +51,8 @@ std::string Object(uint32_t agent, uint64_t object_id) {
 std::string TagBegin(uint32_t agent, char tag) { return Tagged(agent, tag); }
 std::string TagEnd(uint32_t agent, char tag) { return Tagged(agent, static_cast<char>(tag + 1)); }
 
-bool ParseVoxelBlock(std::string_view key, uint32_t& place_id, perception::BlockIndex& block) {
-  constexpr size_t kSize = keys::kAgentPrefixBytes + 1 + 4 * 4;
-  if (key.size() != kSize || key[keys::kAgentPrefixBytes] != kVoxels) return false;
-  std::string_view rest = key.substr(keys::kAgentPrefixBytes + 1);
+bool ParseVoxelBlock(std::string_view rest, uint32_t& place_id, perception::BlockIndex& block) {
+  if (rest.size() != 4 * 4) return false;
   place_id = keys::ReadBigEndian32(rest);
   block = {ReadSignFlipped(rest.substr(4)), ReadSignFlipped(rest.substr(8)),
            ReadSignFlipped(rest.substr(12))};

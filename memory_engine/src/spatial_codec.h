@@ -26,8 +26,8 @@ std::string VoxelBlock(uint32_t agent, uint32_t place_id, const perception::Bloc
 std::string Object(uint32_t agent, uint64_t object_id);
 std::string TagBegin(uint32_t agent, char tag);
 std::string TagEnd(uint32_t agent, char tag);
-/// The place id and block of a voxel block key; false for another shape.
-bool ParseVoxelBlock(std::string_view key, uint32_t& place_id, perception::BlockIndex& block);
+/// The place id and block of a voxel block key after agent | 'v'; false for another shape.
+bool ParseVoxelBlock(std::string_view rest, uint32_t& place_id, perception::BlockIndex& block);
 }  // namespace spatial_keys
 
 /// Stored voxels of one block, by ascending index: a version byte, the count (uint16), then

@@ -111,25 +111,15 @@ absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_
         window.cell_size_m = grid.cell_size_m() * static_cast<double>(stride);
         window.cells.assign(static_cast<size_t>(window.width) * window.height, CellState::kUnknown);
         window.heights.assign(window.cells.size(), std::nanf(""));
-        // Row by row of output cells, so a stride-thinned window of a large map needs only
-        // one band of full-resolution cells at a time.
-        std::vector<CellState> band;
-        std::vector<float> band_heights;
-        for (uint32_t oy = 0; oy < window.height; ++oy) {
-          const int32_t y0 = min.y + static_cast<int32_t>(oy * stride);
-          const auto rows = static_cast<uint32_t>(std::min<uint64_t>(stride, max.y - y0 + 1));
-          grid.CopyWindow({min.x, y0}, static_cast<uint32_t>(w), rows, band, &band_heights);
-          for (uint32_t r = 0; r < rows; ++r) {
-            for (uint64_t x = 0; x < w; ++x) {
-              const size_t in = static_cast<size_t>(r) * w + x;
-              const size_t out = static_cast<size_t>(oy) * window.width + x / stride;
-              if (band[in] > window.cells[out]) {  // obstacle > free > unknown
-                window.cells[out] = band[in];
-                window.heights[out] = band_heights[in];
-              }
-            }
+        // Only known cells are visited, so a huge window over a small map stays cheap.
+        grid.ForEachKnownCell(min, max, [&](CellIndex c, CellState state, float height) {
+          const size_t out = static_cast<size_t>((c.y - min.y) / stride) * window.width +
+                             static_cast<size_t>((c.x - min.x) / stride);
+          if (state > window.cells[out]) {  // obstacle > free > unknown
+            window.cells[out] = state;
+            window.heights[out] = height;
           }
-        }
+        });
         return window;
       });
 }

@@ -132,32 +132,34 @@ absl::Status SpatialStore::Load() {
     uint64_t bytes = 0;
     std::map<uint32_t, PlaceMap*> by_id;
     absl::Status s = ForEachSpatialRecord(
-        storage_, agent, spatial_keys::kPlace, [&](std::string_view key, std::string_view value) {
+        storage_, agent, spatial_keys::kPlace,
+        [&](std::string_view name, const rocksdb::Slice& value) {
           storage_pb::SpatialPlaceRecord r;
           if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
             return absl::DataLossError("malformed spatial place record");
           }
-          const std::string name(key.substr(keys::kAgentPrefixBytes + 1));
           auto place =
               std::make_unique<PlaceMap>(r.place_id(), r.voxel_size_m(), config_->occupancy);
           by_id[r.place_id()] = place.get();
-          map.places[name] = std::move(place);
-          bytes += key.size() + value.size();
+          map.places[std::string(name)] = std::move(place);
+          bytes += keys::kAgentPrefixBytes + 1 + name.size() + value.size();
           return absl::OkStatus();
         });
     if (!s.ok()) return s;
     std::map<uint32_t, std::vector<ColumnIndex>> columns;
     s = ForEachSpatialRecord(
-        storage_, agent, spatial_keys::kVoxels, [&](std::string_view key, std::string_view value) {
+        storage_, agent, spatial_keys::kVoxels,
+        [&](std::string_view key, const rocksdb::Slice& value) {
           uint32_t place_id = 0;
           BlockIndex block;
           if (!spatial_keys::ParseVoxelBlock(key, place_id, block) || !by_id.contains(place_id)) {
             return absl::DataLossError("voxel block of an unknown place");
           }
-          absl::StatusOr<std::vector<VoxelSample>> voxels = DecodeVoxelBlock(value);
+          absl::StatusOr<std::vector<VoxelSample>> voxels =
+              DecodeVoxelBlock(std::string_view(value.data(), value.size()));
           if (!voxels.ok()) return voxels.status();
           by_id[place_id]->volume.Mark(block, *voxels, &columns[place_id]);
-          bytes += key.size() + value.size();
+          bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
           return absl::OkStatus();
         });
     if (!s.ok()) return s;
@@ -165,14 +167,14 @@ absl::Status SpatialStore::Load() {
       by_id[place_id]->occupancy.Update(by_id[place_id]->volume, place_columns);
     }
     s = ForEachSpatialRecord(
-        storage_, agent, spatial_keys::kObject, [&](std::string_view key, std::string_view value) {
+        storage_, agent, spatial_keys::kObject,
+        [&](std::string_view key, const rocksdb::Slice& value) {
           storage_pb::SpatialObjectRecord r;
-          if (key.size() != keys::kAgentPrefixBytes + 9 ||
-              !r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
+          if (key.size() != 8 || !r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
             return absl::DataLossError("malformed spatial object record");
           }
-          map.objects.Put(FromObjectRecord(r, keys::ReadBigEndian64(key.substr(key.size() - 8))));
-          bytes += key.size() + value.size();
+          map.objects.Put(FromObjectRecord(r, keys::ReadBigEndian64(key)));
+          bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
           return absl::OkStatus();
         });
     if (!s.ok()) return s;

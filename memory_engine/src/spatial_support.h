@@ -15,24 +15,12 @@
 
 namespace ella::engine {
 
-/// Calls fn(key, value) for each record of one tag of an agent's spatial records.
+/// Calls fn(key after agent | tag, value) for each record of one tag of an agent's spatial
+/// records.
 template <typename Fn>
 absl::Status ForEachSpatialRecord(RocksStorage* storage, uint32_t agent, char tag, Fn fn) {
-  const std::string begin = spatial_keys::TagBegin(agent, tag);
-  const std::string end = spatial_keys::TagEnd(agent, tag);
-  rocksdb::Slice upper(end);
-  rocksdb::ReadOptions options;
-  options.iterate_upper_bound = &upper;
-  std::unique_ptr<rocksdb::Iterator> it = storage->NewIterator(Family::kSpatial, options);
-  for (it->Seek(begin); it->Valid(); it->Next()) {
-    const rocksdb::Slice k = it->key(), v = it->value();
-    if (absl::Status s =
-            fn(std::string_view(k.data(), k.size()), std::string_view(v.data(), v.size()));
-        !s.ok()) {
-      return s;
-    }
-  }
-  return FromRocks(it->status(), "reading spatial records");
+  return ForEachInRange(*storage, Family::kSpatial, spatial_keys::TagBegin(agent, tag),
+                        spatial_keys::TagEnd(agent, tag), "loading spatial memory", fn);
 }
 
 /// Runs fn(map) with the agent's spatial map locked for reading; NOT_FOUND when the agent is

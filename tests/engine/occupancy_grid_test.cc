@@ -18,7 +18,7 @@ class OccupancyGridTest : public testing::EngineTest {
     CreateAgent("ann");
   }
   OccupancyWindow Window(const Rect2& bounds) {
-    absl::StatusOr<OccupancyWindow> w = engine_->spatial().Occupancy("ann", "", bounds, 8192);
+    absl::StatusOr<OccupancyWindow> w = engine_->spatial().Occupancy("ann", "", bounds, 4096);
     EXPECT_TRUE(w.ok()) << w.status();
     return *w;
   }
@@ -35,11 +35,10 @@ TEST_F(OccupancyGridTest, BoxWallsAreObstaclesAndTheStreetIsFree) {
   // sample the street densely enough that every cell up to the wall is seen.
   testing::ObserveWorld(
       *engine_, "ann", world,
-      {{{2, -2, 1.5}, {8, -2, 0.5}}, {{2, 0, 1.5}, {8, 0, 0.5}}, {{2, 2, 1.5}, {8, 2, 0.5}}},
-      512);
+      {{{2, -2, 1.5}, {8, -2, 0.5}}, {{2, 0, 1.5}, {8, 0, 0.5}}, {{2, 2, 1.5}, {8, 2, 0.5}}}, 512);
   EXPECT_EQ(StateAt(3.05, 0.05), CellState::kFree);  // street in front of the box
   EXPECT_EQ(StateAt(4.55, -1.05), CellState::kFree);
-  EXPECT_EQ(StateAt(5.95, 0.05), CellState::kObstacle);  // the front wall, within a voxel
+  EXPECT_EQ(StateAt(5.95, 0.05), CellState::kObstacle);   // the front wall, within a voxel
   EXPECT_EQ(StateAt(7.55, 0.05), CellState::kUnknown);    // inside, never seen
   EXPECT_EQ(StateAt(-20.05, 0.05), CellState::kUnknown);  // behind the cameras
 
@@ -105,6 +104,13 @@ TEST_F(OccupancyGridTest, StrideThinsLargeWindowsKeepingObstacles) {
   EXPECT_NEAR(w->cell_size_m, 1.0, 1e-9);
   EXPECT_EQ(w->cells[5], CellState::kObstacle);  // the thin wall survives thinning
   EXPECT_EQ(w->cells[1], CellState::kFree);
+  // A window far larger than the map is thinned just the same (and only known cells are read).
+  absl::StatusOr<OccupancyWindow> huge =
+      spatial.Occupancy("ann", "", Rect2{-1e5, -1e5, 1e5, 1e5}, 100);
+  ASSERT_TRUE(huge.ok()) << huge.status();
+  EXPECT_EQ(huge->width, 100u);
+  EXPECT_EQ(huge->cells[50 * 100 + 50], CellState::kObstacle);  // the map's 10 m in one cell
+  EXPECT_EQ(huge->cells[0], CellState::kUnknown);
   absl::StatusOr<std::vector<PlaceInfo>> places = spatial.Places("ann");
   ASSERT_TRUE(places.ok());
   ASSERT_EQ(places->size(), 1u);

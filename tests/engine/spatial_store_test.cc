@@ -43,7 +43,7 @@ TEST_F(SpatialStoreTest, EverythingSurvivesARestart) {
   const auto ids = *engine_->spatial().ObserveObjects("ann", "", kDay1, {Bench(1), Bench(10)});
 
   const std::vector<PlaceInfo> before = *engine_->spatial().Places("ann");
-  const OccupancyWindow map_before = *engine_->spatial().Occupancy("ann", "", std::nullopt, 8192);
+  const OccupancyWindow map_before = *engine_->spatial().Occupancy("ann", "", std::nullopt, 4096);
   Reopen();
   const std::vector<PlaceInfo> after = *engine_->spatial().Places("ann");
   ASSERT_EQ(after.size(), 2u);
@@ -56,7 +56,7 @@ TEST_F(SpatialStoreTest, EverythingSurvivesARestart) {
   }
   EXPECT_EQ(after[1].place, "cafe");
   EXPECT_EQ(after[1].voxel_size_m, 0.025);
-  const OccupancyWindow map_after = *engine_->spatial().Occupancy("ann", "", std::nullopt, 8192);
+  const OccupancyWindow map_after = *engine_->spatial().Occupancy("ann", "", std::nullopt, 4096);
   EXPECT_EQ(map_after.cells, map_before.cells);
 
   const SpatialObject bench = *engine_->spatial().GetObject("ann", ids[1].object_id);

@@ -29,7 +29,7 @@ struct EngineLimits {
   size_t max_objects_per_batch = 256;            ///< observations per ObserveObjects
   size_t max_points_per_object = 16384;          ///< points of one object observation
   size_t max_path_points = 100000;               ///< points of a previous path
-  uint32_t max_map_side = 8192;                  ///< cells per side of an occupancy answer
+  uint32_t max_map_side = 4096;                  ///< cells per side of an occupancy answer
   /// Bytes an agent may store (records, last-access times, vectors, images, knowledge, voxels,
   /// objects); 0: no quota.
   uint64_t max_bytes_per_agent = 0;
