@@ -259,19 +259,32 @@ absl::StatusOr<RegionsResult> SpatialStore::Regions(absl::string_view agent_id,
       return s;
     }
   }
-  if (buildings.empty()) {
+  const bool from_memory = buildings.empty();
+  if (from_memory) {
     absl::StatusOr<std::vector<Building>> known = BuildingsFromSemantic(agent_id);
     if (!known.ok()) return known.status();
     buildings = *std::move(known);
   }
-  return ReadSpatial(*registry_, agent_id,
-                     [&](const SpatialMap& map) -> absl::StatusOr<RegionsResult> {
-                       // Without a map of the place, buildings cluster by distance alone.
-                       const OccupancyGrid empty(config_->occupancy);
-                       absl::StatusOr<const PlaceMap*> found = FindPlace(map, place);
-                       return ComputeRegions(found.ok() ? (*found)->occupancy : empty,
-                                             config_->regions, std::move(buildings));
-                     });
+  return ReadSpatial(
+      *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<RegionsResult> {
+        if (from_memory) {
+          // Buildings the agent has seen but knows no name for: observed
+          // objects tagged "building", named by their id.
+          ObjectQuery seen;
+          seen.place = std::string(place);
+          seen.tags = {"building"};
+          seen.limit = UINT32_MAX;
+          for (const SpatialObject* o : map.objects.Query(seen)) {
+            buildings.push_back({absl::StrCat("building#", o->object_id),
+                                 {o->bbox_min.x, o->bbox_min.y, o->bbox_max.x, o->bbox_max.y}});
+          }
+        }
+        // Without a map of the place, buildings cluster by distance alone.
+        const OccupancyGrid empty(config_->occupancy);
+        absl::StatusOr<const PlaceMap*> found = FindPlace(map, place);
+        return ComputeRegions(found.ok() ? (*found)->occupancy : empty, config_->regions,
+                              std::move(buildings));
+      });
 }
 
 }  // namespace ella::engine

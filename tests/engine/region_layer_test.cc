@@ -85,6 +85,18 @@ TEST_F(RegionLayerTest, BuildingsComeFromSemanticMemoryWhenNoneAreGiven) {
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_EQ(r->buildings.size(), 8u);
   EXPECT_EQ(r->regions.size(), 3u);
+  // A building seen but never named joins them, named by its object id.
+  ObjectObservation seen;
+  seen.tag = "building";
+  seen.points = {{300, 0, 0}, {310, 10, 8}};
+  seen.feature = {1, 0};
+  const auto update = engine_->spatial().ObserveObjects("ann", "", 0, {seen});
+  ASSERT_TRUE(update.ok()) << update.status();
+  r = engine_->spatial().Regions("ann", "", {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->buildings.size(), 9u);
+  EXPECT_EQ(r->buildings.back().name, absl::StrCat("building#", (*update)[0].object_id));
+  EXPECT_EQ(r->buildings.back().footprint.max_x, 310);
 }
 
 TEST_F(RegionLayerTest, BadBuildingsAreRejected) {

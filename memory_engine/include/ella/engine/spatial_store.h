@@ -76,7 +76,9 @@ class SpatialStore {
 
   /// Regions of the given buildings, or when none are given of the agent's semantic nodes of
   /// type "building" or "place" that have a location (footprint from their "footprint"
-  /// attribute "min_x,min_y,max_x,max_y", else a default_footprint_m square around it).
+  /// attribute "min_x,min_y,max_x,max_y", else a default_footprint_m square around it) plus the
+  /// place's observed objects tagged "building" (footprint: their bounding box, name
+  /// "building#<object id>").
   absl::StatusOr<RegionsResult> Regions(absl::string_view agent_id, absl::string_view place,
                                         std::vector<Building> buildings) const;
 
