@@ -23,7 +23,8 @@ using perception::BlockIndex;
 using perception::VoxelSample;
 namespace storage_pb = ella::memory::storage;
 
-constexpr double kMinVoxelSize = 0.005;  ///< 5 mm: finer is beyond any depth sensor here
+constexpr double kMinVoxelSize = 0.005;            ///< 5 mm: finer is beyond any depth sensor here
+constexpr size_t kLoadColumnsPerUpdate = 1 << 20;  ///< voxel columns per occupancy update at load
 
 /// Checks a voxel delta and returns its blocks sorted by index, each block's voxels sorted.
 absl::StatusOr<std::vector<BlockDelta>> ValidateDelta(const perception::VoxelDelta& delta,
@@ -158,7 +159,15 @@ absl::Status SpatialStore::Load() {
           absl::StatusOr<std::vector<VoxelSample>> voxels =
               DecodeVoxelBlock(std::string_view(value.data(), value.size()));
           if (!voxels.ok()) return voxels.status();
-          by_id[place_id]->volume.Mark(block, *voxels, &columns[place_id]);
+          PlaceMap& target = *by_id[place_id];
+          std::vector<ColumnIndex>& pending = columns[place_id];
+          target.volume.Mark(block, *voxels, &pending);
+          // In chunks, so that loading a large map needs no column list of all its voxels;
+          // the result is the same, as later chunks re-touch the columns and neighbours.
+          if (pending.size() >= kLoadColumnsPerUpdate) {
+            target.occupancy.Update(target.volume, pending);
+            pending.clear();
+          }
           bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
           return absl::OkStatus();
         });

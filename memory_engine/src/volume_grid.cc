@@ -14,12 +14,15 @@ void VolumeGrid::Mark(const perception::BlockIndex& block,
     std::vector<int32_t>& zs = block_columns_[PackXy(block.x, block.y)];
     zs.insert(std::upper_bound(zs.begin(), zs.end(), block.z), block.z);
   }
+  uint64_t listed = 0;  // bit ly * 8 + lx: the block's columns already appended
   for (const perception::VoxelSample& s : voxels) {
     if (!it->second.test(s.index)) {
       it->second.set(s.index);
       ++voxel_count_;
     }
-    if (columns != nullptr) {
+    const uint64_t column = uint64_t{1} << (s.index % (kBlockSide * kBlockSide));
+    if (columns != nullptr && (listed & column) == 0) {
+      listed |= column;
       const perception::VoxelCoord v = perception::VoxelAt(block, s.index);
       columns->push_back({v.x, v.y});
     }

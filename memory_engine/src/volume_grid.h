@@ -30,7 +30,7 @@ class VolumeGrid {
   size_t block_count() const { return blocks_.size(); }
   uint64_t voxel_count() const { return voxel_count_; }
 
-  /// Marks the samples' voxels occupied and appends the voxel columns they lie in.
+  /// Marks the samples' voxels occupied and appends the voxel columns they lie in (once each).
   void Mark(const perception::BlockIndex& block, const std::vector<perception::VoxelSample>& voxels,
             std::vector<ColumnIndex>* columns);
 
