@@ -92,7 +92,7 @@ struct PathQuery {
   Rect2 goal;  ///< a region (a building footprint); a point is a zero-size rectangle
   std::vector<Vec2> previous_path;  ///< kept when still valid (paper appendix)
   /// Weighted A*: the heuristic times this (1 to 10; 0 means 1, exact A*). Above 1 the path
-  /// costs at most this times the optimum and far fewer cells are expanded.
+  /// costs at most this times the optimum and usually fewer cells are expanded.
   double heuristic_weight = 0.0;
 };
 
