@@ -127,6 +127,8 @@ SpatialStore::~SpatialStore() = default;
 
 absl::Status SpatialStore::Load() {
   for (const std::shared_ptr<AgentState>& state : registry_->States()) {
+    // The writers' lock order: the agent's mutex, then the map's.
+    std::lock_guard agent_lock(state->mu);
     SpatialMap& map = *state->spatial;
     std::unique_lock lock(map.mutex());
     const uint32_t agent = state->internal_id;
@@ -195,7 +197,6 @@ absl::Status SpatialStore::Load() {
       map.next_place_id = std::max(map.next_place_id, m.next_place_id());
       map.next_object_id = std::max(map.next_object_id, m.next_object_id());
     }
-    std::lock_guard agent_lock(state->mu);
     state->spatial_bytes = bytes;
   }
   return absl::OkStatus();
