@@ -24,3 +24,13 @@ protobuf_generate(TARGET ella_storage_proto LANGUAGE cpp IMPORT_DIRS ${CMAKE_CUR
 
 # Where other languages' clients find the unchanged API definitions.
 set(ELLA_PROTO_DIR ${CMAKE_CURRENT_SOURCE_DIR} CACHE INTERNAL "")
+
+# The simulator's protocol (ella-sim, tools/sim); independent of the memory API.
+add_library(ella_sim_proto ella/sim/v1/simulator.proto)
+add_library(ella::sim_proto ALIAS ella_sim_proto)
+target_link_libraries(ella_sim_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+target_include_directories(ella_sim_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET ella_sim_proto LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR})
+protobuf_generate(TARGET ella_sim_proto LANGUAGE grpc GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR})

@@ -90,3 +90,18 @@ add_test(NAME crashtest_short
   COMMAND ella-crashtest --server $<TARGET_FILE:ella-memory-server>
     --work_dir ${CMAKE_CURRENT_BINARY_DIR}/crashtest-short --cycles 3)
 set_tests_properties(crashtest_short PROPERTIES TIMEOUT 300)
+
+# ella-sim: town generation, world rules, rendering against analytic scenes, evaluations with
+# scripted agents, and the protocol over loopback gRPC.
+add_executable(ella_sim_tests
+  sim/conversations_test.cc
+  sim/renderer_test.cc
+  sim/scenario_test.cc
+  sim/sim_service_test.cc
+  sim/town_generator_test.cc
+  sim/world_test.cc)
+target_compile_options(ella_sim_tests PRIVATE ${ELLA_WARNINGS})
+target_include_directories(ella_sim_tests PRIVATE sim)
+target_link_libraries(ella_sim_tests PRIVATE ella_sim nlohmann_json::nlohmann_json
+  GTest::gtest_main)
+gtest_discover_tests(ella_sim_tests DISCOVERY_TIMEOUT 60)

@@ -42,3 +42,4 @@ add_executable(ella-crashtest crashtest/main.cc crashtest/crash_model.cc
 target_compile_options(ella-crashtest PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella-crashtest PRIVATE ella::client ella::proto absl::flags
   absl::flags_parse absl::flags_usage absl::strings Threads::Threads)
+add_subdirectory(sim)

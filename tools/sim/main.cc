@@ -1,0 +1,345 @@
+// ella-sim: the built-in community simulator. See `ella-sim help` and the README's "Simulator".
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "runner.h"
+#include "sim_service.h"
+#include "town_generator.h"
+#include "town_map.h"
+
+namespace ella::sim {
+namespace {
+
+constexpr const char* kUsage =
+    R"(ella-sim: a fast, deterministic community simulator (ViCo protocol)
+
+  ella-sim generate [--preset dense_grid|old_town|sprawl] [--seed S] [--agents 15]
+                    [--groups 4] [--size 600] [--start-time 2024-06-03T08:00:00] --out TOWN.json
+  ella-sim serve    TOWN [--listen 127.0.0.1:50061] [--step-deadline-s 10]
+                    [--width 128 --height 128 --fov 90]
+                    [--evaluation influence_battle|leadership_quest | --scenario FILE]
+                    [--report REPORT.json]
+  ella-sim run      TOWN [--steps 3600] [--no-render] [--width 128 --height 128] [--threads 2]
+                    [--trajectories T.csv] [--frames DIR --frame-every 600]
+                    [--evaluation KIND | --scenario FILE] [--report REPORT.json]
+  ella-sim scenario TOWN --kind influence_battle|leadership_quest --out SCENARIO.json
+  ella-sim map      TOWN [--trajectories T.csv] [--metres-per-pixel 0.5] --out MAP.png
+  ella-sim bench    TOWN [--steps 60] [--grpc-steps 60] [--sizes 128,512]
+
+TOWN is --town FILE, or --preset NAME [--seed S --agents N --groups G --size M] to generate one.
+)";
+
+struct Args {
+  std::string command;
+  std::map<std::string, std::string> values;
+  std::set<std::string> used;
+
+  bool Has(const std::string& k) {
+    used.insert(k);
+    return values.count(k) > 0;
+  }
+  std::string Get(const std::string& k, const std::string& fallback = "") {
+    used.insert(k);
+    auto it = values.find(k);
+    return it == values.end() ? fallback : it->second;
+  }
+  absl::StatusOr<double> Number(const std::string& k, double fallback) {
+    if (!Has(k)) return fallback;
+    double v;
+    if (!absl::SimpleAtod(values[k], &v) || !std::isfinite(v))
+      return absl::InvalidArgumentError(
+          absl::StrCat("--", k, ": expected a number, got ", values[k]));
+    return v;
+  }
+  absl::Status CheckAllUsed() const {
+    for (const auto& [k, v] : values)
+      if (!used.count(k))
+        return absl::InvalidArgumentError(absl::StrCat("unknown flag --", k, " for ", command));
+    return absl::OkStatus();
+  }
+};
+
+absl::StatusOr<Args> Parse(int argc, char** argv) {
+  Args args;
+  if (argc < 2) return absl::InvalidArgumentError("no command");
+  args.command = argv[1];
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.rfind("--", 0) != 0) return absl::InvalidArgumentError("unexpected argument " + a);
+    a = a.substr(2);
+    if (const size_t eq = a.find('='); eq != std::string::npos) {
+      args.values[a.substr(0, eq)] = a.substr(eq + 1);
+    } else if (a == "no-render") {
+      args.values[a] = "1";
+    } else if (i + 1 < argc) {
+      args.values[a] = argv[++i];
+    } else {
+      return absl::InvalidArgumentError("--" + a + " needs a value");
+    }
+  }
+  return args;
+}
+
+absl::StatusOr<Town> TownOf(Args& args) {
+  if (args.Has("town")) return LoadTown(args.Get("town"));
+  GeneratorConfig g;
+  const auto preset = ParseTownPreset(args.Get("preset", "dense_grid"));
+  if (!preset) return absl::InvalidArgumentError("--preset: dense_grid, old_town or sprawl");
+  g.preset = *preset;
+  absl::StatusOr<double> seed = args.Number("seed", 1), agents = args.Number("agents", 15),
+                         groups = args.Number("groups", 4), size = args.Number("size", 600);
+  for (const auto* v : {&seed, &agents, &groups, &size})
+    if (!v->ok()) return v->status();
+  g.seed = static_cast<uint64_t>(*seed);
+  g.agents = static_cast<int>(*agents);
+  g.groups = static_cast<int>(*groups);
+  g.size_m = *size;
+  g.start_time = args.Get("start-time", g.start_time);
+  return GenerateTown(g);
+}
+
+absl::StatusOr<std::optional<Scenario>> ScenarioOf(Args& args, const Town& town) {
+  if (args.Has("scenario")) {
+    absl::StatusOr<Scenario> s = LoadScenario(args.Get("scenario"), town);
+    if (!s.ok()) return s.status();
+    return std::optional<Scenario>(*s);
+  }
+  if (!args.Has("evaluation")) return std::optional<Scenario>();
+  const std::string kind = args.Get("evaluation");
+  Scenario s;
+  if (kind == "influence_battle")
+    s = DefaultInfluenceBattle(town);
+  else if (kind == "leadership_quest")
+    s = DefaultLeadershipQuest(town);
+  else
+    return absl::InvalidArgumentError("--evaluation: influence_battle or leadership_quest");
+  if (absl::Status st = ValidateScenario(s, town); !st.ok()) return st;
+  return std::optional<Scenario>(s);
+}
+
+absl::Status CameraOf(Args& args, CameraConfig& camera) {
+  absl::StatusOr<double> w = args.Number("width", camera.width),
+                         h = args.Number("height", camera.height),
+                         fov = args.Number("fov", camera.fov_deg);
+  for (const auto* v : {&w, &h, &fov})
+    if (!v->ok()) return v->status();
+  camera.width = static_cast<int>(*w);
+  camera.height = static_cast<int>(*h);
+  camera.fov_deg = *fov;
+  return ValidateCamera(camera);
+}
+
+absl::Status Generate(Args& args) {
+  absl::StatusOr<Town> town = TownOf(args);
+  if (!town.ok()) return town.status();
+  const std::string out = args.Get("out");
+  if (out.empty()) return absl::InvalidArgumentError("--out: where to write the town");
+  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  if (absl::Status s = SaveTown(*town, out); !s.ok()) return s;
+  std::printf("wrote %s: %zu streets, %zu buildings, %zu places, %zu groups, %zu characters\n",
+              out.c_str(), town->streets.size(), town->buildings.size(), town->places.size(),
+              town->groups.size(), town->characters.size());
+  return absl::OkStatus();
+}
+
+std::atomic<bool> g_stop{false};
+
+absl::Status Serve(Args& args) {
+  absl::StatusOr<Town> town = TownOf(args);
+  if (!town.ok()) return town.status();
+  Simulation::Config config;
+  if (absl::Status s = CameraOf(args, config.camera); !s.ok()) return s;
+  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, *town);
+  if (!scenario.ok()) return scenario.status();
+  config.scenario = *scenario;
+  config.report_path = args.Get("report", config.scenario ? "report.json" : "");
+  absl::StatusOr<double> deadline = args.Number("step-deadline-s", 10);
+  if (!deadline.ok()) return deadline.status();
+  if (*deadline < 0) return absl::InvalidArgumentError("--step-deadline-s: must be >= 0");
+  config.lockstep.step_deadline = absl::Seconds(*deadline);
+  const std::string listen = args.Get("listen", "127.0.0.1:50061");
+  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  Simulation simulation(*town, config);
+  absl::StatusOr<std::unique_ptr<SimServer>> server = SimServer::Start(&simulation, listen);
+  if (!server.ok()) return server.status();
+  std::printf("ella-sim serving %s (%zu characters) on port %d\n", town->name.c_str(),
+              town->characters.size(), (*server)->port());
+  std::fflush(stdout);
+  std::signal(SIGINT, [](int) { g_stop = true; });
+  std::signal(SIGTERM, [](int) { g_stop = true; });
+  std::thread watcher([&] {
+    while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    (*server)->Shutdown();
+  });
+  (*server)->Wait();
+  g_stop = true;
+  watcher.join();
+  return absl::OkStatus();
+}
+
+absl::Status Run(Args& args) {
+  absl::StatusOr<Town> town = TownOf(args);
+  if (!town.ok()) return town.status();
+  RunConfig config;
+  if (absl::Status s = CameraOf(args, config.camera); !s.ok()) return s;
+  absl::StatusOr<double> steps = args.Number("steps", 3600), threads = args.Number("threads", 2),
+                         every = args.Number("frame-every", 600),
+                         traj_every = args.Number("trajectory-every", 10);
+  for (const auto* v : {&steps, &threads, &every, &traj_every})
+    if (!v->ok()) return v->status();
+  if (*steps < 1 || *threads < 1 || *every < 1 || *traj_every < 1)
+    return absl::InvalidArgumentError(
+        "--steps, --threads, --frame-every, --trajectory-every: must be >= 1");
+  config.steps = static_cast<int64_t>(*steps);
+  config.threads = static_cast<int>(*threads);
+  config.frame_every = static_cast<int64_t>(*every);
+  config.trajectory_every = static_cast<int64_t>(*traj_every);
+  config.render = !args.Has("no-render");
+  config.trajectories_csv = args.Get("trajectories");
+  config.frames_dir = args.Get("frames");
+  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, *town);
+  if (!scenario.ok()) return scenario.status();
+  config.scenario = *scenario;
+  config.report_path = args.Get("report");
+  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  absl::StatusOr<RunResult> result = RunInProcess(*town, config);
+  if (!result.ok()) return result.status();
+  std::printf("%lld steps of %zu agents in %.2f s: %.1f steps/s\n",
+              static_cast<long long>(result->steps), town->characters.size(), result->seconds,
+              result->steps_per_second);
+  if (!result->report_json.empty() && config.report_path.empty())
+    std::printf("%s\n", result->report_json.c_str());
+  return absl::OkStatus();
+}
+
+absl::Status WriteScenario(Args& args) {
+  absl::StatusOr<Town> town = TownOf(args);
+  if (!town.ok()) return town.status();
+  args.values["evaluation"] = args.Get("kind");
+  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, *town);
+  if (!scenario.ok()) return scenario.status();
+  if (!*scenario) return absl::InvalidArgumentError("--kind: influence_battle or leadership_quest");
+  const std::string out = args.Get("out");
+  if (out.empty()) return absl::InvalidArgumentError("--out: where to write the scenario");
+  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  std::ofstream file(out);
+  file << ScenarioToJson(**scenario) << "\n";
+  if (!file) return absl::UnavailableError("cannot write " + out);
+  std::printf("wrote %s\n", out.c_str());
+  return absl::OkStatus();
+}
+
+absl::Status Map(Args& args) {
+  absl::StatusOr<Town> town = TownOf(args);
+  if (!town.ok()) return town.status();
+  std::vector<Trajectory> trajectories;
+  if (args.Has("trajectories")) {
+    absl::StatusOr<std::vector<Trajectory>> t = LoadTrajectories(args.Get("trajectories"));
+    if (!t.ok()) return t.status();
+    trajectories = *t;
+  }
+  MapConfig config;
+  absl::StatusOr<double> mpp = args.Number("metres-per-pixel", config.metres_per_pixel);
+  if (!mpp.ok()) return mpp.status();
+  config.metres_per_pixel = *mpp;
+  const std::string out = args.Get("out");
+  if (out.empty()) return absl::InvalidArgumentError("--out: where to write the PNG");
+  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  if (absl::Status s = WriteTownMap(*town, trajectories, config, out); !s.ok()) return s;
+  std::printf("wrote %s\n", out.c_str());
+  return absl::OkStatus();
+}
+
+absl::Status Bench(Args& args) {
+  absl::StatusOr<Town> town = TownOf(args);
+  if (!town.ok()) return town.status();
+  absl::StatusOr<double> steps = args.Number("steps", 60),
+                         grpc_steps = args.Number("grpc-steps", 60);
+  if (!steps.ok()) return steps.status();
+  if (!grpc_steps.ok()) return grpc_steps.status();
+  std::vector<int> sizes;
+  for (absl::string_view s : absl::StrSplit(args.Get("sizes", "128,512"), ',')) {
+    int v;
+    if (!absl::SimpleAtoi(s, &v) || v < 1 || v > 1024)
+      return absl::InvalidArgumentError("--sizes: e.g. 128,512");
+    sizes.push_back(v);
+  }
+  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  std::printf("town %s: %zu agents, %zu buildings; %u hardware threads\n", town->name.c_str(),
+              town->characters.size(), town->buildings.size(), std::thread::hardware_concurrency());
+  RunConfig base;
+  base.steps = static_cast<int64_t>(*steps);
+  base.render = false;
+  base.steps = static_cast<int64_t>(*steps) * 20;
+  absl::StatusOr<RunResult> world_only = RunInProcess(*town, base);
+  if (!world_only.ok()) return world_only.status();
+  std::printf("%-34s %10.1f steps/s\n", "world only (no rendering)", world_only->steps_per_second);
+  for (int size : sizes) {
+    RunConfig config = base;
+    config.steps = static_cast<int64_t>(*steps);
+    config.render = true;
+    config.camera.width = config.camera.height = size;
+    absl::StatusOr<RunResult> alone = RunInProcess(*town, config);
+    if (!alone.ok()) return alone.status();
+    config.steps = static_cast<int64_t>(*grpc_steps);
+    absl::StatusOr<RunResult> remote = RunOverGrpc(*town, config);
+    if (!remote.ok()) return remote.status();
+    const double day_s = 34200 / alone->steps_per_second,
+                 day_grpc_s = 34200 / remote->steps_per_second;
+    std::printf("%dx%d rgb+depth+seg, in process    %10.1f steps/s  (9 h day: %.0f s)\n", size,
+                size, alone->steps_per_second, day_s);
+    std::printf(
+        "%dx%d rgb+depth+seg, gRPC clients  %10.1f steps/s  (9 h day: %.0f s; %.2fx in-process)\n",
+        size, size, remote->steps_per_second, day_grpc_s,
+        remote->steps_per_second / alone->steps_per_second);
+  }
+  return absl::OkStatus();
+}
+
+int Main(int argc, char** argv) {
+  absl::StatusOr<Args> args = Parse(argc, argv);
+  if (!args.ok() || args->command == "help" || args->command == "--help") {
+    if (!args.ok())
+      std::fprintf(stderr, "ella-sim: %s\n\n", std::string(args.status().message()).c_str());
+    std::fputs(kUsage, args.ok() ? stdout : stderr);
+    return args.ok() ? 0 : 2;
+  }
+  absl::Status status;
+  const std::string& c = args->command;
+  if (c == "generate")
+    status = Generate(*args);
+  else if (c == "serve")
+    status = Serve(*args);
+  else if (c == "run")
+    status = Run(*args);
+  else if (c == "scenario")
+    status = WriteScenario(*args);
+  else if (c == "map")
+    status = Map(*args);
+  else if (c == "bench")
+    status = Bench(*args);
+  else
+    status = absl::InvalidArgumentError("unknown command " + c + " (see ella-sim help)");
+  if (!status.ok()) {
+    std::fprintf(stderr, "ella-sim %s: %s\n", c.c_str(), std::string(status.message()).c_str());
+    return status.code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace ella::sim
+
+int main(int argc, char** argv) { return ella::sim::Main(argc, argv); }

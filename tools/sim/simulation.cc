@@ -1,0 +1,137 @@
+#include "simulation.h"
+
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+
+namespace ella::sim {
+
+Simulation::Simulation(Town town, Config config)
+    : config_(std::move(config)), world_(std::move(town), config_.world), renderer_(world_) {
+  if (config_.scenario) {
+    ApplyScenarioGoals(*config_.scenario, world_);
+    monitor_ = std::make_unique<ScenarioMonitor>(*config_.scenario, world_);
+  }
+  cameras_.assign(world_.agents().size(), config_.camera);
+  lockstep_ = std::make_unique<Lockstep>(&world_, config_.lockstep,
+                                         [this](const World& w) { return AfterStep(w); });
+}
+
+bool Simulation::AfterStep(const World& world) {
+  if (!monitor_) return false;
+  monitor_->AfterStep(world);
+  if (!monitor_->Finished(world)) return false;
+  if (!config_.report_path.empty()) {
+    std::ofstream out(config_.report_path);
+    out << monitor_->ReportJson(world) << "\n";
+  }
+  return true;
+}
+
+absl::StatusOr<int> Simulation::AgentIndex(const std::string& agent) const {
+  if (agent.empty()) return absl::InvalidArgumentError("agent_name: empty");
+  const int index = world_.town().FindCharacter(agent);
+  if (index < 0) return absl::NotFoundError(absl::StrCat("agent_name: no character named ", agent));
+  return index;
+}
+
+Observation Simulation::Observe(int agent) {
+  CameraConfig camera;
+  {
+    std::lock_guard lock(cameras_mu_);
+    camera = cameras_[agent];
+  }
+  Observation obs = lockstep_->Read([&](const World& w) {
+    Observation o;
+    o.frame = renderer_.Render(agent, camera);
+    if (camera.segmentation) o.labels = renderer_.Labels(o.frame);
+    o.state = w.agents()[agent];
+    o.state.heard.clear();
+    o.place = o.state.place >= 0 ? w.town().places[o.state.place].name : "";
+    const int building = w.CurrentBuilding(agent);
+    o.building = building >= 0 ? w.town().buildings[building].name : "";
+    for (int p : w.AccessiblePlaces(agent)) o.accessible_places.push_back(w.town().places[p].name);
+    o.time = World::FormatTime(w.Now());
+    o.steps = w.steps();
+    return o;
+  });
+  obs.heard = lockstep_->TakeHeard(agent);
+  return obs;
+}
+
+absl::StatusOr<Observation> Simulation::Join(const std::string& agent, const CameraConfig& camera) {
+  absl::StatusOr<int> index = AgentIndex(agent);
+  if (!index.ok()) return index.status();
+  if (absl::Status s = ValidateCamera(camera); !s.ok()) return s;
+  if (absl::Status s = lockstep_->Join(*index); !s.ok()) return s;
+  {
+    std::lock_guard lock(cameras_mu_);
+    cameras_[*index] = camera;
+  }
+  return Observe(*index);
+}
+
+absl::StatusOr<Observation> Simulation::Step(const std::string& agent, const Action& action) {
+  absl::StatusOr<int> index = AgentIndex(agent);
+  if (!index.ok()) return index.status();
+  if (absl::Status s = ValidateAction(action, config_.world); !s.ok()) return s;
+  if (absl::StatusOr<int64_t> step = lockstep_->Act(*index, action); !step.ok())
+    return step.status();
+  return Observe(*index);
+}
+
+absl::Status Simulation::Leave(const std::string& agent) {
+  absl::StatusOr<int> index = AgentIndex(agent);
+  if (!index.ok()) return index.status();
+  return lockstep_->Leave(*index);
+}
+
+int64_t Simulation::Reset() {
+  return lockstep_->Write(
+      [&](World& w) {
+        w.Reset();
+        if (config_.scenario) {
+          ApplyScenarioGoals(*config_.scenario, w);
+          monitor_ = std::make_unique<ScenarioMonitor>(*config_.scenario, w);
+        }
+        return w.steps();
+      },
+      /*restart=*/true);
+}
+
+Character Simulation::CharacterNow(const World& w, int agent) const {
+  Character c = w.town().characters[agent];
+  c.community_goal = w.agents()[agent].community_goal;
+  c.cash = w.agents()[agent].cash;
+  return c;
+}
+
+absl::StatusOr<Character> Simulation::GetCharacter(const std::string& agent) const {
+  absl::StatusOr<int> index = AgentIndex(agent);
+  if (!index.ok()) return index.status();
+  return lockstep_->Read([&](const World& w) { return CharacterNow(w, *index); });
+}
+
+absl::StatusOr<Character> Simulation::SetCommunityGoal(const std::string& agent,
+                                                       const std::string& goal) {
+  absl::StatusOr<int> index = AgentIndex(agent);
+  if (!index.ok()) return index.status();
+  if (goal.size() > 4000) return absl::InvalidArgumentError("community_goal: at most 4000 bytes");
+  return lockstep_->Write([&](World& w) {
+    w.SetCommunityGoal(*index, goal);
+    return CharacterNow(w, *index);
+  });
+}
+
+std::string Simulation::TownJson() const { return TownToJson(world_.town()); }
+
+std::string Simulation::ReportJson() const {
+  return lockstep_->Read(
+      [&](const World& w) { return monitor_ ? monitor_->ReportJson(w) : std::string(); });
+}
+
+bool Simulation::ScenarioFinished() const {
+  return lockstep_->Read([&](const World& w) { return monitor_ && monitor_->Finished(w); });
+}
+
+}  // namespace ella::sim

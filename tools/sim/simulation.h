@@ -1,0 +1,76 @@
+// One running simulation as a service core: the world, its renderer, lockstep over joined
+// agents, each agent's camera, and the evaluation monitor with its report. Transport-free; the
+// gRPC service (sim_service.h) only translates to and from it.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "lockstep.h"
+#include "renderer.h"
+#include "scenario.h"
+#include "world.h"
+
+namespace ella::sim {
+
+// What an agent gets after each step: ViCo's observation dictionary.
+struct Observation {
+  Frame frame;
+  std::vector<SegmentLabel> labels;  ///< when segmentation is on
+  Agent state;                       ///< pose, place, hands, cash, last action's status
+  std::string place;                 ///< current place's name, "" outdoors
+  std::string building;              ///< the building it is in or next to, ""
+  std::vector<std::string> accessible_places;
+  std::string time;
+  int64_t steps = 0;
+  std::vector<SpeechEvent> heard;  ///< since the agent's last observation
+};
+
+class Simulation {
+ public:
+  struct Config {
+    WorldConfig world;
+    Lockstep::Config lockstep;
+    CameraConfig camera;               ///< defaults for what Join leaves unset
+    std::optional<Scenario> scenario;  ///< an evaluation to run and score
+    std::string report_path;           ///< where the scenario's report goes when it ends
+  };
+
+  Simulation(Town town, Config config);
+
+  absl::StatusOr<Observation> Join(const std::string& agent, const CameraConfig& camera);
+  absl::StatusOr<Observation> Step(const std::string& agent, const Action& action);
+  absl::Status Leave(const std::string& agent);
+  int64_t Reset();
+
+  absl::StatusOr<Character> GetCharacter(const std::string& agent) const;
+  absl::StatusOr<Character> SetCommunityGoal(const std::string& agent, const std::string& goal);
+  std::string TownJson() const;
+  std::string ReportJson() const;  ///< "" without a scenario
+  bool ScenarioFinished() const;
+  const Config& config() const { return config_; }
+
+  template <typename F>
+  auto Read(F fn) const {
+    return lockstep_->Read(fn);
+  }
+
+ private:
+  absl::StatusOr<int> AgentIndex(const std::string& agent) const;
+  Observation Observe(int agent);
+  bool AfterStep(const World& world);
+  Character CharacterNow(const World& world, int agent) const;
+
+  Config config_;
+  World world_;
+  Renderer renderer_;
+  std::unique_ptr<Lockstep> lockstep_;
+  std::unique_ptr<ScenarioMonitor> monitor_;
+  std::vector<CameraConfig> cameras_;
+  std::mutex cameras_mu_;
+};
+
+}  // namespace ella::sim
