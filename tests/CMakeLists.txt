@@ -105,3 +105,13 @@ target_include_directories(ella_sim_tests PRIVATE sim)
 target_link_libraries(ella_sim_tests PRIVATE ella_sim nlohmann_json::nlohmann_json
   GTest::gtest_main)
 gtest_discover_tests(ella_sim_tests DISCOVERY_TIMEOUT 60)
+
+# The simulator protocol from Python: the ViCo bridge's mapping of recorded dictionaries, its
+# lockstep servicer, and a real ella-sim driven by grpcio.
+add_test(NAME vico_bridge_test
+  COMMAND ${ELLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/python/vico_bridge_test.py
+    --ella-sim $<TARGET_FILE:ella-sim>
+    --proto-dir ${ELLA_PROTO_DIR}
+    --protoc ${Protobuf_PROTOC_EXECUTABLE}
+    --grpc-python-plugin $<TARGET_FILE:gRPC::grpc_python_plugin>)
+set_tests_properties(vico_bridge_test PROPERTIES TIMEOUT 300)
