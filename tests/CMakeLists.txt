@@ -97,6 +97,7 @@ add_executable(ella_sim_tests
   sim/conversations_test.cc
   sim/renderer_test.cc
   sim/scenario_test.cc
+  sim/simulation_test.cc
   sim/sim_service_test.cc
   sim/town_generator_test.cc
   sim/world_test.cc)
@@ -115,3 +116,8 @@ add_test(NAME vico_bridge_test
     --protoc ${Protobuf_PROTOC_EXECUTABLE}
     --grpc-python-plugin $<TARGET_FILE:gRPC::grpc_python_plugin>)
 set_tests_properties(vico_bridge_test PROPERTIES TIMEOUT 300)
+
+add_test(NAME ella_sim_cli
+  COMMAND ${CMAKE_COMMAND} -DSIM=$<TARGET_FILE:ella-sim>
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ella-sim-cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/sim_cli.cmake)
+set_tests_properties(ella_sim_cli PROPERTIES TIMEOUT 300)
