@@ -1,4 +1,6 @@
 // ella-sim: the built-in community simulator. See `ella-sim help` and the README's "Simulator".
+#include <malloc.h>
+
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -309,6 +311,11 @@ absl::Status Bench(Args& args) {
 }
 
 int Main(int argc, char** argv) {
+  // Every step allocates and frees megabytes of frames and messages on many threads; glibc's
+  // defaults hand them back to the kernel each time and fault them in again (a third of the
+  // gRPC run's time). Keep them.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
   absl::StatusOr<Args> args = Parse(argc, argv);
   if (!args.ok() || args->command == "help" || args->command == "--help") {
     if (!args.ok())

@@ -15,18 +15,15 @@ constexpr double kFloorM = 3.5;     // storey height, for window rows
 constexpr double kItemSideM = 0.3;  // a lying item is drawn as a small box
 constexpr uint8_t kGrass = 0, kRoad = 1, kSidewalk = 2;
 
-// Ray-box test in parameter t; returns the entry and exit and the axes they happen on.
-bool BoxHit(const double o[3], const double d[3], const double lo[3], const double hi[3],
+// Ray-box test in parameter t with the ray's precomputed inverse direction; returns the entry and
+// exit and the axes they happen on.
+bool BoxHit(const double o[3], const double inv[3], const double lo[3], const double hi[3],
             double& t_in, double& t_out, int& axis_in, int& axis_out) {
   t_in = -kInf;
   t_out = kInf;
   axis_in = axis_out = 0;
   for (int a = 0; a < 3; ++a) {
-    if (d[a] == 0) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return false;
-      continue;
-    }
-    double t0 = (lo[a] - o[a]) / d[a], t1 = (hi[a] - o[a]) / d[a];
+    double t0 = (lo[a] - o[a]) * inv[a], t1 = (hi[a] - o[a]) * inv[a];
     if (t0 > t1) std::swap(t0, t1);
     if (t0 > t_in) t_in = t0, axis_in = a;
     if (t1 < t_out) t_out = t1, axis_out = a;
@@ -34,6 +31,9 @@ bool BoxHit(const double o[3], const double d[3], const double lo[3], const doub
   }
   return t_out > 0;
 }
+
+// x mod period in [0, period), without libm's exact (and slow) fmod.
+double Mod(double x, double period) { return x - period * std::floor(x / period); }
 
 Rgb Scale(const Rgb& c, double s) {
   auto ch = [&](int i) { return static_cast<uint8_t>(std::clamp(c[i] * s, 0.0, 255.0)); };
@@ -49,16 +49,16 @@ Rgb ItemColour(const std::string& name) {
 
 // Windows per facade pattern at wall coordinates (s along the wall, z up).
 bool Window(int facade, double s, double z) {
-  const double fz = std::fmod(z, kFloorM);
+  const double fz = Mod(z, kFloorM);
   switch (facade) {
     case 0:  // punched windows every 3 m
-      return fz > 1.0 && fz < 2.4 && std::fmod(std::fabs(s), 3.0) < 1.3;
+      return fz > 1.0 && fz < 2.4 && Mod(s, 3.0) < 1.3;
     case 1:  // ribbon windows along each storey
       return fz > 1.1 && fz < 2.7;
     case 2:  // tall narrow windows every 2 m
-      return fz > 0.7 && fz < 3.0 && std::fmod(std::fabs(s), 2.0) < 0.6;
+      return fz > 0.7 && fz < 3.0 && Mod(s, 2.0) < 0.6;
     default:  // brick courses with sparse windows
-      return fz > 1.0 && fz < 2.2 && std::fmod(std::fabs(s), 5.0) < 1.0;
+      return fz > 1.0 && fz < 2.2 && Mod(s, 5.0) < 1.0;
   }
 }
 
@@ -67,7 +67,8 @@ bool Window(int facade, double s, double z) {
 struct Renderer::Ray {
   double o[3];
   double d[3];
-  int u = 0;  // the pixel, to skip dynamic objects whose rectangle misses it
+  double inv[3];  // 1 / d, with zero components nudged so that it stays finite
+  int u = 0;      // the pixel, to skip dynamic objects whose rectangle misses it
   int v = 0;
 };
 
@@ -100,7 +101,11 @@ absl::Status ValidateCamera(const CameraConfig& camera) {
 
 Renderer::Renderer(const World& world) : world_(world) {
   const Town& town = world.town();
-  for (const Building& b : town.buildings) max_height_m_ = std::max(max_height_m_, b.height_m);
+  for (const Building& b : town.buildings) {
+    max_height_m_ = std::max(max_height_m_, b.height_m);
+    boxes_.push_back({{b.footprint.min.x, b.footprint.min.y, 0},
+                      {b.footprint.max.x, b.footprint.max.y, b.height_m}});
+  }
   ground_side_ = static_cast<int>(std::ceil(town.size_m));
   ground_.assign(static_cast<size_t>(ground_side_) * ground_side_, kGrass);
   for (const Street& s : town.streets) {
@@ -133,7 +138,6 @@ uint8_t Renderer::GroundType(double x, double y) const {
 }
 
 void Renderer::TraceOutdoor(const Ray& ray, const std::vector<Dynamic>& dynamic, Hit& hit) const {
-  const Town& town = world_.town();
   if (ray.d[2] < 0) hit = {-ray.o[2] / ray.d[2], Hit::kGround, 0, 2};
   double limit = hit.t;
   if (ray.d[2] > 0) limit = std::min(limit, (max_height_m_ - ray.o[2]) / ray.d[2]);
@@ -149,12 +153,11 @@ void Renderer::TraceOutdoor(const Ray& ray, const std::vector<Dynamic>& dynamic,
   const double dty = ray.d[1] != 0 ? c / std::fabs(ray.d[1]) : kInf;
   while (cx >= 0 && cy >= 0 && cx < grid.side() && cy < grid.side()) {
     for (int b : grid.At(cx, cy)) {
-      const Building& building = town.buildings[b];
-      const double lo[3] = {building.footprint.min.x, building.footprint.min.y, 0};
-      const double hi[3] = {building.footprint.max.x, building.footprint.max.y, building.height_m};
+      const Box& box = boxes_[b];
       double t_in, t_out;
       int axis_in, axis_out;
-      if (BoxHit(ray.o, ray.d, lo, hi, t_in, t_out, axis_in, axis_out) && t_in > 0 && t_in < hit.t)
+      if (BoxHit(ray.o, ray.inv, box.lo, box.hi, t_in, t_out, axis_in, axis_out) && t_in > 0 &&
+          t_in < hit.t)
         hit = {t_in, axis_in == 2 ? Hit::kRoof : Hit::kWall, b, axis_in};
     }
     const double cell_exit = std::min(tx, ty);
@@ -174,7 +177,7 @@ void Renderer::TraceIndoor(const Ray& ray, int building, const std::vector<Dynam
   const double hi[3] = {b.footprint.max.x, b.footprint.max.y, std::min(b.height_m, kFloorM)};
   double t_in, t_out;
   int axis_in, axis_out;
-  if (BoxHit(ray.o, ray.d, lo, hi, t_in, t_out, axis_in, axis_out))
+  if (BoxHit(ray.o, ray.inv, lo, hi, t_in, t_out, axis_in, axis_out))
     hit = {t_out, Hit::kInterior, building, axis_out};
   TraceDynamic(ray, dynamic, hit);
 }
@@ -206,8 +209,8 @@ void Renderer::TraceDynamic(const Ray& ray, const std::vector<Dynamic>& dynamic,
     } else {
       double t_in, t_out;
       int axis_in, axis_out;
-      if (BoxHit(ray.o, ray.d, object.lo, object.hi, t_in, t_out, axis_in, axis_out) && t_in > 0 &&
-          t_in < hit.t)
+      if (BoxHit(ray.o, ray.inv, object.lo, object.hi, t_in, t_out, axis_in, axis_out) &&
+          t_in > 0 && t_in < hit.t)
         hit = {t_in, Hit::kItem, object.index, axis_in};
     }
   }
@@ -264,7 +267,7 @@ void Renderer::Shade(const Ray& ray, const Hit& hit, uint8_t* rgb) const {
       } else if (Window(b.facade, s - (hit.axis == 0 ? b.footprint.min.y : b.footprint.min.x),
                         p[2])) {
         c = {60, 80, 105};
-      } else if (b.facade == 3 && std::fmod(p[2], 0.5) < 0.06) {
+      } else if (b.facade == 3 && Mod(p[2], 0.5) < 0.06) {
         c = Scale(c, 0.8);
       }
       c = Scale(c, lit(hit.axis, sign));
@@ -386,13 +389,17 @@ Frame Renderer::Render(int agent_index, const CameraConfig& camera) const {
   if (camera.depth) frame.depth.resize(pixels);
   if (camera.segmentation) frame.segmentation.resize(pixels);
   const int indoor_building = me.place >= 0 ? world_.town().places[me.place].building : -1;
-  Ray ray{{eye[0], eye[1], eye[2]}, {0, 0, 0}};
+  Ray ray{};
+  for (int k = 0; k < 3; ++k) ray.o[k] = eye[k];
   for (int v = 0; v < camera.height; ++v) {
     const double b = (v + 0.5 - cy) / focal;
     for (int u = 0; u < camera.width; ++u) {
       const double a = (u + 0.5 - cx) / focal;
       // Not normalised: the camera-z component is 1, so the ray parameter is the z-depth.
-      for (int k = 0; k < 3; ++k) ray.d[k] = f[k] + a * r[k] + b * d[k];
+      for (int k = 0; k < 3; ++k) {
+        ray.d[k] = f[k] + a * r[k] + b * d[k];
+        ray.inv[k] = 1.0 / (ray.d[k] != 0 ? ray.d[k] : 1e-30);
+      }
       ray.u = u;
       ray.v = v;
       Hit hit;
@@ -435,9 +442,15 @@ Frame Renderer::Render(int agent_index, const CameraConfig& camera) const {
 }
 
 std::vector<SegmentLabel> Renderer::Labels(const Frame& frame) const {
-  std::vector<int32_t> ids(frame.segmentation);
+  // Few distinct ids per frame and long runs of each: skip repeats, then sort the handful.
+  std::vector<int32_t> ids;
+  int32_t last = -1;
+  for (int32_t id : frame.segmentation) {
+    if (id == last) continue;
+    last = id;
+    if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
+  }
   std::sort(ids.begin(), ids.end());
-  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   const Town& town = world_.town();
   std::vector<SegmentLabel> labels;
   for (int32_t id : ids) {

@@ -71,7 +71,13 @@ class Renderer {
   void Shade(const Ray& ray, const Hit& hit, uint8_t* rgb) const;
   uint8_t GroundType(double x, double y) const;
 
+  struct Box {
+    double lo[3];
+    double hi[3];
+  };
+
   const World& world_;
+  std::vector<Box> boxes_;  ///< per building, contiguous for the ray tests
   double max_height_m_ = 0;
   int ground_side_ = 0;
   std::vector<uint8_t> ground_;  ///< 1 m raster: 0 grass, 1 road, 2 sidewalk

@@ -272,7 +272,10 @@ absl::StatusOr<std::unique_ptr<SimServer>> SimServer::Start(Simulation* simulati
   builder.RegisterService(&server->service_);
   // 512x512 frames with depth and segmentation are ~2.3 MB.
   builder.SetMaxSendMessageSize(64 << 20);
-  // Every joined agent blocks a thread in Step until the world advances.
+  // Every joined agent blocks a thread in Step until the world advances. gRPC's sync server
+  // keeps only two idle polling threads by default and ends the rest, so each step would start
+  // and end a thread per agent; keep them.
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, 256);
   grpc::ResourceQuota quota("ella-sim");
   quota.SetMaxThreads(1024);
   builder.SetResourceQuota(quota);
