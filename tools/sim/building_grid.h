@@ -16,11 +16,15 @@ class BuildingGrid {
   BuildingGrid(const Town& town, double cell_m) : cell_m_(cell_m) {
     side_ = std::max(1, static_cast<int>(std::ceil(town.size_m / cell_m_)));
     cells_.resize(static_cast<size_t>(side_) * side_);
+    max_height_.assign(cells_.size(), 0);
     for (size_t i = 0; i < town.buildings.size(); ++i) {
       const Rect& r = town.buildings[i].footprint;
       for (int y = Clamp(r.min.y); y <= Clamp(r.max.y); ++y)
-        for (int x = Clamp(r.min.x); x <= Clamp(r.max.x); ++x)
-          cells_[static_cast<size_t>(y) * side_ + x].push_back(static_cast<int>(i));
+        for (int x = Clamp(r.min.x); x <= Clamp(r.max.x); ++x) {
+          const size_t cell = static_cast<size_t>(y) * side_ + x;
+          cells_[cell].push_back(static_cast<int>(i));
+          max_height_[cell] = std::max(max_height_[cell], town.buildings[i].height_m);
+        }
     }
   }
 
@@ -30,6 +34,8 @@ class BuildingGrid {
   const std::vector<int>& At(int x, int y) const {
     return cells_[static_cast<size_t>(y) * side_ + x];
   }
+  // The tallest building overlapping cell (x, y); 0 if none. Rays above it skip the cell.
+  double MaxHeight(int x, int y) const { return max_height_[static_cast<size_t>(y) * side_ + x]; }
   int Clamp(double coordinate) const {
     return std::clamp(static_cast<int>(std::floor(coordinate / cell_m_)), 0, side_ - 1);
   }
@@ -46,6 +52,7 @@ class BuildingGrid {
   double cell_m_;
   int side_ = 1;
   std::vector<std::vector<int>> cells_;
+  std::vector<double> max_height_;
 };
 
 }  // namespace ella::sim

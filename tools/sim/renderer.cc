@@ -32,11 +32,19 @@ bool BoxHit(const double o[3], const double inv[3], const double lo[3], const do
   return t_out > 0;
 }
 
-// x mod period in [0, period), without libm's exact (and slow) fmod.
-double Mod(double x, double period) { return x - period * std::floor(x / period); }
+// floor for values well inside int's range, without a libm call on baseline x86-64.
+int FastFloor(double x) {
+  const int i = static_cast<int>(x);
+  return i - (x < i);
+}
 
+// x mod period in [0, period), without libm's exact (and slow) fmod.
+double Mod(double x, double period) { return x - period * FastFloor(x / period); }
+
+// Brightness in fixed point: shading runs once per pixel.
 Rgb Scale(const Rgb& c, double s) {
-  auto ch = [&](int i) { return static_cast<uint8_t>(std::clamp(c[i] * s, 0.0, 255.0)); };
+  const int f = static_cast<int>(s * 256);
+  auto ch = [&](int i) { return static_cast<uint8_t>(std::min(255, (c[i] * f) >> 8)); };
   return {ch(0), ch(1), ch(2)};
 }
 
@@ -144,24 +152,27 @@ void Renderer::TraceOutdoor(const Ray& ray, const std::vector<Dynamic>& dynamic,
   // March the building grid's cells along the ray (Amanatides and Woo).
   const BuildingGrid& grid = world_.buildings();
   const double c = grid.cell_m();
-  int cx = static_cast<int>(std::floor(ray.o[0] / c)),
-      cy = static_cast<int>(std::floor(ray.o[1] / c));
+  int cx = FastFloor(ray.o[0] / c), cy = FastFloor(ray.o[1] / c);
   const int sx = ray.d[0] > 0 ? 1 : -1, sy = ray.d[1] > 0 ? 1 : -1;
-  double tx = ray.d[0] != 0 ? ((cx + (sx > 0)) * c - ray.o[0]) / ray.d[0] : kInf;
-  double ty = ray.d[1] != 0 ? ((cy + (sy > 0)) * c - ray.o[1]) / ray.d[1] : kInf;
-  const double dtx = ray.d[0] != 0 ? c / std::fabs(ray.d[0]) : kInf;
-  const double dty = ray.d[1] != 0 ? c / std::fabs(ray.d[1]) : kInf;
+  double tx = ((cx + (sx > 0)) * c - ray.o[0]) * ray.inv[0];
+  double ty = ((cy + (sy > 0)) * c - ray.o[1]) * ray.inv[1];
+  const double dtx = c * std::fabs(ray.inv[0]), dty = c * std::fabs(ray.inv[1]);
+  double cell_entry = 0;
   while (cx >= 0 && cy >= 0 && cx < grid.side() && cy < grid.side()) {
-    for (int b : grid.At(cx, cy)) {
-      const Box& box = boxes_[b];
-      double t_in, t_out;
-      int axis_in, axis_out;
-      if (BoxHit(ray.o, ray.inv, box.lo, box.hi, t_in, t_out, axis_in, axis_out) && t_in > 0 &&
-          t_in < hit.t)
-        hit = {t_in, axis_in == 2 ? Hit::kRoof : Hit::kWall, b, axis_in};
-    }
     const double cell_exit = std::min(tx, ty);
+    // The ray's lowest point in this cell; above the cell's tallest building it can hit none.
+    const double lowest = ray.o[2] + ray.d[2] * (ray.d[2] > 0 ? cell_entry : cell_exit);
+    if (lowest <= grid.MaxHeight(cx, cy))
+      for (int b : grid.At(cx, cy)) {
+        const Box& box = boxes_[b];
+        double t_in, t_out;
+        int axis_in, axis_out;
+        if (BoxHit(ray.o, ray.inv, box.lo, box.hi, t_in, t_out, axis_in, axis_out) && t_in > 0 &&
+            t_in < hit.t)
+          hit = {t_in, axis_in == 2 ? Hit::kRoof : Hit::kWall, b, axis_in};
+      }
     if (hit.t <= cell_exit || cell_exit > limit) break;
+    cell_entry = cell_exit;
     if (tx < ty)
       tx += dtx, cx += sx;
     else
@@ -228,20 +239,21 @@ void Renderer::Shade(const Ray& ray, const Hit& hit, uint8_t* rgb) const {
   Rgb c{0, 0, 0};
   switch (hit.kind) {
     case Hit::kSky: {
-      const double up = std::clamp(ray.d[2] / std::hypot(ray.d[0], ray.d[1], ray.d[2]), 0.0, 1.0);
+      const double up = std::clamp(
+          ray.d[2] / std::sqrt(ray.d[0] * ray.d[0] + ray.d[1] * ray.d[1] + ray.d[2] * ray.d[2]),
+          0.0, 1.0);
       c = {static_cast<uint8_t>(150 - 80 * up), static_cast<uint8_t>(195 - 75 * up),
            static_cast<uint8_t>(240 - 30 * up)};
       break;
     }
     case Hit::kGround: {
+      // Lit from above; a checkered grass texture gives the ground some structure to track.
+      static const Rgb kGroundColours[3][2] = {
+          {Scale({96, 142, 72}, 0.944), Scale({96, 142, 72}, 0.944 * 0.92)},
+          {Scale({72, 72, 78}, 0.944), Scale({72, 72, 78}, 0.944)},
+          {Scale({165, 162, 155}, 0.944), Scale({165, 162, 155}, 0.944)}};
       const uint8_t type = GroundType(p[0], p[1]);
-      c = type == kRoad       ? Rgb{72, 72, 78}
-          : type == kSidewalk ? Rgb{165, 162, 155}
-                              : Rgb{96, 142, 72};
-      // Dashed centre lines and grass texture give the ground some structure to track.
-      if (type == kGrass && ((static_cast<int>(p[0] * 2) ^ static_cast<int>(p[1] * 2)) & 1))
-        c = Scale(c, 0.92);
-      c = Scale(c, lit(2, 1));
+      c = kGroundColours[type][(static_cast<int>(p[0] * 2) ^ static_cast<int>(p[1] * 2)) & 1];
       break;
     }
     case Hit::kWall:
@@ -391,8 +403,12 @@ Frame Renderer::Render(int agent_index, const CameraConfig& camera) const {
   const int indoor_building = me.place >= 0 ? world_.town().places[me.place].building : -1;
   Ray ray{};
   for (int k = 0; k < 3; ++k) ray.o[k] = eye[k];
+  std::vector<Dynamic> row_dynamic;  // the objects whose rectangle covers this row
   for (int v = 0; v < camera.height; ++v) {
     const double b = (v + 0.5 - cy) / focal;
+    row_dynamic.clear();
+    for (const Dynamic& object : dynamic)
+      if (v >= object.v0 && v <= object.v1) row_dynamic.push_back(object);
     for (int u = 0; u < camera.width; ++u) {
       const double a = (u + 0.5 - cx) / focal;
       // Not normalised: the camera-z component is 1, so the ray parameter is the z-depth.
@@ -404,9 +420,9 @@ Frame Renderer::Render(int agent_index, const CameraConfig& camera) const {
       ray.v = v;
       Hit hit;
       if (indoor_building >= 0)
-        TraceIndoor(ray, indoor_building, dynamic, hit);
+        TraceIndoor(ray, indoor_building, row_dynamic, hit);
       else
-        TraceOutdoor(ray, dynamic, hit);
+        TraceOutdoor(ray, row_dynamic, hit);
       if (hit.t > camera.max_distance_m) hit = Hit{};
       const size_t i = static_cast<size_t>(v) * camera.width + u;
       if (camera.rgb) Shade(ray, hit, &frame.rgb[i * 3]);
