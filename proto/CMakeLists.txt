@@ -34,3 +34,6 @@ protobuf_generate(TARGET ella_sim_proto LANGUAGE cpp IMPORT_DIRS ${CMAKE_CURRENT
 protobuf_generate(TARGET ella_sim_proto LANGUAGE grpc GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
   PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>"
   IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Generated code repeats file-level statics, so it never joins a unity build.
+set_target_properties(ella_proto ella_storage_proto ella_sim_proto PROPERTIES UNITY_BUILD OFF)

@@ -3,7 +3,9 @@
 build_tree() {
   local dir=$1
   shift
-  cmake -S "$ROOT" -B "$dir" "$@" > "$dir.configure.log" 2>&1 || {
+  # Unity builds (8 sources per compiler run) halve the build on 2 cores: the gRPC, protobuf
+  # and Abseil headers are parsed once per batch instead of once per file.
+  cmake -S "$ROOT" -B "$dir" -DCMAKE_UNITY_BUILD=ON "$@" > "$dir.configure.log" 2>&1 || {
     cat "$dir.configure.log"
     return 1
   }

@@ -95,6 +95,7 @@ set_tests_properties(crashtest_short PROPERTIES TIMEOUT 300)
 # scripted agents, and the protocol over loopback gRPC.
 add_executable(ella_sim_tests
   sim/conversations_test.cc
+  sim/perception_agreement_test.cc
   sim/renderer_test.cc
   sim/scenario_test.cc
   sim/simulation_test.cc
@@ -103,7 +104,7 @@ add_executable(ella_sim_tests
   sim/world_test.cc)
 target_compile_options(ella_sim_tests PRIVATE ${ELLA_WARNINGS})
 target_include_directories(ella_sim_tests PRIVATE sim)
-target_link_libraries(ella_sim_tests PRIVATE ella_sim nlohmann_json::nlohmann_json
+target_link_libraries(ella_sim_tests PRIVATE ella_sim ella::perception nlohmann_json::nlohmann_json
   GTest::gtest_main)
 gtest_discover_tests(ella_sim_tests DISCOVERY_TIMEOUT 60)
 

@@ -11,6 +11,7 @@ add_library(ella_tools
   ellactl/output.cc
   ellactl/retrieve_command.cc
   ellactl/spatial_commands.cc
+  ellactl/usage_error.cc
   ellactl/values.cc)
 add_library(ella::tools ALIAS ella_tools)
 target_include_directories(ella_tools PUBLIC ellactl)

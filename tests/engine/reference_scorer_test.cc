@@ -5,11 +5,12 @@
 #include <cmath>
 
 #include "ella/engine/retrieval.h"
+#include "engine_fixture.h"
 
 namespace ella::engine {
 namespace {
 
-constexpr TimeMicros kHour = 3600LL * 1000000;
+using ::ella::testing::kHour;
 
 ScoringCandidate At(uint64_t id, double x, double y, TimeMicros last_access) {
   ScoringCandidate c;

@@ -13,7 +13,7 @@ namespace {
 namespace v1 = ::ella::memory::v1;
 using ::ella::testing::ServerTest;
 
-constexpr int64_t kDay1Seconds = 1746090000;  // 2025-05-01T09:00:00Z
+using ::ella::testing::kDay1Seconds;
 
 v1::KnowledgeItem Item(const std::string& subject, const std::string& predicate,
                        const std::string& object, int64_t hours = 0) {

@@ -16,7 +16,7 @@ namespace v1 = ::ella::memory::v1;
 using ::ella::testing::MakeSceneImage;
 using ::ella::testing::ServerTest;
 
-constexpr int64_t kDay1Seconds = 1746090000;  // 2025-05-01T09:00:00Z
+using ::ella::testing::kDay1Seconds;
 const char* const kTexts[] = {
     "Bob talked about the party at the park", "bought bread and milk at the grocery store",
     "Carol is organising a picnic on Saturday", "the library was quiet, read about gardening",

@@ -17,7 +17,7 @@ namespace {
 namespace v1 = ::ella::memory::v1;
 using ::ella::testing::ServerTest;
 
-constexpr int64_t kDay1Seconds = 1746090000;
+using ::ella::testing::kDay1Seconds;
 
 class SpatialMemoryTest : public ServerTest {
  protected:

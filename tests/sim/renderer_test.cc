@@ -8,7 +8,8 @@
 namespace ella::sim {
 namespace {
 
-constexpr int kAnn = 0, kBob = 1;
+using testing::kAnn;
+using testing::kBob;
 
 CameraConfig Camera(int width, int height) {
   CameraConfig c;

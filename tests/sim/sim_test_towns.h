@@ -5,6 +5,9 @@
 
 namespace ella::sim::testing {
 
+// The characters of TinyTown, by index.
+inline constexpr int kAnn = 0, kBob = 1;
+
 // A 100 m town: one east-west street along y = 50; a store "Corner Market" (x 40..50, y 60..70,
 // door at (45, 59)) selling cake (price 10, stock 2) and tea (price 3, stock 5); a home "Elm
 // House" (x 60..70, y 30..40, door at (65, 41)); a generic wall (x 20..22, y 40..60, 6 m high).

@@ -10,15 +10,6 @@
 namespace ella::sim {
 namespace {
 
-double SegmentDistance(Vec2 p, Vec2 a, Vec2 b, Vec2* nearest) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.x * ab.x + ab.y * ab.y;
-  const double t =
-      len2 > 0 ? std::clamp(((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / len2, 0.0, 1.0) : 0;
-  *nearest = a + ab * t;
-  return Distance(p, *nearest);
-}
-
 class GeneratorPresetTest : public ::testing::TestWithParam<TownPreset> {};
 
 TEST_P(GeneratorPresetTest, TownsAreValidWalkableAndComplete) {
@@ -61,9 +52,8 @@ TEST_P(GeneratorPresetTest, TownsAreValidWalkableAndComplete) {
     double best = INFINITY;
     Vec2 street_point;
     for (const Street& s : town->streets) {
-      Vec2 p;
-      if (const double d = SegmentDistance(b.entrance, s.from, s.to, &p); d < best)
-        best = d, street_point = p;
+      const Vec2 p = NearestOnSegment(b.entrance, s.from, s.to);
+      if (const double d = Distance(b.entrance, p); d < best) best = d, street_point = p;
     }
     EXPECT_LT(best, 16) << b.name;
     for (double t = 0; t <= 1; t += 0.02)

@@ -8,7 +8,8 @@
 namespace ella::sim {
 namespace {
 
-constexpr int kAnn = 0, kBob = 1;
+using testing::kAnn;
+using testing::kBob;
 
 Action Move(double m) { return MakeAction(ActionKind::kMoveForward, m); }
 Action Named(ActionKind kind, std::string text, int hand = 0) {

@@ -10,6 +10,9 @@
 
 namespace ella::testing {
 
+/// 2025-05-01T09:00:00Z, the first simulated day's morning in the server tests.
+inline constexpr int64_t kDay1Seconds = 1746090000;
+
 /// A real ella-memory-server on an ephemeral loopback port over RocksDB in a temp dir, and a
 /// client connected to it. Restart() keeps the data directory.
 class ServerTest : public ::testing::Test {

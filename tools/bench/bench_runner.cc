@@ -22,7 +22,7 @@ namespace {
 
 namespace v1 = ::ella::memory::v1;
 using Clock = std::chrono::steady_clock;
-constexpr char kAgent[] = "bench-agent";
+constexpr char kRetrievalAgent[] = "bench-agent";
 
 double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
@@ -122,7 +122,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
   town_config.external_vectors = config.paper_dims;
   SyntheticTown town(town_config);
   v1::CreateAgentRequest create;
-  create.set_agent_id(kAgent);
+  create.set_agent_id(kRetrievalAgent);
   if (config.paper_dims) {
     create.set_text_model("text-embedding-3-small");
     create.set_text_dim(town_config.text_dim);
@@ -143,7 +143,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       const size_t batch = std::min(config.ingest_batch, n - stored);
       std::vector<v1::Event> events = town.NextEvents(batch);
       const Clock::time_point call_start = Clock::now();
-      absl::StatusOr<std::vector<uint64_t>> ids = client->AddEvents(kAgent, std::move(events));
+      absl::StatusOr<std::vector<uint64_t>> ids = client->AddEvents(kRetrievalAgent, std::move(events));
       ingest_seconds += Seconds(call_start);
       if (!ids.ok()) return ids.status();
       stored += batch;
@@ -168,7 +168,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
 
     std::vector<v1::RetrieveRequest> queries;
     for (size_t i = 0; i < config.queries; ++i)
-      queries.push_back(town.MakeQuery(kAgent, config.top_k));
+      queries.push_back(town.MakeQuery(kRetrievalAgent, config.top_k));
 
     engine::Engine& engine = (*server)->engine();
     const auto with_mode = [](v1::RetrieveRequest q, v1::RetrieveMode mode) {
@@ -179,7 +179,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       return [&, mode](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
         absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(with_mode(q, mode));
         if (!query.ok()) return query.status();
-        absl::StatusOr<engine::RetrievalResult> result = engine.episodic().Retrieve(kAgent, *query);
+        absl::StatusOr<engine::RetrievalResult> result = engine.episodic().Retrieve(kRetrievalAgent, *query);
         if (!result.ok()) return result.status();
         std::vector<uint64_t> ids;
         for (const engine::ScoredEvent& s : result->results) ids.push_back(s.event.event_id);
@@ -195,7 +195,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
     };
     // The comparison baseline: the same data as float32 matrices in RAM, scanned in full, with
     // one thread and with as many as exact mode uses.
-    absl::StatusOr<FloatScanBaseline> float_scan = FloatScanBaseline::Load(engine, kAgent);
+    absl::StatusOr<FloatScanBaseline> float_scan = FloatScanBaseline::Load(engine, kRetrievalAgent);
     if (!float_scan.ok()) return float_scan.status();
     const auto full_scan = [&](size_t threads) -> Method {
       return [&, threads](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {

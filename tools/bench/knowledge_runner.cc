@@ -21,7 +21,7 @@ namespace {
 namespace v1 = ::ella::memory::v1;
 using Clock = std::chrono::steady_clock;
 
-constexpr char kAgent[] = "knower";
+constexpr char kKnowledgeAgent[] = "knower";
 constexpr engine::TimeMicros kDay1 = 1746090000LL * 1000000;
 constexpr size_t kBatch = 1000;
 
@@ -154,9 +154,9 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
   client::MemoryClient client(cc);
   engine::Engine& engine = (*server)->engine();
   engine::AgentSpec spec;
-  spec.agent_id = kAgent;
+  spec.agent_id = kKnowledgeAgent;
   if (auto created = engine.agents().Create(spec, 0); !created.ok()) return created.status();
-  if (auto declared = engine.semantic().DeclarePredicates(kAgent, {{"lives_at", true}});
+  if (auto declared = engine.semantic().DeclarePredicates(kKnowledgeAgent, {{"lives_at", true}});
       !declared.ok()) {
     return declared.status();
   }
@@ -170,7 +170,7 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
     const uint64_t grown_from = stored;
     while (stored < size) {
       const uint64_t end = std::min<uint64_t>(size, stored + kBatch);
-      auto added = engine.semantic().AddKnowledge(kAgent, knowledge.Items(stored, end, size), true);
+      auto added = engine.semantic().AddKnowledge(kKnowledgeAgent, knowledge.Items(stored, end, size), true);
       if (!added.ok()) return added.status();
       stored = end;
       Progress(
@@ -202,8 +202,8 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
     // Exact mode must rank as the brute-force reference does (checked outside the timing).
     size_t same = 0, compared = 0;
     for (size_t i = 0; i < std::min<size_t>(30, texts.size()); ++i, ++compared) {
-      auto fast = engine.semantic().Query(kAgent, query_of(i));
-      auto ref = engine.semantic().QueryReference(kAgent, query_of(i));
+      auto fast = engine.semantic().Query(kKnowledgeAgent, query_of(i));
+      auto ref = engine.semantic().QueryReference(kKnowledgeAgent, query_of(i));
       if (!fast.ok()) return fast.status();
       if (!ref.ok()) return ref.status();
       bool equal = ref->results.size() == fast->results.size();
@@ -215,24 +215,24 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
     }
     std::vector<std::pair<std::string, std::function<absl::Status(size_t)>>> methods = {
         {"query exact in-process",
-         [&](size_t i) { return engine.semantic().Query(kAgent, query_of(i)).status(); }},
+         [&](size_t i) { return engine.semantic().Query(kKnowledgeAgent, query_of(i)).status(); }},
         {"query reference in-process",
-         [&](size_t i) { return engine.semantic().QueryReference(kAgent, query_of(i)).status(); }},
+         [&](size_t i) { return engine.semantic().QueryReference(kKnowledgeAgent, query_of(i)).status(); }},
         {"query exact gRPC",
          [&](size_t i) {
            v1::QueryKnowledgeRequest r;
-           r.set_agent_id(kAgent);
+           r.set_agent_id(kKnowledgeAgent);
            r.set_text(texts[i % texts.size()]);
            r.set_top_k(config.top_k);
            r.mutable_filter()->mutable_valid_at()->set_seconds(now / 1000000);
            return client.QueryKnowledge(r).status();
          }},
         {"multihop in-process",
-         [&](size_t i) { return engine.semantic().MultiHop(kAgent, multihop_of(i)).status(); }},
+         [&](size_t i) { return engine.semantic().MultiHop(kKnowledgeAgent, multihop_of(i)).status(); }},
         {"multihop gRPC",
          [&](size_t i) {
            v1::MultiHopRequest r;
-           r.set_agent_id(kAgent);
+           r.set_agent_id(kKnowledgeAgent);
            r.set_text(questions[i % questions.size()]);
            r.set_top_k(config.top_k);
            r.mutable_filter()->mutable_valid_at()->set_seconds(now / 1000000);

@@ -18,7 +18,7 @@ namespace ella::tools::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr char kAgent[] = "walker";
+constexpr char kSpatialAgent[] = "walker";
 constexpr double kEyeHeightM = 1.5;
 constexpr double kLookAheadM = 8.0;  ///< the camera looks at the street this far ahead
 constexpr double kRenderRangeM = 60.0;
@@ -72,7 +72,7 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
   if (!opened.ok()) return opened.status();
   std::unique_ptr<engine::Engine> engine = *std::move(opened);
   engine::AgentSpec spec;
-  spec.agent_id = kAgent;
+  spec.agent_id = kSpatialAgent;
   if (auto created = engine->agents().Create(spec, 0); !created.ok()) return created.status();
 
   StreetTown town({});
@@ -117,7 +117,7 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
     blocks += static_cast<double>(delta->blocks.size());
     t0 = Clock::now();
     absl::StatusOr<engine::IntegrateStats> stored =
-        engine->spatial().IntegrateVoxels(kAgent, "", *delta);
+        engine->spatial().IntegrateVoxels(kSpatialAgent, "", *delta);
     store_ms.push_back(Ms(Clock::now() - t0));
     if (!stored.ok()) return stored.status();
     result.walked_m += step;
@@ -135,7 +135,7 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
   result.voxels_per_frame = frames ? voxels / static_cast<double>(frames) : 0;
   result.blocks_per_frame = frames ? blocks / static_cast<double>(frames) : 0;
 
-  absl::StatusOr<std::vector<engine::PlaceInfo>> places = engine->spatial().Places(kAgent);
+  absl::StatusOr<std::vector<engine::PlaceInfo>> places = engine->spatial().Places(kSpatialAgent);
   if (!places.ok()) return places.status();
   if (!places->empty()) {
     result.voxels = (*places)[0].voxels;
@@ -143,7 +143,7 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
     result.free_cells = (*places)[0].occupancy.free_cells;
     result.obstacle_cells = (*places)[0].occupancy.obstacle_cells;
   }
-  absl::StatusOr<uint64_t> bytes = engine->spatial().StoredBytes(kAgent);
+  absl::StatusOr<uint64_t> bytes = engine->spatial().StoredBytes(kSpatialAgent);
   if (!bytes.ok()) return bytes.status();
   result.logical_bytes = *bytes;
 
@@ -159,7 +159,7 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
   for (const double weight : {1.0, kWeightedAStar}) {
     query.heuristic_weight = weight;
     const Clock::time_point t0 = Clock::now();
-    path = engine->spatial().PlanPath(kAgent, query);
+    path = engine->spatial().PlanPath(kSpatialAgent, query);
     const double ms = Ms(Clock::now() - t0);
     if (!path.ok()) return path.status();
     PlanFigures& figures = weight == 1.0 ? result.exact_plan : result.weighted_plan;
@@ -171,7 +171,7 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
   if (!config.out_dir.empty()) {
     fs::create_directories(config.out_dir);
     absl::StatusOr<engine::OccupancyWindow> window =
-        engine->spatial().Occupancy(kAgent, "", std::nullopt, 2048);
+        engine->spatial().Occupancy(kSpatialAgent, "", std::nullopt, 2048);
     if (!window.ok()) return window.status();
     std::vector<engine::Building> buildings;
     absl::StatusOr<std::string> png =

@@ -65,7 +65,7 @@ absl::Status Add(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Get(const Args& args, CommandContext& ctx) {
+absl::Status GetEvent(const Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID EVENT_ID");
   absl::StatusOr<uint64_t> id = ParseUint(args.positional()[1], "EVENT_ID");
   if (!id.ok()) return UsageError(id.status().message());
@@ -94,7 +94,7 @@ absl::Status Get(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status List(const Args& args, CommandContext& ctx) {
+absl::Status ListEvents(const Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected AGENT_ID");
   v1::ListEventsRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -125,7 +125,7 @@ absl::Status List(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Delete(const Args& args, CommandContext& ctx) {
+absl::Status DeleteEvents(const Args& args, CommandContext& ctx) {
   if (args.positional().size() < 2) return UsageError("expected AGENT_ID EVENT_ID...");
   std::vector<uint64_t> ids;
   for (size_t i = 1; i < args.positional().size(); ++i) {
@@ -179,13 +179,13 @@ std::vector<Command> EventCommands() {
          "batch-size"},
         {}},
        Add},
-      {"events get", "AGENT_ID EVENT_ID", "show one event", {}, Get},
+      {"events get", "AGENT_ID EVENT_ID", "show one event", {}, GetEvent},
       {"events list",
        "AGENT_ID [--after T] [--before T] [--limit N]",
        "list events in creation order (created_after <= created_at < created_before)",
        {{"after", "before", "limit"}, {}},
-       List},
-      {"events delete", "AGENT_ID EVENT_ID...", "delete events", {}, Delete},
+       ListEvents},
+      {"events delete", "AGENT_ID EVENT_ID...", "delete events", {}, DeleteEvents},
   };
 }
 

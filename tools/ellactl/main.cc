@@ -12,7 +12,6 @@ namespace {
 
 constexpr char kDefaultServer[] = "127.0.0.1:50051";
 constexpr double kDefaultTimeoutSeconds = 30.0;
-constexpr char kUsagePayload[] = "type.ella.dev/ellactl.usage";
 
 const OptionSpec kGlobalOptions{
     {"server", "timeout", "token", "tls-ca", "tls-client-cert", "tls-client-key"},
@@ -142,17 +141,6 @@ int Main(int argc, char** argv) {
 }
 
 }  // namespace
-
-absl::Status UsageError(absl::string_view message) {
-  absl::Status status = absl::InvalidArgumentError(message);
-  status.SetPayload(kUsagePayload, absl::Cord("1"));
-  return status;
-}
-
-bool IsUsageError(const absl::Status& status) {
-  return status.GetPayload(kUsagePayload).has_value();
-}
-
 }  // namespace ella::tools
 
 int main(int argc, char** argv) { return ella::tools::Main(argc, argv); }

@@ -33,6 +33,18 @@ struct Rect {
   }
 };
 
+// The point of segment [a, b] nearest to p.
+inline Vec2 NearestOnSegment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 ab = b - a;
+  const double len2 = ab.x * ab.x + ab.y * ab.y;
+  if (len2 <= 0) return a;
+  const double t = ((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / len2;
+  return a + ab * (t < 0 ? 0 : t > 1 ? 1 : t);
+}
+inline double SegmentDistance(Vec2 p, Vec2 a, Vec2 b) {
+  return Distance(p, NearestOnSegment(p, a, b));
+}
+
 inline constexpr double kPi = 3.14159265358979323846;
 inline double Radians(double degrees) { return degrees * kPi / 180.0; }
 

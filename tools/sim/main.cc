@@ -282,9 +282,8 @@ absl::Status Bench(Args& args) {
   std::printf("town %s: %zu agents, %zu buildings; %u hardware threads\n", town->name.c_str(),
               town->characters.size(), town->buildings.size(), std::thread::hardware_concurrency());
   RunConfig base;
-  base.steps = static_cast<int64_t>(*steps);
   base.render = false;
-  base.steps = static_cast<int64_t>(*steps) * 20;
+  base.steps = static_cast<int64_t>(*steps) * 20;  // stepping alone is fast: more steps
   absl::StatusOr<RunResult> world_only = RunInProcess(*town, base);
   if (!world_only.ok()) return world_only.status();
   std::printf("%-34s %10.1f steps/s\n", "world only (no rendering)", world_only->steps_per_second);

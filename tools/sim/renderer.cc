@@ -122,14 +122,9 @@ Renderer::Renderer(const World& world) : world_(world) {
     const int x1 = std::min(ground_side_ - 1, static_cast<int>(std::max(s.from.x, s.to.x) + reach));
     const int y0 = std::max(0, static_cast<int>(std::min(s.from.y, s.to.y) - reach));
     const int y1 = std::min(ground_side_ - 1, static_cast<int>(std::max(s.from.y, s.to.y) + reach));
-    const Vec2 ab = s.to - s.from;
-    const double len2 = std::max(1e-9, ab.x * ab.x + ab.y * ab.y);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
-        const Vec2 p{x + 0.5, y + 0.5};
-        const double t =
-            std::clamp(((p.x - s.from.x) * ab.x + (p.y - s.from.y) * ab.y) / len2, 0.0, 1.0);
-        const double d = Distance(p, s.from + ab * t);
+        const double d = SegmentDistance({x + 0.5, y + 0.5}, s.from, s.to);
         uint8_t& cell = ground_[static_cast<size_t>(y) * ground_side_ + x];
         if (d <= s.width_m / 2)
           cell = kRoad;

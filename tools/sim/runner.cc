@@ -93,7 +93,8 @@ absl::StatusOr<RunResult> RunInProcess(const Town& town, const RunConfig& config
 absl::StatusOr<RunResult> RunOverGrpc(const Town& town, const RunConfig& config) {
   Simulation::Config sim_config;
   sim_config.camera = config.camera;
-  sim_config.lockstep.step_deadline = absl::ZeroDuration();  // every client acts every step
+  // Every client acts every step; the deadline only keeps a failed client from stalling the rest.
+  sim_config.lockstep.step_deadline = absl::Seconds(30);
   Simulation simulation(town, sim_config);
   absl::StatusOr<std::unique_ptr<SimServer>> server = SimServer::Start(&simulation, "127.0.0.1:0");
   if (!server.ok()) return server.status();

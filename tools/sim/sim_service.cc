@@ -26,12 +26,11 @@ v1::ActionStatus StatusToProto(ActionStatus s) {
   }
 }
 
-void PoseToProto(const Agent& a, const WorldConfig& config, v1::Pose* out) {
+void PoseToProto(const Agent& a, v1::Pose* out) {
   out->mutable_position()->set_x(a.position.x);
   out->mutable_position()->set_y(a.position.y);
   out->mutable_position()->set_z(0);
   out->set_yaw_deg(a.yaw_deg);
-  (void)config;
 }
 
 void HandsToProto(const Agent& a, google::protobuf::RepeatedPtrField<v1::HeldObject>* out) {
@@ -141,7 +140,7 @@ void ObservationToProto(const Observation& obs, const Town& town, double fov_deg
   }
   out->set_fov_deg(fov_deg);
   for (double e : f.extrinsics) out->add_extrinsics(e);
-  PoseToProto(obs.state, WorldConfig{}, out->mutable_pose());
+  PoseToProto(obs.state, out->mutable_pose());
   out->set_current_place(obs.place);
   out->set_current_building(obs.building);
   for (const std::string& p : obs.accessible_places) out->add_accessible_places(p);
@@ -212,7 +211,7 @@ grpc::Status SimulatorService::Observe(grpc::ServerContext*, const v1::ObserveRe
       const Agent& a = w.agents()[i];
       v1::AgentState* state = out->add_agents();
       state->set_name(w.town().characters[i].name);
-      PoseToProto(a, w.config(), state->mutable_pose());
+      PoseToProto(a, state->mutable_pose());
       state->set_current_place(a.place >= 0 ? w.town().places[a.place].name : "");
       const int building = w.CurrentBuilding(static_cast<int>(i));
       state->set_current_building(building >= 0 ? w.town().buildings[building].name : "");

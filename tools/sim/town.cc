@@ -1,11 +1,14 @@
 #include "town.h"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "building_grid.h"
 #include "nlohmann/json.hpp"
 
 namespace ella::sim {
@@ -46,6 +49,12 @@ class Reader {
     const double d = v.get<double>();
     if (!std::isfinite(d)) throw Fail(Path(key) + ": not finite");
     return d;
+  }
+  int Integer(const char* key, std::optional<int> fallback = std::nullopt) const {
+    if (!Has(key) && fallback) return *fallback;
+    const double d = Number(key);
+    if (d != std::floor(d) || d < -1e9 || d > 1e9) throw Fail(Path(key) + ": expected an integer");
+    return static_cast<int>(d);
   }
   Vec2 Point(const char* key) const {
     const json& v = Field(key);
@@ -130,8 +139,28 @@ int Town::FindGroup(const std::string& group_name) const {
 absl::Status ValidateTown(const Town& town) {
   auto bad = [](auto... parts) { return absl::InvalidArgumentError(absl::StrCat(parts...)); };
   if (!(town.size_m >= 20 && town.size_m <= 10000)) return bad("size_m: expected 20..10000");
+  if (town.buildings.size() > kMaxBuildings || town.places.size() > kMaxPlaces ||
+      town.characters.size() > kMaxCharacters || town.streets.size() > kMaxBuildings)
+    return bad("at most ", kMaxBuildings, " buildings and streets, ", kMaxPlaces, " places and ",
+               kMaxCharacters, " characters");
   const Rect area{{0, 0}, {town.size_m, town.size_m}};
   std::set<std::string> names;
+  // Overlaps by a sweep along x: each building meets only those starting before it ends.
+  std::vector<size_t> by_x(town.buildings.size());
+  for (size_t i = 0; i < by_x.size(); ++i) by_x[i] = i;
+  std::sort(by_x.begin(), by_x.end(), [&](size_t a, size_t b) {
+    return town.buildings[a].footprint.min.x < town.buildings[b].footprint.min.x;
+  });
+  for (size_t k = 0; k < by_x.size(); ++k) {
+    const Rect& r = town.buildings[by_x[k]].footprint;
+    for (size_t m = k + 1; m < by_x.size() && town.buildings[by_x[m]].footprint.min.x < r.max.x;
+         ++m) {
+      const Rect& o = town.buildings[by_x[m]].footprint;
+      if (r.min.y < o.max.y && o.min.y < r.max.y)
+        return bad("buildings[", std::max(by_x[k], by_x[m]), "].footprint: overlaps buildings[",
+                   std::min(by_x[k], by_x[m]), "]");
+    }
+  }
   for (size_t i = 0; i < town.buildings.size(); ++i) {
     const Building& b = town.buildings[i];
     const std::string at = absl::StrCat("buildings[", i, "]");
@@ -144,13 +173,15 @@ absl::Status ValidateTown(const Town& town) {
     if (!area.Contains(b.entrance)) return bad(at, ".entrance: outside the town");
     if (b.place < -1 || b.place >= static_cast<int>(town.places.size()))
       return bad(at, ".place: no such place index");
-    for (size_t j = 0; j < town.buildings.size(); ++j) {
-      const Rect& o = town.buildings[j].footprint;
-      if (j != i && b.footprint.min.x < o.max.x && o.min.x < b.footprint.max.x &&
-          b.footprint.min.y < o.max.y && o.min.y < b.footprint.max.y)
-        return bad(at, ".footprint: overlaps buildings[", j, "]");
-      if (o.Contains(b.entrance)) return bad(at, ".entrance: inside buildings[", j, "]");
-    }
+  }
+  // Entrances outside every footprint, looked up in the building grid.
+  const BuildingGrid grid(town, 8.0);
+  for (size_t i = 0; i < town.buildings.size(); ++i) {
+    std::optional<int> inside;
+    grid.ForEachNear(town.buildings[i].entrance, 0, [&](int j) {
+      if (town.buildings[j].footprint.Contains(town.buildings[i].entrance)) inside = j;
+    });
+    if (inside) return bad("buildings[", i, "].entrance: inside buildings[", *inside, "]");
   }
   for (size_t i = 0; i < town.places.size(); ++i) {
     const Place& p = town.places[i];
@@ -257,10 +288,10 @@ absl::StatusOr<Town> TownFromJson(const std::string& text) {
       building.name = b.String("name");
       building.footprint = {b.Point("min"), b.Point("max")};
       building.height_m = b.Number("height_m");
-      building.facade = static_cast<int>(b.Number("facade", 0.0));
+      building.facade = b.Integer("facade", 0);
       building.colour = b.Colour("colour", building.colour);
       building.entrance = b.Point("entrance");
-      building.place = static_cast<int>(b.Number("place", -1.0));
+      building.place = b.Integer("place", -1);
       town.buildings.push_back(building);
     });
     r.Each("places", [&](const Reader& p) {
@@ -269,11 +300,11 @@ absl::StatusOr<Town> TownFromJson(const std::string& text) {
       const auto type = ParsePlaceType(p.String("type"));
       if (!type) throw Reader::Error{p.Path("type") + ": not one of the six place types"};
       place.type = *type;
-      place.building = static_cast<int>(p.Number("building"));
+      place.building = p.Integer("building");
       place.description = p.String("description");
       p.Each("items", [&](const Reader& item) {
-        place.items.push_back({item.String("name"), item.Number("price"),
-                               static_cast<int>(item.Number("stock", 1.0))});
+        place.items.push_back(
+            {item.String("name"), item.Number("price"), item.Integer("stock", 1)});
       });
       town.places.push_back(place);
     });
@@ -284,7 +315,7 @@ absl::StatusOr<Town> TownFromJson(const std::string& text) {
     r.Each("characters", [&](const Reader& c) {
       Character ch;
       ch.name = c.String("name");
-      ch.age = static_cast<int>(c.Number("age", 30.0));
+      ch.age = c.Integer("age", 30);
       ch.occupation = c.String("occupation");
       ch.values = c.String("values");
       ch.hobbies = c.String("hobbies");

@@ -96,8 +96,13 @@ struct Town {
   int FindGroup(const std::string& name) const;      ///< -1 if none
 };
 
+inline constexpr size_t kMaxBuildings = 20000;  ///< per town file (also streets)
+inline constexpr size_t kMaxPlaces = 5000;
+inline constexpr size_t kMaxCharacters = 1000;
+
 // Checks references and geometry: names unique, indices in range, footprints inside the town and
-// disjoint, entrances outside every footprint, each character's residence an accommodation.
+// disjoint, entrances outside every footprint, each character's residence an accommodation,
+// and the sizes above.
 absl::Status ValidateTown(const Town& town);
 
 std::string TownToJson(const Town& town);

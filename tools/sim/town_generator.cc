@@ -38,14 +38,6 @@ Layout LayoutOf(TownPreset preset) {
   }
 }
 
-double SegmentDistance(Vec2 p, Vec2 a, Vec2 b) {
-  const Vec2 ab = b - a;
-  const double len2 = ab.x * ab.x + ab.y * ab.y;
-  const double t =
-      len2 > 0 ? std::clamp(((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / len2, 0.0, 1.0) : 0.0;
-  return Distance(p, a + ab * t);
-}
-
 Rgb Hsv(double hue, double sat, double val) {
   const double c = val * sat, h = std::fmod(hue, 1.0) * 6,
                x = c * (1 - std::fabs(std::fmod(h, 2) - 1));
