@@ -120,6 +120,22 @@ TEST_F(SimServiceTest, TheDeadlineAdvancesTheWorldWithoutLateAgents) {
   ASSERT_TRUE(stub->Leave(&leave_context, leave, &left).ok());
 }
 
+TEST_F(SimServiceTest, ShutdownReleasesClientsWaitingForOthers) {
+  StartWith(testing::TinyTown(), absl::ZeroDuration());  // wait for everyone, forever
+  auto stub = Stub();
+  v1::JoinResponse joined;
+  ASSERT_TRUE(Join(*stub, "Ann", &joined).ok());
+  ASSERT_TRUE(Join(*stub, "Bob", &joined).ok());
+  std::thread ann([&] {
+    v1::StepResponse response;
+    Step(*stub, "Ann", Forward(1), &response);  // Bob never acts
+  });
+  while (simulation_->PendingActions() == 0) std::this_thread::yield();  // Ann is waiting
+  server_->Shutdown();
+  ann.join();  // returns (with or without a step) instead of holding the shutdown
+  server_.reset();
+}
+
 TEST_F(SimServiceTest, SpeechArrivesAsEventsWithTheSpeakersName) {
   StartWith(testing::TinyTown(), absl::ZeroDuration());
   auto ann = Stub(), bob = Stub();

@@ -96,6 +96,18 @@ void Lockstep::AdvanceLocked() {
   cv_.notify_all();
 }
 
+int Lockstep::pending_actions() const {
+  std::lock_guard lock(mu_);
+  return submitted_;
+}
+
+void Lockstep::Halt() {
+  std::lock_guard lock(mu_);
+  stopped_ = true;
+  ++generation_;
+  cv_.notify_all();
+}
+
 void Lockstep::Restart() {
   pending_.assign(pending_.size(), std::nullopt);
   for (auto& h : heard_) h.clear();

@@ -52,6 +52,9 @@ class Lockstep {
     return fn(*world_);
   }
   bool stopped() const;
+  int pending_actions() const;  ///< actions submitted for the current step
+  // Stops the world for good and releases every waiting client (shutting down).
+  void Halt();
 
  private:
   void AdvanceLocked();  ///< mu_ held

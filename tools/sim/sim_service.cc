@@ -285,6 +285,8 @@ absl::StatusOr<std::unique_ptr<SimServer>> SimServer::Start(Simulation* simulati
 }
 
 void SimServer::Shutdown() {
+  // Steps blocked in the lockstep would otherwise hold the shutdown forever.
+  service_.simulation()->Halt();
   if (server_) server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
 }
 

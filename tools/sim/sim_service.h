@@ -22,6 +22,7 @@ void CharacterToProto(const Character& c, v1::Character* out);
 class SimulatorService final : public v1::Simulator::Service {
  public:
   explicit SimulatorService(Simulation* simulation) : simulation_(simulation) {}
+  Simulation* simulation() const { return simulation_; }
 
   grpc::Status Join(grpc::ServerContext*, const v1::JoinRequest*, v1::JoinResponse*) override;
   grpc::Status Step(grpc::ServerContext*, const v1::StepRequest*, v1::StepResponse*) override;

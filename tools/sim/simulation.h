@@ -45,6 +45,9 @@ class Simulation {
   absl::StatusOr<Observation> Step(const std::string& agent, const Action& action);
   absl::Status Leave(const std::string& agent);
   int64_t Reset();
+  // Releases clients waiting in Step and refuses further steps: before a server shuts down.
+  void Halt() { lockstep_->Halt(); }
+  int PendingActions() const { return lockstep_->pending_actions(); }
 
   absl::StatusOr<Character> GetCharacter(const std::string& agent) const;
   absl::StatusOr<Character> SetCommunityGoal(const std::string& agent, const std::string& goal);
