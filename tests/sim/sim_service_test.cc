@@ -212,8 +212,13 @@ TEST_F(SimServiceTest, GoalsTownAndResetForEvaluations) {
   ASSERT_TRUE(stub->GetTown(&town_context, v1::GetTownRequest(), &town).ok());
   EXPECT_EQ(town.town_json(), TownToJson(testing::TinyTown()));
 
+  v1::JoinRequest plain;  // no camera: the defaults, every image
+  plain.set_agent_name("Ann");
   v1::JoinResponse joined;
-  ASSERT_TRUE(Join(*stub, "Ann", &joined).ok());
+  grpc::ClientContext join_context;
+  ASSERT_TRUE(stub->Join(&join_context, plain, &joined).ok());
+  EXPECT_EQ(joined.observation().rgb().size(), 128u * 128 * 3);
+  EXPECT_EQ(joined.observation().segmentation().size(), 128u * 128 * 4);
   v1::StepResponse response;
   ASSERT_TRUE(Step(*stub, "Ann", Forward(1), &response).ok());
   v1::ResetResponse reset;

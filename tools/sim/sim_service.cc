@@ -163,8 +163,10 @@ void ObservationToProto(const Observation& obs, const Town& town, double fov_deg
 
 grpc::Status SimulatorService::Join(grpc::ServerContext*, const v1::JoinRequest* request,
                                     v1::JoinResponse* response) {
+  // No camera message: the server's defaults, every image on.
   absl::StatusOr<CameraConfig> camera =
-      CameraFromProto(request->camera(), simulation_->config().camera);
+      request->has_camera() ? CameraFromProto(request->camera(), simulation_->config().camera)
+                            : absl::StatusOr<CameraConfig>(simulation_->config().camera);
   if (!camera.ok()) return ToGrpc(camera.status());
   absl::StatusOr<Observation> obs = simulation_->Join(request->agent_name(), *camera);
   if (!obs.ok()) return ToGrpc(obs.status());
