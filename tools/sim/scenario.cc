@@ -229,8 +229,12 @@ double ScenarioMonitor::CompletionRate(const World& world) const {
 }
 
 size_t ScenarioMonitor::ConversationCount(const World& world) const {
-  const auto conversations =
-      FindConversations(world.utterances(), world.config().step_s, scenario_.conversation);
+  return Counted(
+      world, FindConversations(world.utterances(), world.config().step_s, scenario_.conversation));
+}
+
+size_t ScenarioMonitor::Counted(const World& world,
+                                const std::vector<Conversation>& conversations) const {
   if (scenario_.kind == ScenarioKind::kLeadershipQuest) return conversations.size();
   std::set<int> organisers;
   for (const Party& p : scenario_.parties)
@@ -263,7 +267,7 @@ std::string ScenarioMonitor::ReportJson(const World& world) const {
                       {"participants", names}});
   }
   report["conversations"] = {
-      {"count", ConversationCount(world)},
+      {"count", Counted(world, conversations)},
       {"all", conversations.size()},
       {"utterances_heard", world.utterances().size()},
       {"definition",

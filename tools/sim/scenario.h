@@ -81,6 +81,8 @@ class ScenarioMonitor {
 
  private:
   int Delivered(const World& world, const GroupTask& task, const ItemTarget& target) const;
+  // The conversations this evaluation counts, of those found.
+  size_t Counted(const World& world, const std::vector<Conversation>& conversations) const;
 
   Scenario scenario_;
   std::vector<std::set<int>> present_;  ///< per party, agents seen inside during it
