@@ -10,6 +10,7 @@ add_library(ella_memory_engine
   src/event_index.cc
   src/event_reader.cc
   src/exact_search.cc
+  src/item_text.cc
   src/key_codec.cc
   src/knowledge_search.cc
   src/name_key.cc

@@ -5,8 +5,10 @@ build_tree() {
   shift
   # Unity builds (8 sources per compiler run) halve the build on 2 cores: the gRPC, protobuf
   # and Abseil headers are parsed once per batch instead of once per file.
-  cmake -S "$ROOT" -B "$dir" -DCMAKE_UNITY_BUILD=ON "$@" > "$dir.configure.log" 2>&1 || {
-    cat "$dir.configure.log"
+  # The configure log stays inside the (ignored) build tree: the work tree stays clean.
+  mkdir -p "$dir"
+  cmake -S "$ROOT" -B "$dir" -DCMAKE_UNITY_BUILD=ON "$@" > "$dir/configure.log" 2>&1 || {
+    cat "$dir/configure.log"
     return 1
   }
   cmake --build "$dir" -j "${ELLA_JOBS:-2}"

@@ -36,7 +36,7 @@ t=$(date +%s)
 mkdir -p "$ROOT/build-fuzz"
 cmake -S "$ROOT" -B "$ROOT/build-fuzz" -DCMAKE_CXX_COMPILER=clang++-14 -DELLA_FUZZ=ON -DCMAKE_UNITY_BUILD=ON \
   -DELLA_BUILD_TESTS=OFF -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1" \
-  > "$ROOT/build-fuzz.configure.log" 2>&1 || { cat "$ROOT/build-fuzz.configure.log"; exit 1; }
+  > "$ROOT/build-fuzz/configure.log" 2>&1 || { cat "$ROOT/build-fuzz/configure.log"; exit 1; }
 cmake --build "$ROOT/build-fuzz" -j "$JOBS" --target request_fuzzer image_fuzzer
 echo "== fuzz build: $(( $(date +%s) - t )) s"
 t=$(date +%s)

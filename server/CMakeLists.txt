@@ -2,6 +2,7 @@ add_library(ella_server
   src/admin_service.cc
   src/agent_registry_service.cc
   src/authorizer.cc
+  src/calls_in_flight.cc
   src/episodic_memory_service.cc
   src/memory_server.cc
   src/proto_convert.cc
@@ -24,5 +25,7 @@ target_link_libraries(ella_server_internal INTERFACE ella_server ella::proto)
 
 add_executable(ella-memory-server src/main.cc)
 target_compile_options(ella-memory-server PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella-memory-server PRIVATE ella::server spdlog::spdlog absl::flags
-  absl::flags_parse absl::flags_usage absl::flags_config Threads::Threads)
+target_compile_definitions(ella-memory-server PRIVATE ELLA_VERSION="${PROJECT_VERSION}"
+  ELLA_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+target_link_libraries(ella-memory-server PRIVATE ella::server spdlog::spdlog absl::flags absl::flags_program_name
+  absl::flags_parse absl::flags_usage absl::flags_usage_internal absl::flags_config Threads::Threads)

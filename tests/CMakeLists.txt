@@ -52,6 +52,7 @@ target_link_libraries(ella_server_tests PRIVATE ella_server_internal ella::clien
 gtest_discover_tests(ella_server_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(ella_tools_tests tools/values_test.cc tools/event_input_test.cc
+  tools/knowledge_input_test.cc tools/nearest_word_test.cc
   tools/graph_dot_test.cc
   tools/synthetic_town_test.cc)
 target_compile_options(ella_tools_tests PRIVATE ${ELLA_WARNINGS})

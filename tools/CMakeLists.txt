@@ -1,4 +1,10 @@
-# Command-line tools built on client/: ellactl now; ella-bench and the simulator later.
+# What every command line shares: help words, "did you mean" suggestions.
+add_library(ella_cli cli/nearest_word.cc)
+target_include_directories(ella_cli PUBLIC cli)
+target_compile_options(ella_cli PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_cli PUBLIC absl::strings)
+
+# Command-line tools built on client/: ellactl, ella-bench, ella-crashtest and the simulator.
 add_library(ella_tools
   ellactl/admin_commands.cc
   ellactl/agent_commands.cc
@@ -8,6 +14,7 @@ add_library(ella_tools
   ellactl/graph_command.cc
   ellactl/graph_dot.cc
   ellactl/knowledge_commands.cc
+  ellactl/knowledge_input.cc
   ellactl/output.cc
   ellactl/retrieve_command.cc
   ellactl/spatial_commands.cc
@@ -16,7 +23,7 @@ add_library(ella_tools
 add_library(ella::tools ALIAS ella_tools)
 target_include_directories(ella_tools PUBLIC ellactl)
 target_compile_options(ella_tools PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella_tools PUBLIC ella::client ella::proto absl::status absl::statusor
+target_link_libraries(ella_tools PUBLIC ella_cli ella::client ella::proto absl::status absl::statusor
   absl::strings absl::str_format absl::time absl::cord
   PRIVATE nlohmann_json::nlohmann_json)
 
@@ -41,6 +48,6 @@ target_link_libraries(ella-bench PRIVATE ella_bench spdlog::spdlog)
 add_executable(ella-crashtest crashtest/main.cc crashtest/crash_model.cc
   crashtest/server_process.cc)
 target_compile_options(ella-crashtest PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella-crashtest PRIVATE ella::client ella::proto absl::flags
-  absl::flags_parse absl::flags_usage absl::strings Threads::Threads)
+target_link_libraries(ella-crashtest PRIVATE ella_cli absl::flags_program_name ella::client ella::proto absl::flags
+  absl::flags_parse absl::flags_usage absl::flags_usage_internal absl::strings Threads::Threads)
 add_subdirectory(sim)

@@ -447,7 +447,14 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
     const std::string key = keys::EventKey(agent.internal_id, id);
     absl::StatusOr<std::optional<std::string>> existing = storage_->Get(Family::kEvents, key);
     if (!existing.ok()) return existing.status();
-    if (!existing->has_value()) continue;
+    // All or nothing, like AddEvents: a caller that names a missing event learns it and the
+    // batch is not half applied.
+    if (!existing->has_value()) {
+      const size_t position = static_cast<size_t>(
+          std::find(event_ids.begin(), event_ids.end(), id) - event_ids.begin());
+      return absl::NotFoundError(absl::StrCat("event_ids[", position, "]: agent ", agent_id,
+                                              " has no event ", id, "; nothing was deleted"));
+    }
     ++deleted;
     ella::memory::storage::EventRecord removed;
     if (removed.ParseFromString(**existing)) {
@@ -460,7 +467,7 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
       batch.Delete(storage_->handle(Family::kVectors), keys::VectorKey(agent.internal_id, id, m));
     }
   }
-  if (deleted == 0) return uint64_t{0};
+  if (deleted == 0) return uint64_t{0};  // an empty request
   ella::memory::storage::AgentRecord record = agent.record;
   record.set_event_count(record.event_count() - deleted);
   batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());

@@ -30,6 +30,21 @@ struct CellBox {
   CellBox Grown(int32_t by) const { return {{min.x - by, min.y - by}, {max.x + by, max.y + by}}; }
 };
 
+/// Where a path may end: any point within `tolerance_m` of the goal rectangle (Euclidean
+/// distance to the rectangle, 0 inside it). `cells` bounds those points, for the heuristic and
+/// the search window.
+struct GoalRegion {
+  Rect2 rect;
+  double tolerance_m = 0;
+  CellBox cells;
+
+  bool Contains(double x, double y) const {
+    const double dx = std::max({rect.min_x - x, 0.0, x - rect.max_x});
+    const double dy = std::max({rect.min_y - y, 0.0, y - rect.max_y});
+    return std::hypot(dx, dy) <= tolerance_m;
+  }
+};
+
 /// The window's states, obstacle distances and the A* search over them.
 class WindowSearch {
  public:
@@ -72,16 +87,18 @@ class WindowSearch {
 
   /// The remainder of `previous` from its point nearest the start, if that is within the
   /// tolerance, ends at the goal and enters no obstacle; its cost is filled in.
-  bool ReusePrevious(const PathQuery& query, const CellBox& goal, PathResult& out) const;
+  bool ReusePrevious(const PathQuery& query, const GoalRegion& goal, PathResult& out) const;
 
-  /// A* from start to any non-obstacle cell of goal, the heuristic scaled by `weight`.
-  PathResult Search(CellIndex start, const CellBox& goal, double weight) const;
+  /// A* from start to any non-obstacle cell whose centre lies in the goal region, the heuristic
+  /// scaled by `weight`.
+  PathResult Search(CellIndex start, const GoalRegion& goal, double weight) const;
 
  private:
   void ComputeObstacleDistance();
-  double Heuristic(CellIndex c, const CellBox& goal) const {
-    const double dx = std::max({goal.min.x - c.x, 0, c.x - goal.max.x});
-    const double dy = std::max({goal.min.y - c.y, 0, c.y - goal.max.y});
+  /// Octile distance to the goal's bounding cells: never more than the distance to a goal cell.
+  double Heuristic(CellIndex c, const GoalRegion& goal) const {
+    const double dx = std::max({goal.cells.min.x - c.x, 0, c.x - goal.cells.max.x});
+    const double dy = std::max({goal.cells.min.y - c.y, 0, c.y - goal.cells.max.y});
     return (std::max(dx, dy) + (kSqrt2 - 1.0) * std::min(dx, dy)) * MinWeight();
   }
 
@@ -131,11 +148,7 @@ double SegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b, double& t) {
   return std::hypot(a.x + t * vx - p.x, a.y + t * vy - p.y);
 }
 
-bool InGoal(const CellBox& goal, CellIndex c) {
-  return c.x >= goal.min.x && c.x <= goal.max.x && c.y >= goal.min.y && c.y <= goal.max.y;
-}
-
-bool WindowSearch::ReusePrevious(const PathQuery& query, const CellBox& goal,
+bool WindowSearch::ReusePrevious(const PathQuery& query, const GoalRegion& goal,
                                  PathResult& out) const {
   const std::vector<Vec2>& path = query.previous_path;
   if (path.size() < 2) return false;
@@ -147,7 +160,7 @@ bool WindowSearch::ReusePrevious(const PathQuery& query, const CellBox& goal,
     if (d < best) best = d, nearest = i, best_t = t;
   }
   if (best > config_.reuse_start_tolerance_m) return false;
-  if (!InGoal(goal, grid_.CellOf(path.back().x, path.back().y))) return false;
+  if (!goal.Contains(path.back().x, path.back().y)) return false;
 
   std::vector<Vec2> rest = {query.start};
   rest.push_back({path[nearest].x + best_t * (path[nearest + 1].x - path[nearest].x),
@@ -184,7 +197,7 @@ bool WindowSearch::ReusePrevious(const PathQuery& query, const CellBox& goal,
   return true;
 }
 
-PathResult WindowSearch::Search(CellIndex start, const CellBox& goal, double weight) const {
+PathResult WindowSearch::Search(CellIndex start, const GoalRegion& goal, double weight) const {
   PathResult result;
   const size_t n = states_.size();
   std::vector<float> g(n, std::numeric_limits<float>::infinity());
@@ -203,7 +216,8 @@ PathResult WindowSearch::Search(CellIndex start, const CellBox& goal, double wei
     closed[i] = true;
     ++result.expanded;
     const CellIndex c = CellAt(i);
-    if (InGoal(goal, c) && !Blocked(i)) {
+    if (!Blocked(i) &&
+        goal.Contains((c.x + 0.5) * grid_.cell_size_m(), (c.y + 0.5) * grid_.cell_size_m())) {
       reached = i;
       break;
     }
@@ -255,11 +269,12 @@ absl::StatusOr<PathResult> PlanPath(const OccupancyGrid& grid, const PlannerConf
                                     const PathQuery& query) {
   const double tol = config.goal_tolerance_m;
   const CellIndex start = grid.CellOf(query.start.x, query.start.y);
-  const CellBox goal{grid.CellOf(query.goal.min_x - tol, query.goal.min_y - tol),
-                     grid.CellOf(query.goal.max_x + tol, query.goal.max_y + tol)};
+  const GoalRegion goal{query.goal, tol,
+                        CellBox{grid.CellOf(query.goal.min_x - tol, query.goal.min_y - tol),
+                                grid.CellOf(query.goal.max_x + tol, query.goal.max_y + tol)}};
   CellBox box{start, start};
-  box.Include(goal.min);
-  box.Include(goal.max);
+  box.Include(goal.cells.min);
+  box.Include(goal.cells.max);
   for (const Vec2& p : query.previous_path) box.Include(grid.CellOf(p.x, p.y));
   box = box.Grown(static_cast<int32_t>(std::ceil(config.margin_m / grid.cell_size_m())));
   const auto too_large = [&](const CellBox& b) {

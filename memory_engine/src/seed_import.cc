@@ -47,6 +47,7 @@ class Planner {
     plan_.nodes.emplace_back(std::move(node), std::move(path));
   }
 
+  /// An empty `text` is derived when the item is prepared (DerivedItemText).
   void Item(std::string subject, std::string predicate, std::string object, std::string literal,
             std::string text, std::string path, float confidence = 1.0f) {
     KnowledgeItem item;
@@ -124,12 +125,10 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
     plan.Node(*name, "place", *description, path, attributes, *location);
     if (!building->empty()) {
       plan.Node(*building, "building", "", path, {}, *location);
-      plan.Item(*name, "located_in", *building, "", absl::StrCat(*name, " is in ", *building, "."),
-                path);
+      plan.Item(*name, "located_in", *building, "", "", path);
     }
     if (!type->empty()) {
-      plan.Item(*name, "place_type", "", *type, absl::StrCat(*name, " is a ", *type, " place."),
-                path);
+      plan.Item(*name, "place_type", "", *type, "", path);
     }
   }
 
@@ -137,8 +136,7 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
   if (!home.ok()) return home.status();
   if (!home->empty()) {
     plan.Node(*home, "place", "", "json.living_place");
-    plan.Item(*self, "lives_at", *home, "", absl::StrCat(*self, " lives at ", *home, "."),
-              "json.living_place");
+    plan.Item(*self, "lives_at", *home, "", "", "json.living_place");
   }
 
   absl::StatusOr<const Json*> agents = ArrayField(doc, "familiar_agents", "json");
@@ -156,8 +154,7 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
     if (name->empty()) return Invalid(absl::StrCat(path, ".name"), "required");
     plan.Node(*name, "agent", *description, path);
     plan.Item(*self, "knows", *name, "",
-              relation->empty() ? absl::StrCat(*self, " knows ", *name, ".")
-                                : absl::StrCat(*self, " knows ", *name, " (", *relation, ")."),
+              relation->empty() ? "" : absl::StrCat(*self, " knows ", *name, " (", *relation, ")."),
               path);
   }
 
@@ -179,8 +176,7 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
     plan.Node(*name, "group", *description, path);
     if (!place->empty()) {
       plan.Node(*place, "place", "", path);
-      plan.Item(*name, "meets_at", *place, "", absl::StrCat(*name, " meets at ", *place, "."),
-                path);
+      plan.Item(*name, "meets_at", *place, "", "", path);
     }
     for (size_t m = 0; m < (*members)->size(); ++m) {
       const Json& member = (**members)[m];
@@ -190,8 +186,7 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
       }
       const std::string who = member.get<std::string>();
       plan.Node(who, "agent", "", member_path);
-      plan.Item(who, "member_of", *name, "", absl::StrCat(who, " is a member of ", *name, "."),
-                member_path);
+      plan.Item(who, "member_of", *name, "", "", member_path);
     }
   }
 

@@ -7,10 +7,10 @@
 #include <shared_mutex>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_replace.h"
 #include "agent_state.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/text_embedder.h"
+#include "item_text.h"
 #include "key_codec.h"
 #include "name_key.h"
 #include "record_codec.h"
@@ -52,10 +52,6 @@ absl::Status ValidateNode(const SemanticNode& node, const EmbeddingSpec& spec,
 }
 
 /// "lives_at" -> "lives at".
-std::string PredicateWords(const std::string& predicate) {
-  return absl::StrReplaceAll(predicate, {{"_", " "}});
-}
-
 /// Validates an item, fills in its defaults and embeds and encodes it.
 absl::StatusOr<PreparedItem> PrepareItem(KnowledgeItem item, const EmbeddingSpec& spec,
                                          const CodeLayout& layout, const EngineLimits& limits,
@@ -94,8 +90,8 @@ absl::StatusOr<PreparedItem> PrepareItem(KnowledgeItem item, const EmbeddingSpec
     return s;
   }
   if (item.text.empty()) {
-    item.text = absl::StrCat(item.subject, " ", PredicateWords(item.predicate), " ",
-                             item.object.empty() ? item.object_literal : item.object, ".");
+    item.text = DerivedItemText(item.subject, item.predicate,
+                                item.object.empty() ? item.object_literal : item.object);
   }
   const auto source = static_cast<int32_t>(item.source);
   if (source < 0 || source > 3) {
@@ -397,15 +393,16 @@ absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view
         return absl::OkStatus();
       },
       [&](const SemanticWriter& writer, const SemanticGraph&) {
-        result = {writer.item_ids(), writer.closed_item_ids(), writer.created_nodes()};
+        result = {writer.item_ids(), writer.closed_item_ids(), writer.created_nodes(),
+                  writer.unchanged_items()};
       });
   if (!written.ok()) return written;
   return result;
 }
 
-absl::StatusOr<std::pair<uint32_t, uint32_t>> SemanticStore::ImportSeed(absl::string_view agent_id,
-                                                                        absl::string_view json,
-                                                                        TimeMicros time) {
+absl::StatusOr<SeedImportResult> SemanticStore::ImportSeed(absl::string_view agent_id,
+                                                           absl::string_view json,
+                                                           TimeMicros time) {
   absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
   if (!found.ok()) return found.status();
   AgentState& agent = **found;
@@ -426,7 +423,7 @@ absl::StatusOr<std::pair<uint32_t, uint32_t>> SemanticStore::ImportSeed(absl::st
     prepared.push_back(*std::move(p));
   }
   std::set<std::string> node_keys;
-  uint32_t items = 0;
+  SeedImportResult result;
   absl::Status written = WriteLocked(
       storage_, agent, agent_id, *limits_, "json",
       [&](SemanticWriter& writer) {
@@ -445,10 +442,12 @@ absl::StatusOr<std::pair<uint32_t, uint32_t>> SemanticStore::ImportSeed(absl::st
         return absl::OkStatus();
       },
       [&](const SemanticWriter& writer, const SemanticGraph&) {
-        items = static_cast<uint32_t>(writer.item_ids().size());
+        result.unchanged_items = writer.unchanged_items();
+        result.items = static_cast<uint32_t>(writer.item_ids().size()) - result.unchanged_items;
       });
   if (!written.ok()) return written;
-  return std::make_pair(static_cast<uint32_t>(node_keys.size()), items);
+  result.nodes = static_cast<uint32_t>(node_keys.size());
+  return result;
 }
 
 }  // namespace ella::engine

@@ -124,16 +124,63 @@ std::vector<SemanticWriter::Value> SemanticWriter::ValuesOf(const std::string& s
     const KnowledgeItemRecord& r = item_records_[i];
     if (r.subject_key() != subject_key || r.predicate() != predicate) continue;
     values.push_back(
-        Value{item_ids_[i], r.valid_from_us(), r.has_valid_to() ? r.valid_to_us() : kOpenEnd});
+        Value{staged_ids_[i], r.valid_from_us(), r.has_valid_to() ? r.valid_to_us() : kOpenEnd});
   }
   return values;
 }
 
+absl::StatusOr<std::optional<uint64_t>> SemanticWriter::SameFact(const PreparedItem& prepared) {
+  const KnowledgeItem& item = prepared.item;
+  const TimeMicros from = *item.valid_from;
+  const TimeMicros to = item.valid_to ? *item.valid_to : kOpenEnd;
+  const auto overlaps = [&](TimeMicros other_from, TimeMicros other_to) {
+    return other_from < to && from < other_to;
+  };
+  for (size_t i = 0; i < items_.size(); ++i) {
+    const KnowledgeItemRecord& r = item_records_[i];
+    if (r.subject_key() == prepared.subject_key && r.predicate() == item.predicate &&
+        r.object_key() == prepared.object_key && r.object_literal() == item.object_literal &&
+        overlaps(r.valid_from_us(), r.has_valid_to() ? r.valid_to_us() : kOpenEnd)) {
+      return staged_ids_[i];
+    }
+  }
+  const uint32_t subject = graph_->FindNode(prepared.subject_key);
+  const uint32_t predicate = graph_->FindPredicate(item.predicate);
+  if (subject == SemanticGraph::kNone || predicate == SemanticGraph::kNone) return std::nullopt;
+  const uint32_t object =
+      prepared.object_key.empty() ? SemanticGraph::kNone : graph_->FindNode(prepared.object_key);
+  if (!prepared.object_key.empty() && object == SemanticGraph::kNone) return std::nullopt;
+  for (uint32_t slot : graph_->node(subject).items) {
+    const SemanticGraph::Item& known = graph_->item(slot);
+    if (!known.live || known.subject != subject || known.predicate != predicate ||
+        known.object != object) {
+      continue;
+    }
+    auto closed = closed_.find(known.id);
+    const TimeMicros end = closed != closed_.end() ? closed->second.valid_to_us() : known.valid_to;
+    if (!overlaps(known.valid_from, end)) continue;
+    if (object != SemanticGraph::kNone) return known.id;
+    // The graph keeps a literal's first kLiteralBytes only; longer ones are compared in full.
+    if (known.literal != item.object_literal.substr(0, SemanticGraph::kLiteralBytes)) continue;
+    if (item.object_literal.size() < SemanticGraph::kLiteralBytes) return known.id;
+    absl::StatusOr<KnowledgeItemRecord> record = ReadItemRecord(known.id);
+    if (!record.ok()) return record.status();
+    if (record->object_literal() == item.object_literal) return known.id;
+  }
+  return std::nullopt;
+}
+
 absl::StatusOr<KnowledgeItemRecord*> SemanticWriter::ClosableRecord(uint64_t id) {
-  for (size_t i = 0; i < item_ids_.size(); ++i) {
-    if (item_ids_[i] == id) return &item_records_[i];
+  for (size_t i = 0; i < staged_ids_.size(); ++i) {
+    if (staged_ids_[i] == id) return &item_records_[i];
   }
   if (auto it = closed_.find(id); it != closed_.end()) return &it->second;
+  absl::StatusOr<KnowledgeItemRecord> record = ReadItemRecord(id);
+  if (!record.ok()) return record.status();
+  return &closed_.emplace(id, *std::move(record)).first->second;
+}
+
+absl::StatusOr<KnowledgeItemRecord> SemanticWriter::ReadItemRecord(uint64_t id) const {
   absl::StatusOr<std::optional<std::string>> value =
       storage_->Get(Family::kSemantic, semantic_keys::Item(agent_, id));
   if (!value.ok()) return value.status();
@@ -141,7 +188,7 @@ absl::StatusOr<KnowledgeItemRecord*> SemanticWriter::ClosableRecord(uint64_t id)
   if (!*value || !record.ParseFromString(**value)) {
     return absl::DataLossError(absl::StrCat("item record ", id, " is missing or corrupt"));
   }
-  return &closed_.emplace(id, std::move(record)).first->second;
+  return record;
 }
 
 absl::Status SemanticWriter::AddItem(PreparedItem prepared, bool create_missing_nodes,
@@ -158,6 +205,13 @@ absl::Status SemanticWriter::AddItem(PreparedItem prepared, bool create_missing_
         !s.ok()) {
       return s;
     }
+  }
+  absl::StatusOr<std::optional<uint64_t>> known = SameFact(prepared);
+  if (!known.ok()) return known.status();
+  if (known->has_value()) {
+    item_ids_.push_back(**known);
+    ++unchanged_items_;
+    return absl::OkStatus();
   }
   const uint64_t id = next_item_id_++;
   KnowledgeItemRecord record = ToItemRecord(item, prepared.subject_key, prepared.object_key);
@@ -186,6 +240,7 @@ absl::Status SemanticWriter::AddItem(PreparedItem prepared, bool create_missing_
     }
   }
   item_ids_.push_back(id);
+  staged_ids_.push_back(id);
   item_records_.push_back(std::move(record));
   items_.push_back(std::move(prepared));
   return absl::OkStatus();
@@ -196,7 +251,7 @@ std::vector<uint64_t> SemanticWriter::closed_item_ids() const {
   for (const auto& [id, record] : closed_) ids.push_back(id);
   for (size_t i = 0; i < item_records_.size(); ++i) {
     // Items of this batch closed by later ones of the same batch.
-    if (item_records_[i].superseded_by() > item_ids_[i]) ids.push_back(item_ids_[i]);
+    if (item_records_[i].superseded_by() > staged_ids_[i]) ids.push_back(staged_ids_[i]);
   }
   std::sort(ids.begin(), ids.end());
   return ids;
@@ -236,7 +291,7 @@ absl::Status SemanticWriter::Commit() {
     batch.Put(family, semantic_keys::Predicate(agent_, name), record.SerializeAsString());
   }
   for (size_t i = 0; i < items_.size(); ++i) {
-    batch.Put(family, semantic_keys::Item(agent_, item_ids_[i]),
+    batch.Put(family, semantic_keys::Item(agent_, staged_ids_[i]),
               item_records_[i].SerializeAsString());
   }
   for (const auto& [id, record] : closed_) {
@@ -262,7 +317,7 @@ absl::Status SemanticWriter::Commit() {
     const KnowledgeItemRecord& r = item_records_[i];
     const uint32_t object =
         r.object_key().empty() ? SemanticGraph::kNone : graph_->FindNode(r.object_key());
-    graph_->AddItem(ToGraphItem(r, item_ids_[i], graph_->FindNode(r.subject_key()), object,
+    graph_->AddItem(ToGraphItem(r, staged_ids_[i], graph_->FindNode(r.subject_key()), object,
                                 graph_->InternPredicate(r.predicate())),
                     items_[i].params, items_[i].codes.data());
   }

@@ -41,7 +41,9 @@ class SemanticWriter {
   absl::Status UpsertNode(SemanticNode node, bool& created);
   void DeclarePredicate(const PredicateSpec& predicate);
   /// Stages an item; unknown subject/object nodes are created (type "other") when
-  /// create_missing_nodes, else NOT_FOUND naming `field`.
+  /// create_missing_nodes, else NOT_FOUND naming `field`. An item that states a fact already
+  /// known — same subject, predicate and object or literal, validity overlapping — is not
+  /// staged: the known item's id stands for it, so repeating a write changes nothing.
   absl::Status AddItem(PreparedItem prepared, bool create_missing_nodes, absl::string_view field);
 
   /// How many bytes the staged records add to the agent's semantic records (negative when
@@ -51,7 +53,10 @@ class SemanticWriter {
   /// Writes everything staged and applies it to the graph.
   absl::Status Commit();
 
+  /// Per AddItem call, in order: the new item's id, or the known item's that it repeated.
   const std::vector<uint64_t>& item_ids() const { return item_ids_; }
+  /// AddItem calls that repeated a known fact.
+  uint32_t unchanged_items() const { return unchanged_items_; }
   std::vector<uint64_t> closed_item_ids() const;
   uint32_t created_nodes() const { return created_nodes_; }
   /// The node as it will be stored (after UpsertNode).
@@ -71,7 +76,10 @@ class SemanticWriter {
                           absl::string_view field);
   /// The stored or staged record of an existing item, for closing it.
   absl::StatusOr<ella::memory::storage::KnowledgeItemRecord*> ClosableRecord(uint64_t id);
+  absl::StatusOr<ella::memory::storage::KnowledgeItemRecord> ReadItemRecord(uint64_t id) const;
   std::vector<Value> ValuesOf(const std::string& subject_key, const std::string& predicate) const;
+  /// The id of a known or staged item stating the same fact with overlapping validity.
+  absl::StatusOr<std::optional<uint64_t>> SameFact(const PreparedItem& prepared);
   bool IsFunctional(const std::string& predicate) const;
 
   RocksStorage* storage_;
@@ -81,11 +89,13 @@ class SemanticWriter {
   std::map<std::string, StagedNode> nodes_;
   std::map<std::string, bool> predicates_;
   std::vector<PreparedItem> items_;
-  std::vector<ella::memory::storage::KnowledgeItemRecord> item_records_;
+  std::vector<ella::memory::storage::KnowledgeItemRecord> item_records_;   ///< per items_ entry
+  std::vector<uint64_t> staged_ids_;                                       ///< per items_ entry
   std::map<uint64_t, ella::memory::storage::KnowledgeItemRecord> closed_;  ///< existing items
   std::vector<uint64_t> item_ids_;
   uint64_t next_item_id_;
   uint32_t created_nodes_ = 0;
+  uint32_t unchanged_items_ = 0;
 };
 
 }  // namespace ella::engine

@@ -9,6 +9,8 @@
 #include <thread>
 
 #include "absl/flags/flag.h"
+#include "absl/flags/internal/program_name.h"
+#include "absl/flags/internal/usage.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/flags/usage_config.h"
@@ -66,6 +68,16 @@ int main(int argc, char** argv) {
     return absl::EndsWith(file, "server/src/main.cc");
   };
   usage.contains_helpshort_flags = usage.contains_help_flags;
+  // Abseil's own --version describes how Abseil was built, not this program.
+  usage.version_string = [] {
+    return std::string("ella-memory-server " ELLA_VERSION " (" ELLA_BUILD_TYPE
+#ifdef NDEBUG
+                       ", assertions off"
+#else
+                       ", assertions on"
+#endif
+                       ")\n");
+  };
   absl::SetFlagsUsageConfig(usage);
   // Accept --data-dir as well as --data_dir: people type both.
   std::vector<std::string> normalised(argv, argv + argc);
@@ -74,6 +86,16 @@ int main(int argc, char** argv) {
     const size_t end = std::min(arg.find('='), arg.size());
     for (size_t i = 2; i < end; ++i) {
       if (arg[i] == '-') arg[i] = '_';
+    }
+  }
+  // Help on -h as well, and with exit status 0 (Abseil's --help exits with 1).
+  for (const std::string& arg : normalised) {
+    if (arg == "-h" || arg == "--help" || arg == "-help") {
+      absl::flags_internal::SetProgramInvocationName(argv[0]);
+      absl::flags_internal::FlagsHelp(std::cout, "server/src/main.cc",
+                                      absl::flags_internal::HelpFormat::kHumanReadable,
+                                      absl::ProgramUsageMessage());
+      return 0;
     }
   }
   std::vector<char*> args;

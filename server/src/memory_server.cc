@@ -14,6 +14,7 @@
 #include "admin_service.h"
 #include "agent_registry_service.h"
 #include "authorizer.h"
+#include "calls_in_flight.h"
 #include "episodic_memory_service.h"
 #include "reactor_util.h"
 #include "semantic_memory_service.h"
@@ -101,6 +102,7 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   if (!credentials.ok()) return credentials.status();
   std::unique_ptr<MemoryServer> server(new MemoryServer());
   server->config_ = config;
+  server->calls_ = std::make_unique<CallsInFlight>();
   absl::StatusOr<std::unique_ptr<engine::Engine>> engine = engine::Engine::Open(config.engine);
   if (!engine.ok()) return engine.status();
   server->engine_ = *std::move(engine);
@@ -126,6 +128,9 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
         "agent's memory is readable by anyone who can reach it",
         config.listen);
   }
+  // gRPC sets SO_REUSEPORT on Linux by default, so a second server on a taken port would start
+  // and silently share its calls with the first: own the port, or fail to start.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(config.listen, *credentials, &server->port_);
   const int max_bytes = static_cast<int>(std::min<size_t>(config.max_message_bytes, INT32_MAX));
   builder.SetMaxReceiveMessageSize(max_bytes);
@@ -135,10 +140,15 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   builder.RegisterService(server->semantic_service_.get());
   builder.RegisterService(server->spatial_service_.get());
   builder.RegisterService(server->admin_service_.get());
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> interceptors;
+  interceptors.push_back(server->calls_->InterceptorFactory());
+  builder.experimental().SetInterceptorCreators(std::move(interceptors));
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
     return absl::UnavailableError(
-        absl::StrCat("cannot listen on ", config.listen, " (address in use or invalid?)"));
+        absl::StrCat("cannot listen on ", config.listen,
+                     ": the port is taken by another process or the address is invalid; pick "
+                     "another --listen"));
   }
   server->server_->GetHealthCheckService()->SetServingStatus(true);
   return server;
@@ -166,7 +176,13 @@ void MemoryServer::Shutdown(std::chrono::milliseconds grace) {
   shut_down_ = true;
   if (server_ != nullptr) {
     server_->GetHealthCheckService()->SetServingStatus(false);
-    server_->Shutdown(std::chrono::system_clock::now() + grace);
+    // gRPC's own deadline would also wait for idle client connections to close; only the
+    // calls still running deserve the grace. Those still running after it are cancelled.
+    if (const uint64_t running = calls_->WaitUntilIdle(grace); running > 0) {
+      spdlog::warn("shutting down with {} calls still running after {} ms; cancelling them",
+                   running, grace.count());
+    }
+    server_->Shutdown(std::chrono::system_clock::now());
   }
   if (engine_ != nullptr) {
     if (absl::Status s = engine_->Flush(); !s.ok()) {

@@ -122,6 +122,7 @@ grpc::ServerUnaryReactor* SemanticMemoryService::AddKnowledge(
         response->mutable_closed_item_ids()->Add(added->closed_item_ids.begin(),
                                                  added->closed_item_ids.end());
         response->set_created_nodes(added->created_nodes);
+        response->set_unchanged_items(added->unchanged_items);
         return absl::OkStatus();
       });
 }
@@ -215,8 +216,9 @@ grpc::ServerUnaryReactor* SemanticMemoryService::ImportSeedKnowledge(
         if (!time.ok()) return time.status();
         auto imported = engine_->semantic().ImportSeed(request->agent_id(), request->json(), *time);
         if (!imported.ok()) return imported.status();
-        response->set_nodes(imported->first);
-        response->set_items(imported->second);
+        response->set_nodes(imported->nodes);
+        response->set_items(imported->items);
+        response->set_unchanged_items(imported->unchanged_items);
         return absl::OkStatus();
       });
 }

@@ -204,11 +204,17 @@ TEST_F(EpisodicStoreTest, ExternalModelsRequireClientEmbeddings) {
   EXPECT_NEAR(r->results[0].relevance, 1.0, 1e-9);
 }
 
-TEST_F(EpisodicStoreTest, DeleteCountsOnlyExistingEvents) {
+TEST_F(EpisodicStoreTest, DeleteIsAllOrNothingAndAMissingIdIsNotFound) {
   Add({MakeEvent(kDay1, 0, 0, "a"), MakeEvent(kDay1, 0, 0, "b"), MakeEvent(kDay1, 0, 0, "c")});
-  const std::vector<uint64_t> ids = {2, 2, 99};
+  const absl::Status missing = store().DeleteEvents("alice", std::vector<uint64_t>{2, 99}).status();
+  EXPECT_EQ(missing.code(), absl::StatusCode::kNotFound) << missing;
+  EXPECT_NE(missing.message().find("event_ids[1]"), std::string::npos) << missing;
+  EXPECT_TRUE(store().GetEvent("alice", 2).ok());  // nothing deleted
+  EXPECT_EQ(engine_->agents().Get("alice")->event_count, 3u);
+
+  const std::vector<uint64_t> ids = {2, 2};
   EXPECT_EQ(*store().DeleteEvents("alice", ids), 1u);
-  EXPECT_EQ(*store().DeleteEvents("alice", ids), 0u);
+  EXPECT_EQ(store().DeleteEvents("alice", ids).status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(store().GetEvent("alice", 2).status().code(), absl::StatusCode::kNotFound);
   EXPECT_EQ(engine_->agents().Get("alice")->event_count, 2u);
   const std::vector<uint64_t> too_many(51, 1);

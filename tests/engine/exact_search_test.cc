@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "ella/engine/episodic_store.h"
 #include "engine_fixture.h"
@@ -94,8 +95,12 @@ class ExactSearchTest : public EngineTest {
   }
 
   void DeleteSome(size_t count) {
+    // Deleting a missing event is NOT_FOUND: ids already deleted (or picked twice) are skipped.
     std::vector<uint64_t> doomed;
-    for (size_t i = 0; i < count; ++i) doomed.push_back(ids_[Pick(ids_.size())]);
+    for (size_t i = 0; i < count; ++i) {
+      const uint64_t id = ids_[Pick(ids_.size())];
+      if (deleted_.insert(id).second) doomed.push_back(id);
+    }
     for (size_t start = 0; start < doomed.size(); start += 1000) {
       const std::span<const uint64_t> part(doomed.data() + start,
                                            std::min<size_t>(1000, doomed.size() - start));
@@ -191,6 +196,7 @@ class ExactSearchTest : public EngineTest {
   }
 
   std::mt19937 rng_{20251201};
+  std::set<uint64_t> deleted_;
   TimeMicros now_ = kDay1;
   std::vector<Vec3> centres_;
   std::vector<std::vector<float>> text_centroids_, image_centroids_;

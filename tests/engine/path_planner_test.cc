@@ -115,6 +115,22 @@ TEST_F(PathPlannerTest, GoalIsARegionAndUnreachableGoalsAreReported) {
   EXPECT_GT(blocked.expanded, 0u);
 }
 
+TEST_F(PathPlannerTest, PathEndsWithinTheToleranceOfTheGoalMeasuredAsADistance) {
+  Add(ColumnsDelta(0, 0, 20, 20, 0));
+  // Approached diagonally, a goal widened by 1 m per axis would let the path stop at the
+  // widened square's corner, about 1.41 m from the goal point.
+  for (const Vec2 start : {Vec2{2, 2}, Vec2{18, 3}, Vec2{3, 17}}) {
+    const PathResult p = Plan(start, {10, 10, 10, 10});
+    ASSERT_TRUE(p.found);
+    const Vec3 end = p.waypoints.back();
+    EXPECT_LE(std::hypot(end.x - 10, end.y - 10), 1.0) << end.x << ", " << end.y;
+    // A previous path ending outside the tolerance is not reused either.
+    const PathResult again = Plan(start, {10, 10, 10, 10}, {start, {10.9, 10.9}});
+    ASSERT_TRUE(again.found);
+    EXPECT_FALSE(again.reused_previous);
+  }
+}
+
 TEST_F(PathPlannerTest, BadQueriesAreRejected) {
   Add(ColumnsDelta(0, 0, 2, 2, 0));
   PathQuery q;

@@ -186,6 +186,46 @@ TEST_F(SemanticStoreTest, NonFunctionalPredicatesKeepEveryValue) {
             (std::vector<std::string>{"Jazz Club", "Old Cafe"}));
 }
 
+TEST_F(SemanticStoreTest, RepeatingAKnownFactAddsNothing) {
+  ASSERT_TRUE(store().DeclarePredicates("alice", {{"lives_at", true}}).ok());
+  KnowledgeItem jazz;
+  jazz.subject = "Bob";
+  jazz.predicate = "likes";
+  jazz.object_literal = std::string(300, 'j');  // longer than the graph keeps of a literal
+  jazz.valid_from = kDay1;
+  const AddKnowledgeResult first =
+      Add({MakeItem("Bob", "likes", "Jazz Club", "Bob likes the Jazz Club.", kDay1),
+           MakeItem("Bob", "lives_at", "Elm Street", "Bob lives on Elm Street.", kDay1), jazz});
+  ASSERT_EQ(first.item_ids.size(), 3u);
+  EXPECT_EQ(first.unchanged_items, 0u);
+  const size_t items = ItemCount();
+
+  // The same facts, later and with other words, plus one repeated inside the batch.
+  KnowledgeItem other_literal = jazz;
+  other_literal.object_literal.back() = 'k';
+  const AddKnowledgeResult again =
+      Add({MakeItem("Bob", "likes", "Jazz Club", "He likes jazz clubs.", kDay1 + kHour),
+           MakeItem("bob", "lives_at", "elm street", "", kDay1 + kHour), jazz, other_literal,
+           other_literal});
+  EXPECT_EQ(again.unchanged_items, 4u);
+  EXPECT_TRUE(again.closed_item_ids.empty());
+  ASSERT_EQ(again.item_ids.size(), 5u);
+  EXPECT_EQ(std::vector<uint64_t>(again.item_ids.begin(), again.item_ids.begin() + 3),
+            first.item_ids);
+  EXPECT_EQ(again.item_ids[4], again.item_ids[3]);  // the new literal, once
+  EXPECT_EQ(ItemCount(), items + 1);
+  absl::StatusOr<std::vector<KnowledgeItem>> history = store().History("alice", "bob", "lives_at");
+  ASSERT_TRUE(history.ok()) << history.status();
+  ASSERT_EQ(history->size(), 1u);
+  EXPECT_FALSE((*history)[0].valid_to.has_value());
+
+  // Validity that does not overlap is another fact: Bob had liked the club before, too.
+  KnowledgeItem before = MakeItem("Bob", "likes", "Jazz Club", "", kDay1 - 10 * kHour);
+  before.valid_to = kDay1 - 5 * kHour;
+  EXPECT_EQ(Add({before}).unchanged_items, 0u);
+  EXPECT_EQ(ItemCount(), items + 2);
+}
+
 TEST_F(SemanticStoreTest, MultiHopFindsWhereBobsGroupMeets) {
   BuildCommunity();
   MultiHopQuery q;
@@ -467,9 +507,21 @@ TEST_F(SemanticStoreTest, SeedImportBuildsTheGraphAndNamesBadPaths) {
                 "place": "Riverside Garden", "members": ["Elizabeth Mensah", "Kofi Boateng"]}],
     "knowledge": [{"predicate": "works_at", "object": "City Hospital",
                    "text": "Elizabeth works at City Hospital."}]})";
-  absl::StatusOr<std::pair<uint32_t, uint32_t>> imported = store().ImportSeed("alice", seed, kDay1);
+  absl::StatusOr<SeedImportResult> imported = store().ImportSeed("alice", seed, kDay1);
   ASSERT_TRUE(imported.ok()) << imported.status();
-  EXPECT_EQ(imported->second, 9u);
+  EXPECT_EQ(imported->items, 9u);
+  const size_t items = ItemCount();
+  // The same document again, an hour later: every fact is known, nothing is added or closed.
+  absl::StatusOr<SeedImportResult> again = store().ImportSeed("alice", seed, kDay1 + kHour);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ(again->items, 0u);
+  EXPECT_EQ(again->unchanged_items, 9u);
+  EXPECT_EQ(ItemCount(), items);
+  absl::StatusOr<std::vector<KnowledgeItem>> lives =
+      store().History("alice", "Elizabeth Mensah", "lives_at");
+  ASSERT_TRUE(lives.ok()) << lives.status();
+  ASSERT_EQ(lives->size(), 1u);
+  EXPECT_FALSE((*lives)[0].valid_to.has_value());  // not closed by its own repetition
   absl::StatusOr<SemanticNode> place = store().GetNode("alice", "maple apartments");
   ASSERT_TRUE(place.ok());
   EXPECT_EQ(place->type, "place");

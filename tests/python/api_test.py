@@ -288,7 +288,23 @@ class ApiTest(unittest.TestCase):
         self.assertNotIn("apples", " ".join(descriptions[:2]))
         listed = ellactl("--json", "events", "list", "py-walk").strip().splitlines()
         self.assertEqual(len(listed), 3)
-        self.assertIn("deleted 1 of 1", ellactl("events", "delete", "py-walk", "2"))
+        self.assertIn("deleted 1 event", ellactl("events", "delete", "py-walk", "2"))
+        # Deleting it again: NOT_FOUND for the whole call, exit status 1.
+        again = subprocess.run([ARGS.ellactl, "--server", self.server.address, "events",
+                                "delete", "py-walk", "1", "2"], capture_output=True, text=True)
+        self.assertEqual(again.returncode, 1)
+        self.assertIn("NOT_FOUND", again.stderr)
+        self.assertEqual(len(ellactl("--json", "events", "list", "py-walk").splitlines()), 2)
+        # Help anywhere exits 0; a typo names the word and the nearest command.
+        for words in (["-h"], ["events", "add", "--help"], ["retrieve", "-h"]):
+            shown = subprocess.run([ARGS.ellactl, *words], capture_output=True, text=True)
+            self.assertEqual(shown.returncode, 0, words)
+            self.assertIn("ellactl", shown.stdout)
+        typo = subprocess.run([ARGS.ellactl, "agents", "creat", "carl"], capture_output=True,
+                              text=True)
+        self.assertEqual(typo.returncode, 2)
+        self.assertIn('did you mean "agents create"', typo.stderr)
+        self.assertLess(len(typo.stderr.splitlines()), 5)
         bad = subprocess.run([ARGS.ellactl, "--server", self.server.address, "agents", "get",
                               "py-nobody"], capture_output=True, text=True)
         self.assertEqual(bad.returncode, 1)
@@ -305,6 +321,8 @@ class ApiTest(unittest.TestCase):
         request.time.seconds = 1746090000
         imported = self.semantic.ImportSeedKnowledge(request)
         self.assertEqual(imported.items, 8)
+        again = self.semantic.ImportSeedKnowledge(request)  # idempotent: nothing added
+        self.assertEqual((again.items, again.unchanged_items), (0, 8))
         q = STUBS.sem.MultiHopRequest(agent_id="py-bob", text="Where does Bob's group meet?",
                                       top_k=3)
         q.filter.valid_at.seconds = 1746090000 + 3600
@@ -341,6 +359,26 @@ class ApiTest(unittest.TestCase):
         self.assertIn("wrote", ellactl("graph", "py-bob", "--out", dot))
         with open(dot) as f:
             self.assertIn('"red team" -> "old cafe" [label="meets_at"]', f.read())
+        graph = json.loads(ellactl("--json", "graph", "py-bob", "--out", dot))
+        self.assertEqual(graph["dot"], dot)
+        self.assertGreater(graph["items"], 0)
+        # Knowledge from a JSON-lines file in the seed format's keys, --time for lines without.
+        items = os.path.join(self.tmp, "items.jsonl")
+        with open(items, "w") as f:
+            f.write(json.dumps({"subject": "Alice", "predicate": "likes", "value": "tea"}) + "\n")
+            f.write(json.dumps({"subject": "Alice", "predicate": "member_of",
+                                "object": "Red Team"}) + "\n")
+        self.assertIn("added 1 items, 1 already known",
+                      ellactl("knowledge", "add", "py-bob", "--file", items, "--time",
+                              "2025-05-01 12:00"))
+        with open(items, "a") as f:
+            f.write(json.dumps({"subject": "Alice", "predicate": "likes", "valeu": "tea"}) + "\n")
+        typo = subprocess.run([ARGS.ellactl, "--server", self.server.address, "knowledge", "add",
+                               "py-bob", "--file", items, "--time", "2025-05-01 12:00"],
+                              capture_output=True, text=True)
+        self.assertEqual(typo.returncode, 2)
+        self.assertIn("items.jsonl:3", typo.stderr)
+        self.assertIn('"valeu"', typo.stderr)
 
     def test_8_spatial_memory_from_python_and_the_readme_verbs(self):
         """Voxel blocks packed by hand in Python: 20 m x 20 m of ground with a 2 m wall across

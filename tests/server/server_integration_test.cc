@@ -345,5 +345,28 @@ TEST(MemoryServerStartTest, ASecondServerOnTheSameDataDirectoryIsRefused) {
   EXPECT_EQ(second.code(), absl::StatusCode::kFailedPrecondition) << second;
 }
 
+TEST_F(ServerIntegrationTest, ShutdownDoesNotWaitForIdleClientConnections) {
+  ASSERT_TRUE(client_->ListAgents().ok());  // the client stays connected, with nothing running
+  // Were idle connections waited for, this would wait for the hour of grace (and time out).
+  server_->Shutdown(std::chrono::hours(1));
+  EXPECT_EQ(client_->ListAgents().status().code(), absl::StatusCode::kUnavailable);
+}
+
+TEST(MemoryServerStartTest, ASecondServerOnATakenPortFailsToStart) {
+  ella::testing::TempDir dir;
+  ServerConfig config;
+  config.listen = "127.0.0.1:0";
+  config.engine.data_dir = dir.Sub("first");
+  absl::StatusOr<std::unique_ptr<MemoryServer>> first = MemoryServer::Start(config);
+  ASSERT_TRUE(first.ok()) << first.status();
+  // Another data directory, the first server's port: with SO_REUSEPORT both would listen and
+  // split the calls between two databases.
+  config.listen = (*first)->address();
+  config.engine.data_dir = dir.Sub("second");
+  const absl::Status second = MemoryServer::Start(config).status();
+  EXPECT_EQ(second.code(), absl::StatusCode::kUnavailable) << second;
+  EXPECT_NE(second.message().find((*first)->address()), std::string::npos) << second;
+}
+
 }  // namespace
 }  // namespace ella::server

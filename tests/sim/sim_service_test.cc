@@ -1,6 +1,7 @@
 // The Simulator protocol over loopback gRPC: lockstep with several clients, deadlines, errors.
 #include "sim_service.h"
 
+#include <map>
 #include <thread>
 
 #include "gtest/gtest.h"
@@ -101,6 +102,15 @@ TEST_F(SimServiceTest, SeveralClientsAdvanceInLockstep) {
   EXPECT_EQ(state.agents_size(), 4);
 }
 
+TEST_F(SimServiceTest, ASecondServerOnATakenPortFailsToStart) {
+  StartWith(testing::TinyTown(), absl::ZeroDuration());
+  Simulation other(testing::TinyTown(), Simulation::Config{});
+  const std::string taken = "127.0.0.1:" + std::to_string(server_->port());
+  const absl::Status second = SimServer::Start(&other, taken).status();
+  EXPECT_EQ(second.code(), absl::StatusCode::kUnavailable) << second;
+  EXPECT_NE(second.message().find(taken), std::string::npos) << second;
+}
+
 TEST_F(SimServiceTest, TheDeadlineAdvancesTheWorldWithoutLateAgents) {
   StartWith(testing::TinyTown(), absl::Milliseconds(50));
   auto stub = Stub();
@@ -118,6 +128,15 @@ TEST_F(SimServiceTest, TheDeadlineAdvancesTheWorldWithoutLateAgents) {
   grpc::ClientContext leave_context;
   v1::LeaveResponse left;
   ASSERT_TRUE(stub->Leave(&leave_context, leave, &left).ok());
+
+  // Observe tells who is in the lockstep: Ann still is, Bob has left.
+  v1::WorldState state;
+  grpc::ClientContext observe_context;
+  ASSERT_TRUE(stub->Observe(&observe_context, v1::ObserveRequest(), &state).ok());
+  std::map<std::string, bool> joined_by_name;
+  for (const v1::AgentState& agent : state.agents()) joined_by_name[agent.name()] = agent.joined();
+  EXPECT_TRUE(joined_by_name.at("Ann"));
+  EXPECT_FALSE(joined_by_name.at("Bob"));
 }
 
 TEST_F(SimServiceTest, ShutdownReleasesClientsWaitingForOthers) {

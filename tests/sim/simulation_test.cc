@@ -1,10 +1,13 @@
 #include "simulation.h"
 
+#include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
+#include "runner.h"
 #include "scripted_agent.h"
 #include "town_generator.h"
 
@@ -81,9 +84,81 @@ TEST(SimulationTest, AFinishedEvaluationWritesItsReportAndStopsTheWorld) {
   EXPECT_EQ(parsed["scenario"], "influence_battle");
   EXPECT_EQ(parsed["show_up_rate"], 0.0);
   EXPECT_TRUE(parsed["finished"]);
+  EXPECT_FALSE(parsed["partial"]);
+  // Stopping the server now keeps the finished report.
+  EXPECT_FALSE(*simulation.WritePartialReport());
   std::filesystem::remove(report);
   EXPECT_EQ(simulation.Reset(), 0);  // a reset starts the evaluation again
   EXPECT_TRUE(simulation.Step(name, MakeAction(ActionKind::kWait)).ok());
+}
+
+TEST(SimulationTest, StoppingBeforeTheEvaluationEndsWritesAPartialReport) {
+  const Town town = Generated(5);
+  const std::string report = (std::filesystem::temp_directory_path() /
+                              ("ella-sim-partial-" + std::to_string(::getpid()) + ".json"))
+                                 .string();
+  Simulation::Config config;
+  config.scenario = DefaultInfluenceBattle(town);
+  config.report_path = report;
+  config.camera.rgb = config.camera.depth = config.camera.segmentation = false;
+  Simulation simulation(town, config);
+  const std::string& name = town.characters[0].name;
+  ASSERT_TRUE(simulation.Join(name, config.camera).ok());
+  for (int i = 0; i < 5; ++i)
+    ASSERT_TRUE(simulation.Step(name, MakeAction(ActionKind::kWait)).ok());
+  ASSERT_TRUE(*simulation.WritePartialReport());
+  std::ifstream in(report);
+  ASSERT_TRUE(in.good());
+  const nlohmann::json parsed = nlohmann::json::parse(in);
+  EXPECT_TRUE(parsed["partial"]);
+  EXPECT_FALSE(parsed["finished"]);
+  EXPECT_EQ(parsed["steps"], 5);
+  std::filesystem::remove(report);
+}
+
+TEST(SimulationTest, AStoppedRunEndsAtAStepWithWholeLinesAndAPartialReport) {
+  const Town town = Generated(5);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("ella-sim-run-" + std::to_string(::getpid()));
+  RunConfig config;
+  config.steps = 50;
+  config.camera.width = config.camera.height = 16;
+  config.frames_dir = (dir / "frames").string();
+  config.frame_every = 1;
+  config.trajectories_csv = (dir / "t.csv").string();
+  config.trajectory_every = 1;
+  config.scenario = DefaultInfluenceBattle(town);
+  config.report_path = (dir / "report.json").string();
+  std::filesystem::create_directories(dir);
+  const std::atomic<bool> stop{true};  // as if SIGINT came before the first step
+  config.stop = &stop;
+  absl::StatusOr<RunResult> stopped = RunInProcess(town, config);
+  ASSERT_TRUE(stopped.ok()) << stopped.status();
+  EXPECT_TRUE(stopped->stopped);
+  EXPECT_EQ(stopped->steps, 0);
+  std::ifstream in(config.report_path);
+  const nlohmann::json parsed = nlohmann::json::parse(in);
+  EXPECT_TRUE(parsed["partial"]);
+
+  const std::atomic<bool> go{false};
+  config.stop = &go;
+  config.steps = 2;
+  ASSERT_TRUE(RunInProcess(town, config).ok());
+  std::ifstream csv(config.trajectories_csv);
+  std::string line;
+  int lines = 0;
+  while (std::getline(csv, line)) {
+    ++lines;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 4) << line;
+  }
+  EXPECT_EQ(lines, 1 + 2 * static_cast<int>(town.characters.size()));
+  int frames = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(config.frames_dir)) {
+    ++frames;
+    EXPECT_EQ(entry.path().filename().string().find(' '), std::string::npos) << entry.path();
+  }
+  EXPECT_EQ(frames, 2 * static_cast<int>(town.characters.size()));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

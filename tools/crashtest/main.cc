@@ -9,11 +9,14 @@
 #include <thread>
 
 #include "absl/flags/flag.h"
+#include "absl/flags/internal/program_name.h"
+#include "absl/flags/internal/usage.h"
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "crash_model.h"
 #include "ella/client/memory_client.h"
+#include "nearest_word.h"
 #include "server_process.h"
 
 ABSL_FLAG(std::string, server, "", "path of the ella-memory-server binary (required)");
@@ -202,6 +205,15 @@ int Main(int argc, char** argv) {
   absl::SetProgramUsageMessage(
       "Crash consistency test: ella-crashtest --server build/server/ella-memory-server "
       "--work-dir /tmp/crash --cycles 100");
+  for (int i = 1; i < argc; ++i) {
+    if (cli::IsHelpWord(argv[i])) {  // on -h too, and with exit status 0 (Abseil's exits 1)
+      absl::flags_internal::SetProgramInvocationName(argv[0]);
+      absl::flags_internal::FlagsHelp(std::cout, "crashtest/main.cc",
+                                      absl::flags_internal::HelpFormat::kHumanReadable,
+                                      absl::ProgramUsageMessage());
+      return 0;
+    }
+  }
   absl::ParseCommandLine(argc, argv);
   const std::string binary = absl::GetFlag(FLAGS_server);
   const std::string work = absl::GetFlag(FLAGS_work_dir);

@@ -1,4 +1,6 @@
 // ellactl admin tokens create|list|revoke, ellactl admin checkpoint
+#include <nlohmann/json.hpp>
+
 #include "absl/strings/str_cat.h"
 #include "commands.h"
 #include "output.h"
@@ -73,7 +75,11 @@ absl::Status ListTokens(const Args& args, CommandContext& ctx) {
 absl::Status RevokeToken(const Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected exactly one TOKEN_ID");
   if (absl::Status s = ctx.client->RevokeToken(args.positional()[0]); !s.ok()) return s;
-  if (!ctx.json) *ctx.out << "revoked " << args.positional()[0] << '\n';
+  if (ctx.json) {
+    *ctx.out << nlohmann::json{{"revoked", args.positional()[0]}}.dump() << '\n';
+  } else {
+    *ctx.out << "revoked " << args.positional()[0] << '\n';
+  }
   return absl::OkStatus();
 }
 

@@ -4,6 +4,7 @@
 #include <cctype>
 
 #include "absl/strings/str_cat.h"
+#include "nearest_word.h"
 
 namespace ella::tools {
 
@@ -22,6 +23,7 @@ absl::StatusOr<Args> Args::Parse(const std::vector<std::string>& words, const Op
       continue;
     }
     std::string name = word.substr(word[1] == '-' ? 2 : 1);
+    if (cli::IsHelpWord(word) && spec.switches.contains("help")) name = "help";
     std::optional<std::string> value;
     if (const size_t eq = name.find('='); eq != std::string::npos) {
       value = name.substr(eq + 1);

@@ -17,7 +17,7 @@ struct OptionSpec {
 };
 
 /// Command-line words split into positional arguments and options. Options may come anywhere;
-/// "--" ends option parsing; "-k N" is accepted for "--k N".
+/// "--" ends option parsing; "-k N" is accepted for "--k N", and -h for --help.
 class Args {
  public:
   static absl::StatusOr<Args> Parse(const std::vector<std::string>& words, const OptionSpec& spec);

@@ -1,4 +1,6 @@
 // ellactl events add|get|list|delete
+#include <iostream>
+
 #include "absl/strings/str_cat.h"
 #include "commands.h"
 #include "event_input.h"
@@ -42,9 +44,9 @@ absl::Status Add(const Args& args, CommandContext& ctx) {
                                  events.begin() + static_cast<ptrdiff_t>(end));
     absl::StatusOr<std::vector<uint64_t>> added = ctx.client->AddEvents(agent_id, std::move(batch));
     if (!added.ok()) {
-      if (!ids.empty()) {
-        *ctx.out << "stored " << ids.size() << " events before the failure (ids " << ids.front()
-                 << ".." << ids.back() << ")\n";
+      if (!ids.empty()) {  // on stderr: --json output stays JSON
+        std::cerr << "stored " << ids.size() << " events before the failure (ids " << ids.front()
+                  << ".." << ids.back() << ")\n";
       }
       return absl::Status(added.status().code(),
                           absl::StrCat("events ", start, "..", end - 1,
@@ -140,7 +142,7 @@ absl::Status DeleteEvents(const Args& args, CommandContext& ctx) {
     response.set_deleted(*deleted);
     *ctx.out << ToJsonLine(response) << '\n';
   } else {
-    *ctx.out << "deleted " << *deleted << " of " << ids.size() << " events\n";
+    *ctx.out << "deleted " << *deleted << (*deleted == 1 ? " event\n" : " events\n");
   }
   return absl::OkStatus();
 }

@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -71,18 +72,27 @@ absl::Status Graph(const Args& args, CommandContext& ctx) {
   file << GraphToDot(nodes, items);
   if (!file.good()) return absl::UnavailableError(absl::StrCat(*out, ": cannot write"));
   file.close();
-  *ctx.out << "wrote " << *out << " (" << nodes.size() << " nodes, " << items.size() << " items)\n";
+  nlohmann::json report{{"dot", *out}, {"nodes", nodes.size()}, {"items", items.size()}};
+  if (!ctx.json) {
+    *ctx.out << "wrote " << *out << " (" << nodes.size() << " nodes, " << items.size()
+             << " items)\n";
+  }
   if (std::optional<std::string> png = args.Get("png")) {
     if (std::system("command -v dot >/dev/null 2>&1") != 0) {
-      *ctx.out << "no PNG: Graphviz `dot` is not installed (apt-get install graphviz)\n";
-      return absl::OkStatus();
+      constexpr char kNoDot[] = "Graphviz `dot` is not installed (apt-get install graphviz)";
+      report["pngSkipped"] = kNoDot;
+      if (!ctx.json) *ctx.out << "no PNG: " << kNoDot << "\n";
+    } else {
+      const std::string command =
+          absl::StrCat("dot -Tpng ", DotQuote(*out), " -o ", DotQuote(*png));
+      if (std::system(command.c_str()) != 0) {
+        return absl::InternalError(absl::StrCat("`", command, "` failed"));
+      }
+      report["png"] = *png;
+      if (!ctx.json) *ctx.out << "wrote " << *png << '\n';
     }
-    const std::string command = absl::StrCat("dot -Tpng ", DotQuote(*out), " -o ", DotQuote(*png));
-    if (std::system(command.c_str()) != 0) {
-      return absl::InternalError(absl::StrCat("`", command, "` failed"));
-    }
-    *ctx.out << "wrote " << *png << '\n';
   }
+  if (ctx.json) *ctx.out << report.dump() << '\n';
   return absl::OkStatus();
 }
 

@@ -1,12 +1,10 @@
 // ellactl knowledge import|node|predicate|add|get|list|query|multihop|neighbors|history|
 // delete-node, and ellactl context.
-#include <google/protobuf/util/json_util.h>
-
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "commands.h"
+#include "knowledge_input.h"
 #include "output.h"
 #include "values.h"
 
@@ -120,7 +118,11 @@ absl::Status Import(const Args& args, CommandContext& ctx) {
   if (ctx.json) {
     *ctx.out << ToJsonLine(*done) << '\n';
   } else {
-    *ctx.out << "imported " << done->nodes() << " nodes and " << done->items() << " items\n";
+    *ctx.out << "imported " << done->nodes() << " nodes and " << done->items() << " items";
+    if (done->unchanged_items() > 0) {
+      *ctx.out << " (" << done->unchanged_items() << " items already known)";
+    }
+    *ctx.out << '\n';
   }
   return absl::OkStatus();
 }
@@ -180,31 +182,19 @@ absl::Status Predicate(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-/// Items from a file of JSON lines, each a KnowledgeItem in the proto3 JSON mapping.
-absl::StatusOr<std::vector<v1::KnowledgeItem>> ItemsFromJsonLines(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open"));
-  std::vector<v1::KnowledgeItem> items;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    v1::KnowledgeItem item;
-    const auto status = google::protobuf::util::JsonStringToMessage(line, &item);
-    if (!status.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(path, ":", number, ": ", std::string(status.message())));
-    }
-    items.push_back(std::move(item));
-  }
-  return items;
-}
-
 absl::Status AddItems(const Args& args, CommandContext& ctx) {
   v1::AddKnowledgeRequest request;
   request.set_create_missing_nodes(args.Has("create-nodes"));
   if (std::optional<std::string> file = args.Get("file")) {
     if (args.positional().size() != 1) return UsageError("expected AGENT_ID with --file");
-    absl::StatusOr<std::vector<v1::KnowledgeItem>> items = ItemsFromJsonLines(*file);
+    std::optional<google::protobuf::Timestamp> default_time;
+    if (std::optional<std::string> t = args.Get("time")) {
+      absl::StatusOr<google::protobuf::Timestamp> parsed = ParseTime(*t, "time");
+      if (!parsed.ok()) return UsageError(parsed.status().message());
+      default_time = *parsed;
+    }
+    absl::StatusOr<std::vector<v1::KnowledgeItem>> items =
+        KnowledgeFromJsonLines(*file, default_time);
     if (!items.ok()) return UsageError(items.status().message());
     for (v1::KnowledgeItem& i : *items) *request.add_items() = std::move(i);
   } else {
@@ -252,7 +242,11 @@ absl::Status AddItems(const Args& args, CommandContext& ctx) {
     *ctx.out << ToJsonLine(*done) << '\n';
     return absl::OkStatus();
   }
-  *ctx.out << "added " << done->item_ids_size() << " items";
+  *ctx.out << "added " << done->item_ids_size() - static_cast<int>(done->unchanged_items())
+           << " items";
+  if (done->unchanged_items() > 0) {
+    *ctx.out << ", " << done->unchanged_items() << " already known";
+  }
   if (done->closed_item_ids_size() > 0) {
     *ctx.out << ", closed " << done->closed_item_ids_size() << " older values";
   }
@@ -489,8 +483,9 @@ std::vector<Command> KnowledgeCommands() {
       {"knowledge add",
        "AGENT_ID SUBJECT PREDICATE OBJECT --time T [--literal] [--text S] [--valid-to T] "
        "[--source seed|observation|conversation] [--confidence C] [--create-nodes] | "
-       "AGENT_ID --file ITEMS.jsonl",
-       "add knowledge items (a functional predicate closes the older value)",
+       "AGENT_ID --file ITEMS.jsonl [--time T] [--create-nodes]",
+       "add knowledge items (a functional predicate closes the older value; a known fact is "
+       "not added twice)",
        OptionSpec{{"file", "time", "text", "valid-to", "source", "confidence"},
                   {"literal", "create-nodes"}},
        AddItems},

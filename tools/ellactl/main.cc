@@ -3,8 +3,10 @@
 #include <iostream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "commands.h"
+#include "nearest_word.h"
 #include "values.h"
 
 namespace ella::tools {
@@ -54,6 +56,37 @@ void PrintUsage(const std::vector<Command>& commands, std::ostream& out) {
          "'ellactl COMMAND --help' shows a command's options.\n";
 }
 
+/// Names the word that is not a command (the family's second word when the first is a family,
+/// as "creat" in "agents creat") and suggests the nearest command.
+std::string UnknownCommandMessage(const std::vector<Command>& commands,
+                                  const std::vector<std::string>& positional) {
+  std::vector<std::string> names, in_family;
+  for (const Command& c : commands) {
+    names.push_back(c.name);
+    const std::vector<std::string> words = absl::StrSplit(c.name, ' ');
+    if (words.size() > 1 && words[0] == positional[0]) in_family.push_back(c.name);
+  }
+  if (!in_family.empty()) {
+    const std::string typed =
+        positional.size() > 1 ? absl::StrCat(positional[0], " ", positional[1]) : positional[0];
+    std::string message = positional.size() > 1
+                              ? absl::StrCat("unknown command \"", typed, "\"")
+                              : absl::StrCat("\"", typed, "\" needs a subcommand");
+    if (std::optional<std::string> near = cli::NearestWord(typed, in_family);
+        near && positional.size() > 1) {
+      return absl::StrCat(message, "; did you mean \"", *near, "\"?");
+    }
+    return absl::StrCat(message, ": ", absl::StrJoin(in_family, ", "));
+  }
+  std::vector<std::string> first_words;
+  for (const std::string& name : names) first_words.push_back(name.substr(0, name.find(' ')));
+  std::string message = absl::StrCat("unknown command \"", positional[0], "\"");
+  if (std::optional<std::string> near = cli::NearestWord(positional[0], first_words)) {
+    absl::StrAppend(&message, "; did you mean \"", *near, "\"?");
+  }
+  return message;
+}
+
 void PrintCommandUsage(const Command& c, std::ostream& out) {
   out << "Usage: ellactl " << c.name << ' ' << c.usage << "\n  " << c.summary << '\n';
 }
@@ -81,10 +114,12 @@ int Main(int argc, char** argv) {
     }
   }
   if (command == nullptr) {
-    PrintUsage(commands, loose->Has("help") ? std::cout : std::cerr);
-    if (loose->Has("help")) return 0;
-    if (!positional.empty())
-      std::cerr << "\nellactl: unknown command \"" << positional[0] << "\"\n";
+    if (loose->Has("help") || positional.empty()) {
+      PrintUsage(commands, loose->Has("help") ? std::cout : std::cerr);
+      return loose->Has("help") ? 0 : 2;
+    }
+    std::cerr << "ellactl: " << UnknownCommandMessage(commands, positional)
+              << "\n'ellactl --help' lists the commands.\n";
     return 2;
   }
   if (loose->Has("help")) {

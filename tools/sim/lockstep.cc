@@ -40,6 +40,11 @@ bool Lockstep::Joined(int agent) const {
   return joined_[agent];
 }
 
+std::vector<bool> Lockstep::JoinedAgents() const {
+  std::lock_guard lock(mu_);
+  return joined_;
+}
+
 bool Lockstep::stopped() const {
   std::lock_guard lock(mu_);
   return stopped_;

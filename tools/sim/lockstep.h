@@ -30,6 +30,7 @@ class Lockstep {
   absl::Status Join(int agent);   ///< ALREADY_EXISTS if joined
   absl::Status Leave(int agent);  ///< NOT_FOUND if not joined
   bool Joined(int agent) const;
+  std::vector<bool> JoinedAgents() const;  ///< per agent index, as Joined
   // Records the agent's action for the current step and blocks until the world has advanced
   // past it. FAILED_PRECONDITION: not joined, already acted this step, or the world stopped.
   absl::StatusOr<int64_t> Act(int agent, const Action& action);

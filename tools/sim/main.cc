@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "nearest_word.h"
 #include "runner.h"
 #include "sim_service.h"
 #include "town_generator.h"
@@ -24,27 +25,60 @@
 namespace ella::sim {
 namespace {
 
-constexpr const char* kUsage =
-    R"(ella-sim: a fast, deterministic community simulator (ViCo protocol)
+constexpr const char* kIntro =
+    "ella-sim: a fast, deterministic community simulator (ViCo protocol)\n\n";
+constexpr const char* kTownNote =
+    "\nTOWN is --town FILE, or --preset NAME [--seed S --agents N --groups G --size M] to "
+    "generate one.\n'ella-sim COMMAND --help' shows one command.\n";
 
-  ella-sim generate [--preset dense_grid|old_town|sprawl] [--seed S] [--agents 15]
-                    [--groups 4] [--size 600] [--start-time 2024-06-03T08:00:00] --out TOWN.json
-  ella-sim serve    TOWN [--listen 127.0.0.1:50061] [--step-deadline-s 10]
-                    [--width 128 --height 128 --fov 90]
-                    [--evaluation influence_battle|leadership_quest | --scenario FILE]
-                    [--report REPORT.json]
-  ella-sim run      TOWN [--steps 3600] [--no-render] [--width 128 --height 128] [--threads 2]
-                    [--trajectories T.csv] [--frames DIR --frame-every 600]
-                    [--evaluation KIND | --scenario FILE] [--report REPORT.json]
-  ella-sim scenario TOWN --kind influence_battle|leadership_quest --out SCENARIO.json
-  ella-sim map      TOWN [--trajectories T.csv] [--metres-per-pixel 0.5] --out MAP.png
-  ella-sim bench    TOWN [--steps 60] [--grpc-steps 60] [--sizes 128,512]
+/// Each command with its usage lines.
+const std::vector<std::pair<std::string, std::string>>& CommandUsages() {
+  static const auto* usages = new std::vector<std::pair<std::string, std::string>>{
+      {"generate",
+       "  ella-sim generate [--preset dense_grid|old_town|sprawl] [--seed S] [--agents 15]\n"
+       "                    [--groups 4] [--size 600] [--start-time 2024-06-03T08:00:00]\n"
+       "                    --out TOWN.json\n"},
+      {"serve",
+       "  ella-sim serve    TOWN [--listen 127.0.0.1:50061] [--step-deadline-s 10]\n"
+       "                    [--width 128 --height 128 --fov 90]\n"
+       "                    [--evaluation influence_battle|leadership_quest | --scenario FILE]\n"
+       "                    [--report REPORT.json]\n"
+       "      Ctrl-C or SIGTERM before the evaluation ends writes the report so far, marked\n"
+       "      \"partial\": true.\n"},
+      {"run",
+       "  ella-sim run      TOWN [--steps 3600] [--no-render] [--width 128 --height 128]\n"
+       "                    [--threads 2] [--trajectories T.csv --trajectory-every 10]\n"
+       "                    [--frames DIR --frame-every 600]\n"
+       "                    [--evaluation KIND | --scenario FILE] [--report REPORT.json]\n"
+       "      --trajectory-every N: one CSV row per agent every N steps (step,agent,x,y,place).\n"
+       "      Frames are DIR/<agent name, spaces as _>_<step>.png. Ctrl-C stops at the end of\n"
+       "      the step: complete CSV lines, and the report so far marked \"partial\": true.\n"},
+      {"scenario",
+       "  ella-sim scenario TOWN --kind influence_battle|leadership_quest --out SCENARIO.json\n"},
+      {"map",
+       "  ella-sim map      TOWN [--trajectories T.csv] [--metres-per-pixel 0.5] --out MAP.png\n"},
+      {"bench", "  ella-sim bench    TOWN [--steps 60] [--grpc-steps 60] [--sizes 128,512]\n"},
+  };
+  return *usages;
+}
 
-TOWN is --town FILE, or --preset NAME [--seed S --agents N --groups G --size M] to generate one.
-)";
+std::string FullUsage() {
+  std::string usage = kIntro;
+  for (const auto& [name, lines] : CommandUsages()) absl::StrAppend(&usage, lines);
+  return absl::StrCat(usage, kTownNote);
+}
+
+/// The usage of one command, or nothing for an unknown one.
+std::optional<std::string> CommandUsage(const std::string& command) {
+  for (const auto& [name, lines] : CommandUsages()) {
+    if (name == command) return absl::StrCat("Usage:\n", lines, kTownNote);
+  }
+  return std::nullopt;
+}
 
 struct Args {
   std::string command;
+  bool help = false;  ///< -h or --help anywhere
   std::map<std::string, std::string> values;
   std::set<std::string> used;
 
@@ -77,6 +111,8 @@ absl::StatusOr<Args> Parse(int argc, char** argv) {
   Args args;
   if (argc < 2) return absl::InvalidArgumentError("no command");
   args.command = argv[1];
+  for (int i = 1; i < argc; ++i) args.help = args.help || cli::IsHelpWord(argv[i]);
+  if (args.help) return args;  // the rest need not parse
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
     if (a.rfind("--", 0) != 0) return absl::InvalidArgumentError("unexpected argument " + a);
@@ -188,6 +224,12 @@ absl::Status Serve(Args& args) {
   (*server)->Wait();
   g_stop = true;
   watcher.join();
+  absl::StatusOr<bool> partial = simulation.WritePartialReport();
+  if (!partial.ok()) return partial.status();
+  if (*partial) {
+    std::printf("stopped before the evaluation ended: wrote the report so far to %s (partial)\n",
+                config.report_path.c_str());
+  }
   return absl::OkStatus();
 }
 
@@ -216,8 +258,12 @@ absl::Status Run(Args& args) {
   config.scenario = *scenario;
   config.report_path = args.Get("report");
   if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  config.stop = &g_stop;
+  std::signal(SIGINT, [](int) { g_stop = true; });
+  std::signal(SIGTERM, [](int) { g_stop = true; });
   absl::StatusOr<RunResult> result = RunInProcess(*town, config);
   if (!result.ok()) return result.status();
+  if (result->stopped) std::printf("interrupted: ");
   std::printf("%lld steps of %zu agents in %.2f s: %.1f steps/s\n",
               static_cast<long long>(result->steps), town->characters.size(), result->seconds,
               result->steps_per_second);
@@ -316,11 +362,29 @@ int Main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   absl::StatusOr<Args> args = Parse(argc, argv);
-  if (!args.ok() || args->command == "help" || args->command == "--help") {
-    if (!args.ok())
-      std::fprintf(stderr, "ella-sim: %s\n\n", std::string(args.status().message()).c_str());
-    std::fputs(kUsage, args.ok() ? stdout : stderr);
-    return args.ok() ? 0 : 2;
+  if (!args.ok()) {
+    std::fprintf(stderr, "ella-sim: %s\n\n%s", std::string(args.status().message()).c_str(),
+                 FullUsage().c_str());
+    return 2;
+  }
+  const std::optional<std::string> usage = CommandUsage(args->command);
+  if (args->command == "help" || (args->help && !usage)) {
+    std::fputs(FullUsage().c_str(), stdout);
+    return 0;
+  }
+  if (!usage) {
+    std::vector<std::string> names;
+    for (const auto& [name, lines] : CommandUsages()) names.push_back(name);
+    std::string message = absl::StrCat("unknown command \"", args->command, "\"");
+    if (std::optional<std::string> near = cli::NearestWord(args->command, names)) {
+      absl::StrAppend(&message, "; did you mean \"", *near, "\"?");
+    }
+    std::fprintf(stderr, "ella-sim: %s\n'ella-sim help' lists the commands.\n", message.c_str());
+    return 2;
+  }
+  if (args->help) {
+    std::fputs(usage->c_str(), stdout);
+    return 0;
   }
   absl::Status status;
   const std::string& c = args->command;
@@ -334,10 +398,8 @@ int Main(int argc, char** argv) {
     status = WriteScenario(*args);
   else if (c == "map")
     status = Map(*args);
-  else if (c == "bench")
-    status = Bench(*args);
   else
-    status = absl::InvalidArgumentError("unknown command " + c + " (see ella-sim help)");
+    status = Bench(*args);
   if (!status.ok()) {
     std::fprintf(stderr, "ella-sim %s: %s\n", c.c_str(), std::string(status.message()).c_str());
     return status.code() == absl::StatusCode::kInvalidArgument ? 2 : 1;

@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "absl/time/clock.h"
 #include "scripted_agent.h"
 #include "sim_service.h"
@@ -49,18 +50,25 @@ absl::StatusOr<RunResult> RunInProcess(const Town& town, const RunConfig& config
     trajectories << "step,agent,x,y,place\n";
   }
   if (!config.frames_dir.empty()) std::filesystem::create_directories(config.frames_dir);
+  std::vector<std::string> file_names;  // "Mira Okafor" -> "Mira_Okafor": no spaces in paths
+  for (const Character& c : town.characters)
+    file_names.push_back(absl::StrReplaceAll(c.name, {{" ", "_"}}));
   std::vector<Frame> frames;
   std::vector<Action> actions(n);
   const absl::Time start = absl::Now();
   RunResult result;
   for (int64_t step = 0; step < config.steps; ++step) {
+    if (config.stop != nullptr && config.stop->load()) {
+      result.stopped = true;
+      break;
+    }
     if (config.render) RenderAll(renderer, n, config.camera, config.threads, frames);
     if (!config.frames_dir.empty() && step % config.frame_every == 0 && config.render &&
         config.camera.rgb)
       for (int a = 0; a < n; ++a)
-        if (absl::Status s = WriteRgbPng(frames[a].rgb, frames[a].width, frames[a].height,
-                                         absl::StrFormat("%s/%s_%06d.png", config.frames_dir,
-                                                         town.characters[a].name, step));
+        if (absl::Status s = WriteRgbPng(
+                frames[a].rgb, frames[a].width, frames[a].height,
+                absl::StrFormat("%s/%s_%06d.png", config.frames_dir, file_names[a], step));
             !s.ok())
           return s;
     if (trajectories.is_open() && step % config.trajectory_every == 0)
@@ -81,7 +89,7 @@ absl::StatusOr<RunResult> RunInProcess(const Town& town, const RunConfig& config
   result.seconds = absl::ToDoubleSeconds(absl::Now() - start);
   result.steps_per_second = result.steps / std::max(1e-9, result.seconds);
   if (monitor) {
-    result.report_json = monitor->ReportJson(world);
+    result.report_json = monitor->ReportJson(world, result.stopped && !monitor->Finished(world));
     if (!config.report_path.empty()) {
       std::ofstream out(config.report_path);
       out << result.report_json << "\n";

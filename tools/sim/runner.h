@@ -3,6 +3,7 @@
 // over loopback gRPC.
 #pragma once
 
+#include <atomic>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -24,6 +25,8 @@ struct RunConfig {
   int64_t frame_every = 600;
   std::optional<Scenario> scenario;
   std::string report_path;  ///< scenario report ("" none)
+  /// When set and true (e.g. by SIGINT), the run ends after the current step.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct RunResult {
@@ -31,6 +34,7 @@ struct RunResult {
   double seconds = 0;  ///< wall time
   double steps_per_second = 0;
   std::string report_json;  ///< the scenario's, if any
+  bool stopped = false;     ///< ended by RunConfig::stop before its steps or scenario were done
 };
 
 // Runs the town's characters as wandering clients.

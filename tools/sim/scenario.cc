@@ -246,7 +246,7 @@ size_t ScenarioMonitor::Counted(const World& world,
   return n;
 }
 
-std::string ScenarioMonitor::ReportJson(const World& world) const {
+std::string ScenarioMonitor::ReportJson(const World& world, bool partial) const {
   const Town& town = world.town();
   json report{{"scenario", ScenarioKindName(scenario_.kind)},
               {"town", town.name},
@@ -254,7 +254,8 @@ std::string ScenarioMonitor::ReportJson(const World& world) const {
               {"steps", world.steps()},
               {"start_time", World::FormatTime(world.TimeAt(0))},
               {"end_time", World::FormatTime(world.Now())},
-              {"finished", Finished(world)}};
+              {"finished", Finished(world)},
+              {"partial", partial}};
   const auto conversations =
       FindConversations(world.utterances(), world.config().step_s, scenario_.conversation);
   json listed = json::array();

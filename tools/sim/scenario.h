@@ -71,8 +71,9 @@ class ScenarioMonitor {
   // Call after every world step.
   void AfterStep(const World& world);
   bool Finished(const World& world) const;
-  // The report: metrics, their parts, and the conversation definition.
-  std::string ReportJson(const World& world) const;
+  // The report: metrics, their parts, and the conversation definition. `partial` marks a
+  // report written because the run was stopped before the evaluation ended.
+  std::string ReportJson(const World& world, bool partial = false) const;
 
   double ShowUpRate(const World& world) const;
   double CompletionRate(const World& world) const;

@@ -206,6 +206,8 @@ grpc::Status SimulatorService::Reset(grpc::ServerContext*, const v1::ResetReques
 
 grpc::Status SimulatorService::Observe(grpc::ServerContext*, const v1::ObserveRequest*,
                                        v1::WorldState* out) {
+  // Taken before the world's read lock: the lockstep's mutex comes first in the lock order.
+  const std::vector<bool> joined = simulation_->JoinedAgents();
   simulation_->Read([&](const World& w) {
     out->set_steps(w.steps());
     out->set_current_time(World::FormatTime(w.Now()));
@@ -220,6 +222,7 @@ grpc::Status SimulatorService::Observe(grpc::ServerContext*, const v1::ObserveRe
       HandsToProto(a, state->mutable_held_objects());
       state->set_cash(a.cash);
       state->set_last_action_status(StatusToProto(a.status));
+      state->set_joined(i < joined.size() && joined[i]);
     }
     for (const LyingItem& item : w.items()) {
       v1::PlacedItem* placed = out->add_items();
@@ -269,6 +272,9 @@ absl::StatusOr<std::unique_ptr<SimServer>> SimServer::Start(Simulation* simulati
                                                             const std::string& listen) {
   std::unique_ptr<SimServer> server(new SimServer(simulation));
   grpc::ServerBuilder builder;
+  // gRPC sets SO_REUSEPORT on Linux by default, so a second server on a taken port would start
+  // and silently share its calls with the first: own the port, or fail to start.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &server->port_);
   builder.RegisterService(&server->service_);
   // 512x512 frames with depth and segmentation are ~2.3 MB.
@@ -282,7 +288,9 @@ absl::StatusOr<std::unique_ptr<SimServer>> SimServer::Start(Simulation* simulati
   builder.SetResourceQuota(quota);
   server->server_ = builder.BuildAndStart();
   if (!server->server_ || server->port_ == 0)
-    return absl::UnavailableError(absl::StrCat("cannot listen on ", listen));
+    return absl::UnavailableError(absl::StrCat(
+        "cannot listen on ", listen,
+        ": the port is taken by another process or the address is invalid; pick another --listen"));
   return server;
 }
 

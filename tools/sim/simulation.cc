@@ -130,6 +130,18 @@ std::string Simulation::ReportJson() const {
       [&](const World& w) { return monitor_ ? monitor_->ReportJson(w) : std::string(); });
 }
 
+absl::StatusOr<bool> Simulation::WritePartialReport() const {
+  if (!monitor_ || config_.report_path.empty()) return false;
+  const std::string report = lockstep_->Read([&](const World& w) {
+    return monitor_->Finished(w) ? std::string() : monitor_->ReportJson(w, /*partial=*/true);
+  });
+  if (report.empty()) return false;  // the finished report is already written
+  std::ofstream out(config_.report_path);
+  out << report << "\n";
+  if (!out) return absl::UnavailableError("cannot write " + config_.report_path);
+  return true;
+}
+
 bool Simulation::ScenarioFinished() const {
   return lockstep_->Read([&](const World& w) { return monitor_ && monitor_->Finished(w); });
 }

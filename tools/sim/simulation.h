@@ -48,11 +48,15 @@ class Simulation {
   // Releases clients waiting in Step and refuses further steps: before a server shuts down.
   void Halt() { lockstep_->Halt(); }
   int PendingActions() const { return lockstep_->pending_actions(); }
+  std::vector<bool> JoinedAgents() const { return lockstep_->JoinedAgents(); }
 
   absl::StatusOr<Character> GetCharacter(const std::string& agent) const;
   absl::StatusOr<Character> SetCommunityGoal(const std::string& agent, const std::string& goal);
   std::string TownJson() const;
   std::string ReportJson() const;  ///< "" without a scenario
+  // When a scenario runs that has not finished and a report path is set: writes the report so
+  // far, marked partial (the server is stopping). Returns whether it wrote one.
+  absl::StatusOr<bool> WritePartialReport() const;
   bool ScenarioFinished() const;
   const Config& config() const { return config_; }
 

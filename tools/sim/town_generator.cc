@@ -237,8 +237,10 @@ class Generator {
         } while (!used.insert(place.name).second);
         place.type = static_cast<PlaceType>(type);
         place.building = order[next++];
-        place.description = absl::StrCat("a ", PlaceTypeName(place.type), " place on ",
-                                         NearestStreet(town_.buildings[place.building].entrance));
+        const std::string type_name = PlaceTypeName(place.type);
+        place.description = absl::StrCat(
+            std::string("aeiou").find(type_name[0]) != std::string::npos ? "an " : "a ", type_name,
+            " place on ", NearestStreet(town_.buildings[place.building].entrance));
         if (place.type == PlaceType::kStores) {
           std::vector<names::CatalogueItem> catalogue = names::Catalogue();
           rng_.Shuffle(catalogue);

@@ -51,7 +51,8 @@ class EpisodicStore {
   absl::StatusOr<ListPage> ListEvents(absl::string_view agent_id, const TimeRange& range,
                                       uint64_t after_event_id, size_t max_events) const;
 
-  /// Deletes the ids that exist; returns how many did.
+  /// Deletes every listed event (duplicates count once) and returns how many; NOT_FOUND, with
+  /// nothing deleted, when any of them does not exist.
   absl::StatusOr<uint64_t> DeleteEvents(absl::string_view agent_id,
                                         std::span<const uint64_t> event_ids);
 

@@ -76,8 +76,9 @@ class SemanticStore {
                                                      absl::string_view predicate) const;
 
   /// Imports a seed knowledge JSON document (README "Seed knowledge") as one batch.
-  absl::StatusOr<std::pair<uint32_t, uint32_t>> ImportSeed(absl::string_view agent_id,
-                                                           absl::string_view json, TimeMicros time);
+  /// Importing the same document again adds nothing (writes are idempotent).
+  absl::StatusOr<SeedImportResult> ImportSeed(absl::string_view agent_id, absl::string_view json,
+                                              TimeMicros time);
 
  private:
   absl::StatusOr<KnowledgeResult> RankByCosine(absl::string_view agent_id,

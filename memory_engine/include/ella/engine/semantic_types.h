@@ -129,9 +129,16 @@ struct MultiHopResult {
 };
 
 struct AddKnowledgeResult {
-  std::vector<uint64_t> item_ids;
+  std::vector<uint64_t> item_ids;  ///< in request order; a repeated fact gets the known id
   std::vector<uint64_t> closed_item_ids;
   uint32_t created_nodes = 0;
+  uint32_t unchanged_items = 0;  ///< items that repeated a known fact and wrote nothing
+};
+
+struct SeedImportResult {
+  uint32_t nodes = 0;            ///< nodes created or updated
+  uint32_t items = 0;            ///< items added
+  uint32_t unchanged_items = 0;  ///< items already known from an earlier import
 };
 
 struct NodePage {

@@ -17,6 +17,7 @@ namespace ella::server {
 class AdminService;
 class AgentRegistryService;
 class Authorizer;
+class CallsInFlight;
 class EpisodicMemoryService;
 class SemanticMemoryService;
 class SpatialMemoryService;
@@ -37,8 +38,9 @@ class MemoryServer {
   /// A channel into this server without sockets (same handlers, same checks): for fuzzing.
   std::shared_ptr<grpc::Channel> InProcessChannel();
 
-  /// Stops accepting calls, lets calls in flight finish until `grace` passes (then cancels
-  /// them), and syncs the engine. Idempotent.
+  /// Lets calls in flight finish until `grace` passes (then cancels them), stops serving at
+  /// once when none is running (idle client connections do not hold it), and syncs the
+  /// engine. Idempotent.
   void Shutdown(std::chrono::milliseconds grace = std::chrono::seconds(5));
   /// Blocks until Shutdown has been called.
   void Wait();
@@ -57,6 +59,7 @@ class MemoryServer {
   std::unique_ptr<EpisodicMemoryService> episodic_service_;
   std::unique_ptr<SemanticMemoryService> semantic_service_;
   std::unique_ptr<SpatialMemoryService> spatial_service_;
+  std::unique_ptr<CallsInFlight> calls_;  ///< before server_: its interceptors point here
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
   bool shut_down_ = false;
