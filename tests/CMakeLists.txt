@@ -68,6 +68,7 @@ add_test(NAME python_api_test
   COMMAND ${ELLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/python/api_test.py
     --server $<TARGET_FILE:ella-memory-server>
     --ellactl $<TARGET_FILE:ellactl>
+    --sim $<TARGET_FILE:ella-sim>
     --proto-dir ${ELLA_PROTO_DIR}
     --protoc ${Protobuf_PROTOC_EXECUTABLE}
     --grpc-python-plugin $<TARGET_FILE:gRPC::grpc_python_plugin>)

@@ -11,6 +11,7 @@ add_library(ella_tools
   ellactl/args.cc
   ellactl/event_commands.cc
   ellactl/event_input.cc
+  ellactl/frame_input.cc
   ellactl/graph_command.cc
   ellactl/graph_dot.cc
   ellactl/knowledge_commands.cc
@@ -25,7 +26,7 @@ target_include_directories(ella_tools PUBLIC ellactl)
 target_compile_options(ella_tools PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_tools PUBLIC ella_cli ella::client ella::proto absl::status absl::statusor
   absl::strings absl::str_format absl::time absl::cord
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json OpenCVLite::OpenCVLite)
 
 add_executable(ellactl ellactl/main.cc)
 target_compile_options(ellactl PRIVATE ${ELLA_WARNINGS})

@@ -441,6 +441,41 @@ class ApiTest(unittest.TestCase):
         route = ellactl("path", "py-walker", "--from", "2,2", "--to", "18,2")
         self.assertIn("cells expanded", route)
 
+    def test_9_readme_spatial_walkthrough_from_simulator_frames(self):
+        """ella-sim writes a walk's frames; ellactl integrate turns one agent's into a map."""
+        frames = os.path.join(self.tmp, "frames")
+        subprocess.run([ARGS.sim, "run", "--preset", "old_town", "--seed", "2", "--steps", "20",
+                        "--width", "64", "--height", "64", "--frames", frames,
+                        "--frame-every", "10"], check=True, capture_output=True)
+        first = sorted(f for f in os.listdir(frames) if f.endswith(".json"))[0]
+        with open(os.path.join(frames, first)) as f:
+            meta = json.load(f)
+        self.assertEqual(len(meta["extrinsic"]), 16)
+        mine = sorted(os.path.join(frames, f) for f in os.listdir(frames)
+                      if f.startswith(first.rsplit("_", 1)[0] + "_") and f.endswith(".json"))
+        self.assertEqual(len(mine), 2)  # steps 0 and 10
+
+        def ellactl(*words, code=0):
+            out = subprocess.run([ARGS.ellactl, "--server", self.server.address, *words],
+                                 capture_output=True, text=True)
+            self.assertEqual(out.returncode, code, out.stderr)
+            return out.stdout + out.stderr
+        self.registry.CreateAgent(STUBS.reg.CreateAgentRequest(agent_id="py-carl"))
+        done = json.loads(ellactl("--json", "integrate", "py-carl", *mine))
+        self.assertEqual(done["frames"], 2)
+        self.assertGreater(int(done["voxelsAdded"]), 1000)
+        places = [json.loads(line) for line in
+                  ellactl("--json", "places", "py-carl").splitlines()]
+        self.assertEqual(len(places), 1)
+        x, y = meta["extrinsic"][3], meta["extrinsic"][7]  # the camera's position
+        route = ellactl("--json", "path", "py-carl", "--from", f"{x},{y}",
+                        "--to", f"{x + 3},{y + 3}")
+        self.assertTrue(json.loads(route)["found"])
+        broken = os.path.join(self.tmp, "broken.json")
+        with open(broken, "w") as f:
+            json.dump(dict(meta, extrinsic=[1, 0, 0]), f)
+        self.assertIn("extrinsic", ellactl("integrate", "py-carl", broken, code=2))
+
     def test_6_auth_tokens_and_checkpoint_through_ellactl_and_python(self):
         data_dir = tempfile.mkdtemp(prefix="ella-auth-")
         server = Server(os.path.join(data_dir, "db"), "--auth")
@@ -499,7 +534,8 @@ class ApiTest(unittest.TestCase):
 def main():
     global ARGS, STUBS
     parser = argparse.ArgumentParser()
-    for flag in ("--server", "--ellactl", "--proto-dir", "--protoc", "--grpc-python-plugin"):
+    for flag in ("--server", "--ellactl", "--sim", "--proto-dir", "--protoc",
+                 "--grpc-python-plugin"):
         parser.add_argument(flag, required=True)
     ARGS, rest = parser.parse_known_args()
     stub_dir = tempfile.mkdtemp(prefix="ella-stubs-")

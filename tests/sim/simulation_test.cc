@@ -152,12 +152,13 @@ TEST(SimulationTest, AStoppedRunEndsAtAStepWithWholeLinesAndAPartialReport) {
     EXPECT_EQ(std::count(line.begin(), line.end(), ','), 4) << line;
   }
   EXPECT_EQ(lines, 1 + 2 * static_cast<int>(town.characters.size()));
-  int frames = 0;
+  int files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(config.frames_dir)) {
-    ++frames;
+    ++files;
     EXPECT_EQ(entry.path().filename().string().find(' '), std::string::npos) << entry.path();
   }
-  EXPECT_EQ(frames, 2 * static_cast<int>(town.characters.size()));
+  // RGB, depth and pose per agent and step.
+  EXPECT_EQ(files, 3 * 2 * static_cast<int>(town.characters.size()));
   std::filesystem::remove_all(dir);
 }
 

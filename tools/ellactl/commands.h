@@ -11,6 +11,9 @@
 
 namespace ella::tools {
 
+/// -k when a command that ranks is not given one.
+inline constexpr uint32_t kDefaultTopK = 10;
+
 /// What every ellactl command gets besides its arguments.
 struct CommandContext {
   client::MemoryClient* client = nullptr;

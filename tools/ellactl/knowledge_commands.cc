@@ -13,7 +13,6 @@ namespace {
 
 namespace v1 = ::ella::memory::v1;
 
-constexpr uint32_t kDefaultTopK = 10;
 constexpr size_t kTextColumnChars = 60;
 
 absl::StatusOr<google::protobuf::Timestamp> RequiredTime(const Args& args, const char* option,

@@ -10,7 +10,6 @@ namespace {
 
 namespace v1 = ::ella::memory::v1;
 
-constexpr uint32_t kDefaultTopK = 10;
 constexpr size_t kDescriptionColumnChars = 50;
 
 absl::Status Retrieve(const Args& args, CommandContext& ctx) {

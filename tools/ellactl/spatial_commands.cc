@@ -1,10 +1,14 @@
-// ellactl places|map|path|objects|regions: an agent's spatial memory for people.
+// ellactl integrate|places|map|path|objects|regions: an agent's spatial memory for people.
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "commands.h"
+#include "ella/client/spatial_requests.h"
+#include "ella/perception/volume_integrator.h"
+#include "frame_input.h"
 #include "output.h"
 #include "values.h"
 
@@ -205,10 +209,56 @@ absl::Status Regions(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
+/// Frames from disk, integrated one by one into the agent's volume grid as the agent itself
+/// would: perception here, the voxel delta to the server.
+absl::Status Integrate(const Args& args, CommandContext& ctx) {
+  if (args.positional().size() < 2) return UsageError("expected AGENT_ID FRAME.json...");
+  perception::VolumeIntegrator::Config config;
+  if (std::optional<std::string> v = args.Get("voxel-size")) {
+    absl::StatusOr<double> size = ParseDouble(*v, "voxel-size");
+    if (!size.ok() || *size <= 0) return UsageError("--voxel-size: metres, > 0");
+    config.voxel_size_m = *size;
+  }
+  const std::optional<std::string> place_override = args.Get("place");
+  perception::VolumeIntegrator integrator(config);
+  const std::string& agent_id = args.positional()[0];
+  uint64_t frames = 0, voxels = 0, cells = 0;
+  for (size_t i = 1; i < args.positional().size(); ++i) {
+    absl::StatusOr<FrameFile> file = ReadFrameFile(args.positional()[i]);
+    if (!file.ok()) return UsageError(file.status().message());
+    absl::StatusOr<perception::VoxelDelta> delta = integrator.Integrate(file->frame);
+    if (!delta.ok())
+      return UsageError(absl::StrCat(args.positional()[i], ": ", delta.status().message()));
+    absl::StatusOr<v1::IntegrateVoxelsResponse> done = ctx.client->IntegrateVoxels(
+        client::IntegrateVoxelsRequestOf(agent_id, place_override.value_or(file->place), *delta));
+    if (!done.ok()) {
+      return absl::Status(done.status().code(),
+                          absl::StrCat(args.positional()[i], " (after ", frames,
+                                       " frames stored): ", done.status().message()));
+    }
+    ++frames;
+    voxels += done->voxels_added();
+    cells += done->cells_changed();
+  }
+  if (ctx.json) {
+    *ctx.out << nlohmann::json{{"frames", frames}, {"voxelsAdded", voxels}, {"cellsChanged", cells}}
+                    .dump()
+             << '\n';
+  } else {
+    *ctx.out << "integrated " << frames << " frames: " << voxels << " new voxels, " << cells
+             << " occupancy cells changed\n";
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 std::vector<Command> SpatialCommands() {
   return {
+      {"integrate", "AGENT_ID FRAME.json... [--place P] [--voxel-size 0.1]",
+       "put posed RGB-D frames (as `ella-sim run --frames DIR` writes them) into the agent's "
+       "volume grid and occupancy map; each frame's own place unless --place",
+       OptionSpec{{"place", "voxel-size"}, {}}, Integrate},
       {"places", "AGENT_ID", "the agent's volume grids and occupancy counts, per place",
        OptionSpec{{}, {}}, Places},
       {"map",

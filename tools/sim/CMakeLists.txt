@@ -2,6 +2,7 @@
 # lockstep and evaluations are plain C++ (ella_sim_core); gRPC only in sim_service and runner.
 add_library(ella_sim_core
   conversations.cc
+  frame_files.cc
   lockstep.cc
   renderer.cc
   scenario.cc

@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
 #include "absl/time/clock.h"
+#include "frame_files.h"
 #include "scripted_agent.h"
 #include "sim_service.h"
 #include "town_map.h"
@@ -63,14 +64,17 @@ absl::StatusOr<RunResult> RunInProcess(const Town& town, const RunConfig& config
       break;
     }
     if (config.render) RenderAll(renderer, n, config.camera, config.threads, frames);
-    if (!config.frames_dir.empty() && step % config.frame_every == 0 && config.render &&
-        config.camera.rgb)
-      for (int a = 0; a < n; ++a)
-        if (absl::Status s = WriteRgbPng(
-                frames[a].rgb, frames[a].width, frames[a].height,
-                absl::StrFormat("%s/%s_%06d.png", config.frames_dir, file_names[a], step));
+    if (!config.frames_dir.empty() && step % config.frame_every == 0 && config.render)
+      for (int a = 0; a < n; ++a) {
+        const Agent& agent = world.agents()[a];
+        const FrameInfo info{town.characters[a].name, step, World::FormatTime(world.Now()),
+                             agent.place >= 0 ? town.places[agent.place].name : ""};
+        if (absl::Status s =
+                WriteFrameFiles(config.frames_dir, absl::StrFormat("%s_%06d", file_names[a], step),
+                                frames[a], info);
             !s.ok())
           return s;
+      }
     if (trajectories.is_open() && step % config.trajectory_every == 0)
       for (int a = 0; a < n; ++a) {
         const Agent& agent = world.agents()[a];

@@ -21,7 +21,7 @@ struct RunConfig {
   uint64_t seed = 1;             ///< for the wandering clients
   std::string trajectories_csv;  ///< "" none; else step,agent,x,y,place every trajectory_every
   int64_t trajectory_every = 10;
-  std::string frames_dir;  ///< "" none; else RGB PNGs of every agent every frame_every
+  std::string frames_dir;  ///< "" none; else every agent's frame files (frame_files.h)
   int64_t frame_every = 600;
   std::optional<Scenario> scenario;
   std::string report_path;  ///< scenario report ("" none)
