@@ -16,6 +16,7 @@ add_executable(ella_engine_tests
   engine/name_key_test.cc
   engine/object_layer_test.cc
   engine/occupancy_grid_test.cc
+  engine/occupancy_render_test.cc
   engine/path_planner_test.cc
   engine/reference_scorer_test.cc
   engine/region_layer_test.cc
@@ -26,7 +27,7 @@ add_executable(ella_engine_tests
   engine/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella_test_support
-  GTest::gtest_main)
+  OpenCVLite::OpenCVLite GTest::gtest_main)
 gtest_discover_tests(ella_engine_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(ella_perception_tests

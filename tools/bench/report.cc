@@ -53,7 +53,9 @@ absl::Status WriteMarkdown(const std::vector<BenchRow>& rows, const std::string&
 }
 
 absl::Status WritePlot(const std::vector<BenchRow>& rows, const std::string& path) {
-  constexpr int kWidth = 900, kHeight = 600, kMargin = 80;
+  // The plot area is kWidth wide; the legend gets a column of its own to the right, so it
+  // never covers a line.
+  constexpr int kWidth = 900, kHeight = 600, kMargin = 80, kLegendWidth = 300;
   std::map<std::string, std::vector<std::pair<double, double>>> series;
   double min_n = INFINITY, max_n = 0, min_ms = INFINITY, max_ms = 0;
   for (const BenchRow& r : rows) {
@@ -76,7 +78,7 @@ absl::Status WritePlot(const std::vector<BenchRow>& rows, const std::string& pat
     return cv::Point(kMargin + static_cast<int>(fx * (kWidth - 2 * kMargin)),
                      kHeight - kMargin - static_cast<int>(fy * (kHeight - 2 * kMargin)));
   };
-  cv::Mat image(kHeight, kWidth, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat image(kHeight, kWidth + kLegendWidth, CV_8UC3, cv::Scalar(255, 255, 255));
   const cv::Scalar grid(220, 220, 220), ink(40, 40, 40);
   for (double d = x0; d <= x1; d += 1) {
     cv::line(image, to_pixel(std::pow(10, d), std::pow(10, y0)),
@@ -96,20 +98,32 @@ absl::Status WritePlot(const std::vector<BenchRow>& rows, const std::string& pat
               cv::FONT_HERSHEY_SIMPLEX, 0.6, ink);
   cv::putText(image, "ella-bench: p50 retrieval latency", cv::Point(kMargin, 40),
               cv::FONT_HERSHEY_SIMPLEX, 0.7, ink, 2);
-  const cv::Scalar palette[] = {{200, 80, 30}, {30, 120, 220}, {60, 170, 60},
-                                {30, 30, 200}, {150, 60, 150}, {20, 160, 180}};
+  // Tableau's ten categorical colours (BGR), one per method; past ten, a marker shape tells
+  // methods of the same colour apart.
+  const cv::Scalar palette[] = {{180, 119, 31},  {14, 127, 255}, {44, 160, 44},   {40, 39, 214},
+                                {189, 103, 148}, {75, 86, 140},  {194, 119, 227}, {127, 127, 127},
+                                {34, 189, 188},  {207, 190, 23}};
   int index = 0;
   for (const auto& [method, points] : series) {
     const cv::Scalar colour = palette[index % std::size(palette)];
+    const bool square = (index / std::size(palette)) % 2 == 1;
+    const auto marker = [&](cv::Point p) {
+      if (square) {
+        cv::rectangle(image, p - cv::Point(4, 4), p + cv::Point(4, 4), colour, cv::FILLED);
+      } else {
+        cv::circle(image, p, 4, colour, cv::FILLED, cv::LINE_AA);
+      }
+    };
     for (size_t i = 0; i < points.size(); ++i) {
       const cv::Point p = to_pixel(points[i].first, points[i].second);
-      cv::circle(image, p, 4, colour, cv::FILLED, cv::LINE_AA);
+      marker(p);
       if (i > 0)
         cv::line(image, to_pixel(points[i - 1].first, points[i - 1].second), p, colour, 2,
                  cv::LINE_AA);
     }
-    const cv::Point legend(kMargin + 20, kMargin + 10 + 22 * index);
+    const cv::Point legend(kWidth, kMargin + 10 + 24 * index);
     cv::line(image, legend, legend + cv::Point(30, 0), colour, 3);
+    marker(legend + cv::Point(15, 0));
     cv::putText(image, method, legend + cv::Point(40, 5), cv::FONT_HERSHEY_SIMPLEX, 0.5, ink);
     ++index;
   }
