@@ -199,8 +199,7 @@ int Main(int argc, char** argv) {
     std::cerr << "ella-bench: "
               << (args.ok() ? "unexpected argument " + args->positional()[0]
                             : std::string(args.status().message()))
-              << "\n\n"
-              << kUsage;
+              << "\n'ella-bench --help' lists the options.\n";
     return 2;
   }
   if (args->Has("help")) {

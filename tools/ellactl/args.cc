@@ -35,7 +35,11 @@ absl::StatusOr<Args> Args::Parse(const std::vector<std::string>& words, const Op
       continue;
     }
     if (!spec.with_value.contains(name)) {
-      return absl::InvalidArgumentError(absl::StrCat("unknown option --", name));
+      std::vector<std::string> known(spec.with_value.begin(), spec.with_value.end());
+      known.insert(known.end(), spec.switches.begin(), spec.switches.end());
+      const std::optional<std::string> near = cli::NearestWord(name, known);
+      return absl::InvalidArgumentError(absl::StrCat(
+          "unknown option --", name, near ? absl::StrCat("; did you mean --", *near, "?") : ""));
     }
     if (!value) {
       if (i + 1 >= words.size()) {
