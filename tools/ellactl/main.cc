@@ -60,10 +60,10 @@ void PrintUsage(const std::vector<Command>& commands, std::ostream& out) {
 /// as "creat" in "agents creat") and suggests the nearest command.
 std::string UnknownCommandMessage(const std::vector<Command>& commands,
                                   const std::vector<std::string>& positional) {
-  std::vector<std::string> names, in_family;
+  std::vector<std::string> first_words, in_family;
   for (const Command& c : commands) {
-    names.push_back(c.name);
     const std::vector<std::string> words = absl::StrSplit(c.name, ' ');
+    first_words.push_back(words[0]);
     if (words.size() > 1 && words[0] == positional[0]) in_family.push_back(c.name);
   }
   if (!in_family.empty()) {
@@ -78,8 +78,6 @@ std::string UnknownCommandMessage(const std::vector<Command>& commands,
     }
     return absl::StrCat(message, ": ", absl::StrJoin(in_family, ", "));
   }
-  std::vector<std::string> first_words;
-  for (const std::string& name : names) first_words.push_back(name.substr(0, name.find(' ')));
   std::string message = absl::StrCat("unknown command \"", positional[0], "\"");
   if (std::optional<std::string> near = cli::NearestWord(positional[0], first_words)) {
     absl::StrAppend(&message, "; did you mean \"", *near, "\"?");

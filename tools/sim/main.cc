@@ -51,8 +51,9 @@ const std::vector<std::pair<std::string, std::string>>& CommandUsages() {
        "                    [--frames DIR --frame-every 600]\n"
        "                    [--evaluation KIND | --scenario FILE] [--report REPORT.json]\n"
        "      --trajectory-every N: one CSV row per agent every N steps (step,agent,x,y,place).\n"
-       "      Frames are DIR/<agent name, spaces as _>_<step>.png. Ctrl-C stops at the end of\n"
-       "      the step: complete CSV lines, and the report so far marked \"partial\": true.\n"},
+       "      Frames: DIR/NAME_STEP.png (RGB), .depth.pfm (z-depth, m) and .json (pose), spaces\n"
+       "      in NAME as _; `ellactl integrate` reads them. Ctrl-C stops at the end of the\n"
+       "      step: complete CSV lines, and the report so far marked \"partial\": true.\n"},
       {"scenario",
        "  ella-sim scenario TOWN --kind influence_battle|leadership_quest --out SCENARIO.json\n"},
       {"map",
@@ -361,10 +362,14 @@ int Main(int argc, char** argv) {
   // gRPC run's time). Keep them.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  if (argc < 2) {
+    std::fputs(FullUsage().c_str(), stderr);
+    return 2;
+  }
   absl::StatusOr<Args> args = Parse(argc, argv);
   if (!args.ok()) {
-    std::fprintf(stderr, "ella-sim: %s\n\n%s", std::string(args.status().message()).c_str(),
-                 FullUsage().c_str());
+    std::fprintf(stderr, "ella-sim: %s\n'ella-sim help' lists the commands.\n",
+                 std::string(args.status().message()).c_str());
     return 2;
   }
   const std::optional<std::string> usage = CommandUsage(args->command);
