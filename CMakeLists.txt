@@ -41,6 +41,7 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(OpenCVLite REQUIRED)  # cmake/FindOpenCVLite.cmake: core, imgproc, imgcodecs only
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+add_subdirectory(base)
 add_subdirectory(proto)
 add_subdirectory(perception)
 add_subdirectory(memory_engine)

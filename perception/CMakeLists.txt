@@ -10,4 +10,4 @@ add_library(ella::perception ALIAS ella_perception)
 target_include_directories(ella_perception PUBLIC include PRIVATE src)
 target_compile_options(ella_perception PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_perception
-  PUBLIC absl::status absl::statusor absl::strings Eigen3::Eigen OpenCVLite::OpenCVLite)
+  PUBLIC ella::base absl::status absl::statusor absl::strings Eigen3::Eigen OpenCVLite::OpenCVLite)

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "ella/base/status_macros.h"
+
 namespace ella::client {
 namespace {
 
@@ -20,21 +22,18 @@ absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> Credentials(const Clie
   if (!c.tls) return grpc::InsecureChannelCredentials();
   grpc::SslCredentialsOptions options;
   if (!c.tls_ca_file.empty()) {
-    absl::StatusOr<std::string> ca = ReadPem(c.tls_ca_file, "tls_ca_file");
-    if (!ca.ok()) return ca.status();
-    options.pem_root_certs = *ca;
+    ASSIGN_OR_RETURN(std::string ca, ReadPem(c.tls_ca_file, "tls_ca_file"));
+    options.pem_root_certs = ca;
   }
   if (c.tls_client_cert_file.empty() != c.tls_client_key_file.empty()) {
     return absl::InvalidArgumentError(
         "tls_client_cert_file and tls_client_key_file: both or neither");
   }
   if (!c.tls_client_cert_file.empty()) {
-    absl::StatusOr<std::string> cert = ReadPem(c.tls_client_cert_file, "tls_client_cert_file");
-    if (!cert.ok()) return cert.status();
-    absl::StatusOr<std::string> key = ReadPem(c.tls_client_key_file, "tls_client_key_file");
-    if (!key.ok()) return key.status();
-    options.pem_cert_chain = *cert;
-    options.pem_private_key = *key;
+    ASSIGN_OR_RETURN(std::string cert, ReadPem(c.tls_client_cert_file, "tls_client_cert_file"));
+    ASSIGN_OR_RETURN(std::string key, ReadPem(c.tls_client_key_file, "tls_client_key_file"));
+    options.pem_cert_chain = cert;
+    options.pem_private_key = key;
   }
   return grpc::SslCredentials(options);
 }
@@ -85,9 +84,7 @@ absl::StatusOr<Response> MemoryClient::Unary(
   grpc::ClientContext context;
   PrepareContext(context);
   Response response;
-  if (absl::Status s = FromGrpcStatus((stub.*method)(&context, request, &response)); !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(FromGrpcStatus((stub.*method)(&context, request, &response)));
   return response;
 }
 
@@ -102,10 +99,9 @@ absl::StatusOr<v1::Agent> MemoryClient::GetAgent(const std::string& agent_id) {
 }
 
 absl::StatusOr<std::vector<v1::Agent>> MemoryClient::ListAgents() {
-  absl::StatusOr<v1::ListAgentsResponse> response =
-      Unary(*agents_, &v1::AgentRegistry::Stub::ListAgents, v1::ListAgentsRequest());
-  if (!response.ok()) return response.status();
-  return std::vector<v1::Agent>(response->agents().begin(), response->agents().end());
+  ASSIGN_OR_RETURN(v1::ListAgentsResponse response,
+                   Unary(*agents_, &v1::AgentRegistry::Stub::ListAgents, v1::ListAgentsRequest()));
+  return std::vector<v1::Agent>(response.agents().begin(), response.agents().end());
 }
 
 absl::Status MemoryClient::DeleteAgent(const std::string& agent_id) {
@@ -119,10 +115,9 @@ absl::StatusOr<std::vector<uint64_t>> MemoryClient::AddEvents(const std::string&
   v1::AddEventsRequest request;
   request.set_agent_id(agent_id);
   for (v1::Event& event : events) *request.add_events() = std::move(event);
-  absl::StatusOr<v1::AddEventsResponse> response =
-      Unary(*episodic_, &v1::EpisodicMemory::Stub::AddEvents, request);
-  if (!response.ok()) return response.status();
-  return std::vector<uint64_t>(response->event_ids().begin(), response->event_ids().end());
+  ASSIGN_OR_RETURN(v1::AddEventsResponse response,
+                   Unary(*episodic_, &v1::EpisodicMemory::Stub::AddEvents, request));
+  return std::vector<uint64_t>(response.event_ids().begin(), response.event_ids().end());
 }
 
 absl::StatusOr<v1::Event> MemoryClient::GetEvent(const std::string& agent_id, uint64_t event_id) {
@@ -170,10 +165,9 @@ absl::StatusOr<uint64_t> MemoryClient::DeleteEvents(const std::string& agent_id,
   v1::DeleteEventsRequest request;
   request.set_agent_id(agent_id);
   request.mutable_event_ids()->Add(event_ids.begin(), event_ids.end());
-  absl::StatusOr<v1::DeleteEventsResponse> response =
-      Unary(*episodic_, &v1::EpisodicMemory::Stub::DeleteEvents, request);
-  if (!response.ok()) return response.status();
-  return response->deleted();
+  ASSIGN_OR_RETURN(v1::DeleteEventsResponse response,
+                   Unary(*episodic_, &v1::EpisodicMemory::Stub::DeleteEvents, request));
+  return response.deleted();
 }
 
 absl::StatusOr<v1::RetrieveResponse> MemoryClient::Retrieve(const v1::RetrieveRequest& request) {
@@ -190,10 +184,9 @@ absl::StatusOr<v1::CreateTokenResponse> MemoryClient::CreateToken(
 }
 
 absl::StatusOr<std::vector<v1::AccessToken>> MemoryClient::ListTokens() {
-  absl::StatusOr<v1::ListTokensResponse> response =
-      Unary(*admin_, &v1::Admin::Stub::ListTokens, v1::ListTokensRequest());
-  if (!response.ok()) return response.status();
-  return std::vector<v1::AccessToken>(response->tokens().begin(), response->tokens().end());
+  ASSIGN_OR_RETURN(v1::ListTokensResponse response,
+                   Unary(*admin_, &v1::Admin::Stub::ListTokens, v1::ListTokensRequest()));
+  return std::vector<v1::AccessToken>(response.tokens().begin(), response.tokens().end());
 }
 
 absl::Status MemoryClient::RevokeToken(const std::string& token_id) {

@@ -8,6 +8,7 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "ella/memory/storage/records.pb.h"
 #include "rocks_storage.h"
 
@@ -155,7 +156,7 @@ absl::StatusOr<std::pair<AccessToken, std::string>> AccessTokens::Create(
   rocksdb::WriteBatch batch;
   batch.Put(storage_->handle(Family::kMeta), absl::StrCat(kTokenKeyPrefix, hash),
             record.SerializeAsString());
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(storage_->Write(batch));
   by_hash_.emplace(hash, token);
   return std::pair{std::move(token), secret};
 }
@@ -189,7 +190,7 @@ absl::Status AccessTokens::Revoke(absl::string_view token_id) {
     if (it->second.token_id != token_id) continue;
     rocksdb::WriteBatch batch;
     batch.Delete(storage_->handle(Family::kMeta), absl::StrCat(kTokenKeyPrefix, it->first));
-    if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+    RETURN_IF_ERROR(storage_->Write(batch));
     by_hash_.erase(it);
     return absl::OkStatus();
   }

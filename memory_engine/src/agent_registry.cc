@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "agent_state.h"
+#include "ella/base/status_macros.h"
 #include "key_codec.h"
 #include "rocks_storage.h"
 #include "validation.h"
@@ -54,11 +55,10 @@ AgentRegistry::~AgentRegistry() = default;
 
 absl::Status AgentRegistry::Load() {
   std::unique_lock lock(mu_);
-  absl::StatusOr<std::optional<std::string>> next = storage_->Get(Family::kMeta, kNextAgentIdKey);
-  if (!next.ok()) return next.status();
-  if (next->has_value()) {
-    if ((*next)->size() != 4) return absl::DataLossError("malformed agent id counter");
-    next_internal_id_ = keys::ReadBigEndian32(**next);
+  ASSIGN_OR_RETURN(std::optional<std::string> next, storage_->Get(Family::kMeta, kNextAgentIdKey));
+  if (next.has_value()) {
+    if ((next)->size() != 4) return absl::DataLossError("malformed agent id counter");
+    next_internal_id_ = keys::ReadBigEndian32(*next);
   }
   std::unique_ptr<rocksdb::Iterator> it =
       storage_->NewIterator(Family::kAgents, rocksdb::ReadOptions());
@@ -82,12 +82,9 @@ absl::Status AgentRegistry::Load() {
 }
 
 absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicros now) {
-  if (absl::Status s = ValidateAgentId(spec.agent_id, *limits_); !s.ok()) return s;
-  if (absl::Status s = ValidateString(spec.display_name, limits_->max_text_bytes, "display_name");
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateStringMap(spec.profile, *limits_, "profile"); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateAgentId(spec.agent_id, *limits_));
+  RETURN_IF_ERROR(ValidateString(spec.display_name, limits_->max_text_bytes, "display_name"));
+  RETURN_IF_ERROR(ValidateStringMap(spec.profile, *limits_, "profile"));
   absl::StatusOr<EmbeddingSpec> embedding = ResolveEmbeddingSpec(spec.embedding, *limits_);
   if (!embedding.ok()) return embedding.status();
 
@@ -121,7 +118,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
   rocksdb::WriteBatch batch;
   batch.Put(storage_->handle(Family::kMeta), kNextAgentIdKey, counter);
   batch.Put(storage_->handle(Family::kAgents), spec.agent_id, r.SerializeAsString());
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(storage_->Write(batch));
   ++next_internal_id_;
   AgentInfo info = ToAgentInfo(r);
   agents_.emplace(spec.agent_id, std::move(state));
@@ -129,7 +126,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
 }
 
 absl::StatusOr<std::shared_ptr<AgentState>> AgentRegistry::Find(absl::string_view agent_id) const {
-  if (absl::Status s = ValidateAgentId(agent_id, *limits_); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateAgentId(agent_id, *limits_));
   std::shared_lock lock(mu_);
   auto it = agents_.find(agent_id);
   if (it == agents_.end()) return AgentNotFound(agent_id);
@@ -137,11 +134,10 @@ absl::StatusOr<std::shared_ptr<AgentState>> AgentRegistry::Find(absl::string_vie
 }
 
 absl::StatusOr<AgentInfo> AgentRegistry::Get(absl::string_view agent_id) const {
-  absl::StatusOr<std::shared_ptr<AgentState>> state = Find(agent_id);
-  if (!state.ok()) return state.status();
-  std::lock_guard agent_lock((*state)->mu);
-  if ((*state)->deleted) return AgentNotFound(agent_id);
-  return ToAgentInfo((*state)->record);
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> state, Find(agent_id));
+  std::lock_guard agent_lock((state)->mu);
+  if ((state)->deleted) return AgentNotFound(agent_id);
+  return ToAgentInfo((state)->record);
 }
 
 std::vector<std::shared_ptr<AgentState>> AgentRegistry::States() const {
@@ -163,7 +159,7 @@ std::vector<AgentInfo> AgentRegistry::List() const {
 }
 
 absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
-  if (absl::Status s = ValidateAgentId(agent_id, *limits_); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateAgentId(agent_id, *limits_));
   std::unique_lock lock(mu_);
   auto it = agents_.find(agent_id);
   if (it == agents_.end()) return AgentNotFound(agent_id);
@@ -180,7 +176,7 @@ absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
   }
   std::unique_lock semantic_lock(state.semantic->mutex());  // waits for running queries
   std::unique_lock spatial_lock(state.spatial->mutex());
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(storage_->Write(batch));
   state.semantic->MarkDropped();
   state.spatial->MarkDropped();
   state.deleted = true;

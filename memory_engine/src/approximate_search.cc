@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "criteria.h"
+#include "ella/base/status_macros.h"
 #include "interruption.h"
 
 namespace ella::engine {
@@ -186,7 +187,7 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
   const RetrievalParams& p = q.params;
   const criteria::Combination combination =
       criteria::Combination::Of(p, true, !q.text_embedding.empty() || !q.image_embedding.empty());
-  if (absl::Status s = combination.Check(); !s.ok()) return s;
+  RETURN_IF_ERROR(combination.Check());
 
   // The shortlist.
   Shortlist list(index);
@@ -269,7 +270,7 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
       requests.push_back(VectorRequest{e.id, t, i});
     }
     std::vector<FullVectors> vectors;
-    if (absl::Status st = read_vectors(requests, vectors); !st.ok()) return st;
+    RETURN_IF_ERROR(read_vectors(requests, vectors));
     for (size_t i = 0; i < pending.size(); ++i) {
       pending[i]->raw.relevance = criteria::Relevance(q.text_embedding, vectors[i].text,
                                                       q.image_embedding, vectors[i].image);

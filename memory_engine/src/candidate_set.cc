@@ -4,6 +4,8 @@
 #include <cstring>
 #include <memory>
 
+#include "ella/base/status_macros.h"
+
 namespace ella::engine {
 namespace {
 
@@ -69,10 +71,9 @@ CandidateSet::Scratch& ThreadScratch() {
 
 absl::Status Append(EventReader& reader, uint64_t event_id, keys::Modality modality,
                     FloatArena& arena, CandidateSet::Scratch::VectorRef& ref) {
-  absl::StatusOr<rocksdb::Slice> bytes = reader.VectorBytes(event_id, modality);
-  if (!bytes.ok()) return bytes.status();
+  ASSIGN_OR_RETURN(rocksdb::Slice bytes, reader.VectorBytes(event_id, modality));
   ref.offset = arena.size();
-  arena.AppendBytes(bytes->data(), bytes->size());
+  arena.AppendBytes(bytes.data(), bytes.size());
   ref.size = arena.size() - ref.offset;
   return absl::OkStatus();
 }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "ella/base/status_macros.h"
 #include "ella/engine/episodic_store.h"
 #include "ella/engine/semantic_store.h"
 
@@ -34,9 +35,8 @@ absl::StatusOr<ContextResult> AssembleContext(EpisodicStore& episodic, SemanticS
   events.top_k = query.top_events;
   events.read_only = query.read_only;
   events.interrupted = query.interrupted;
-  absl::StatusOr<RetrievalResult> retrieved = episodic.Retrieve(agent_id, events);
-  if (!retrieved.ok()) return retrieved.status();
-  result.events = std::move(retrieved->results);
+  ASSIGN_OR_RETURN(RetrievalResult retrieved, episodic.Retrieve(agent_id, events));
+  result.events = std::move(retrieved.results);
   result.elapsed_us = static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
                                                 std::chrono::steady_clock::now() - start)
                                                 .count());

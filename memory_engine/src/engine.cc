@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "rocks_storage.h"
 
 namespace ella::engine {
@@ -28,28 +29,27 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   storage_config.path = config.data_dir;
   storage_config.sync_writes = config.sync_writes;
   storage_config.block_cache_bytes = config.block_cache_bytes;
-  absl::StatusOr<std::unique_ptr<RocksStorage>> storage = RocksStorage::Open(storage_config);
-  if (!storage.ok()) return storage.status();
-  engine->storage_ = *std::move(storage);
+  ASSIGN_OR_RETURN(std::unique_ptr<RocksStorage> storage, RocksStorage::Open(storage_config));
+  engine->storage_ = std::move(storage);
   engine->agents_ = std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits,
                                                     &engine->config_.spatial);
-  if (absl::Status s = engine->agents_->Load(); !s.ok()) return s;
+  RETURN_IF_ERROR(engine->agents_->Load());
   engine->tokens_ = std::make_unique<AccessTokens>(engine->storage_.get());
-  if (absl::Status s = engine->tokens_->Load(); !s.ok()) return s;
+  RETURN_IF_ERROR(engine->tokens_->Load());
   const size_t threads = config.search_threads != 0
                              ? config.search_threads
                              : std::max(1u, std::thread::hardware_concurrency());
   engine->episodic_ = std::make_unique<EpisodicStore>(engine->storage_.get(), engine->agents_.get(),
                                                       &engine->config_.limits, threads);
-  if (absl::Status s = engine->episodic_->LoadIndexes(); !s.ok()) return s;
+  RETURN_IF_ERROR(engine->episodic_->LoadIndexes());
   engine->semantic_ =
       std::make_unique<SemanticStore>(engine->storage_.get(), engine->agents_.get(),
                                       &engine->config_.limits, engine->episodic_->search_pool());
-  if (absl::Status s = engine->semantic_->LoadGraphs(); !s.ok()) return s;
+  RETURN_IF_ERROR(engine->semantic_->LoadGraphs());
   engine->spatial_ = std::make_unique<SpatialStore>(
       engine->storage_.get(), engine->agents_.get(), &engine->config_.limits,
       &engine->config_.spatial, engine->semantic_.get());
-  if (absl::Status s = engine->spatial_->Load(); !s.ok()) return s;
+  RETURN_IF_ERROR(engine->spatial_->Load());
   return engine;
 }
 
@@ -71,17 +71,11 @@ absl::StatusOr<uint64_t> Engine::Checkpoint(const std::string& out_dir) {
         absl::StrCat("out_dir: parent directory ", path.parent_path().string(), " does not exist"));
   }
   rocksdb::Checkpoint* raw = nullptr;
-  if (absl::Status s = FromRocks(rocksdb::Checkpoint::Create(storage_->db(), &raw), "checkpoint");
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(FromRocks(rocksdb::Checkpoint::Create(storage_->db(), &raw), "checkpoint"));
   const std::unique_ptr<rocksdb::Checkpoint> checkpoint(raw);
   // Flushes the memtables first, so the copy needs no WAL replay.
-  if (absl::Status s = FromRocks(checkpoint->CreateCheckpoint(path.string()),
-                                 absl::StrCat("checkpoint to ", path.string()));
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(FromRocks(checkpoint->CreateCheckpoint(path.string()),
+                            absl::StrCat("checkpoint to ", path.string())));
   uint64_t bytes = 0;
   for (const fs::directory_entry& entry : fs::directory_iterator(path, error)) {
     std::error_code size_error;

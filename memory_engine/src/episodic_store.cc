@@ -12,6 +12,7 @@
 #include "agent_state.h"
 #include "approximate_search.h"
 #include "candidate_set.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/perception/image_descriptor.h"
 #include "event_index.h"
@@ -86,7 +87,7 @@ absl::Status EmbedImageIfMissing(const EmbeddingSpec& spec, const EngineLimits& 
                                  absl::string_view image, std::vector<float>& embedding,
                                  absl::string_view image_field, absl::string_view embedding_field) {
   if (image.empty()) return absl::OkStatus();
-  if (absl::Status s = CheckImageBytes(image, limits, image_field); !s.ok()) return s;
+  RETURN_IF_ERROR(CheckImageBytes(image, limits, image_field));
   if (!embedding.empty()) {
     return WithField(perception::CheckImageSize(image, limits.max_image_pixels).status(),
                      image_field);
@@ -143,28 +144,18 @@ absl::Status ValidateQuery(const RetrievalQuery& query, const EmbeddingSpec& spe
     return absl::ResourceExhaustedError(
         absl::StrCat("top_k: ", query.top_k, " exceeds the limit of ", limits.max_top_k));
   }
-  if (absl::Status s = ValidateLocation(query.location, "location"); !s.ok()) return s;
-  if (absl::Status s = ValidateParams(query.params); !s.ok()) return s;
-  if (absl::Status s = ValidateString(query.text, limits.max_text_bytes, "text"); !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding");
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateEmbedding(query.image_embedding, spec.image_dim, "image_embedding");
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateLocation(query.location, "location"));
+  RETURN_IF_ERROR(ValidateParams(query.params));
+  RETURN_IF_ERROR(ValidateString(query.text, limits.max_text_bytes, "text"));
+  RETURN_IF_ERROR(ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding"));
+  RETURN_IF_ERROR(ValidateEmbedding(query.image_embedding, spec.image_dim, "image_embedding"));
   const EventFilter& filter = query.filter;
   for (const auto& [list, field] :
        {std::pair{&filter.places, "filter.places"}, std::pair{&filter.kinds, "filter.kinds"},
         std::pair{&filter.names, "filter.names"}}) {
-    if (absl::Status s = ValidateStringList(*list, limits, field); !s.ok()) return s;
+    RETURN_IF_ERROR(ValidateStringList(*list, limits, field));
   }
-  if (absl::Status s = ValidateTimeRange(filter.created, "filter."); !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateTimeRange(filter.created, "filter."));
   return absl::OkStatus();
 }
 
@@ -181,7 +172,7 @@ EpisodicStore::~EpisodicStore() = default;
 
 absl::Status EpisodicStore::LoadIndexes() {
   for (const std::shared_ptr<AgentState>& agent : registry_->States()) {
-    if (absl::Status s = LoadIndex(*agent); !s.ok()) return s;
+    RETURN_IF_ERROR(LoadIndex(*agent));
   }
   return absl::OkStatus();
 }
@@ -218,14 +209,13 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
   absl::Status read_status;
   const auto read_vector = [&](uint64_t id, keys::Modality modality, uint32_t dim,
                                std::vector<float>& out) {
-    absl::StatusOr<rocksdb::Slice> bytes = reader.VectorBytes(id, modality);
-    if (!bytes.ok()) return bytes.status();
-    if (bytes->size() != size_t{dim} * sizeof(float)) {
+    ASSIGN_OR_RETURN(rocksdb::Slice bytes, reader.VectorBytes(id, modality));
+    if (bytes.size() != size_t{dim} * sizeof(float)) {
       return absl::DataLossError(absl::StrCat("vector of event ", id, " has ",
-                                              bytes->size() / sizeof(float), " values, not ", dim));
+                                              bytes.size() / sizeof(float), " values, not ", dim));
     }
     out.resize(dim);
-    std::memcpy(out.data(), bytes->data(), bytes->size());
+    std::memcpy(out.data(), bytes.data(), bytes.size());
     return absl::OkStatus();
   };
   uint64_t stored_bytes = 0;
@@ -261,54 +251,28 @@ absl::Status EpisodicStore::PrepareEvent(const AgentState& agent, Event& event,
     return absl::InvalidArgumentError(
         absl::StrCat(sub("event_id"), ": assigned by the server; leave it unset"));
   }
-  if (absl::Status s = ValidateLocation(event.location, sub("location")); !s.ok()) return s;
-  if (absl::Status s = ValidateString(event.place, limits_->max_short_string_bytes, sub("place"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          ValidateString(event.description, limits_->max_text_bytes, sub("description"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateString(event.kind, limits_->max_short_string_bytes, sub("kind"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateStringList(event.names, *limits_, sub("names")); !s.ok()) return s;
-  if (absl::Status s = ValidateStringMap(event.attributes, *limits_, sub("attributes")); !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          ValidateEmbedding(event.text_embedding, agent.embedding.text_dim, sub("text_embedding"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateEmbedding(event.image_embedding, agent.embedding.image_dim,
-                                         sub("image_embedding"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = EmbedTextIfMissing(agent.embedding, event.description, event.text_embedding,
-                                          sub("text_embedding"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          EmbedImageIfMissing(agent.embedding, *limits_, event.image, event.image_embedding,
-                              sub("image"), sub("image_embedding"));
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateLocation(event.location, sub("location")));
+  RETURN_IF_ERROR(ValidateString(event.place, limits_->max_short_string_bytes, sub("place")));
+  RETURN_IF_ERROR(ValidateString(event.description, limits_->max_text_bytes, sub("description")));
+  RETURN_IF_ERROR(ValidateString(event.kind, limits_->max_short_string_bytes, sub("kind")));
+  RETURN_IF_ERROR(ValidateStringList(event.names, *limits_, sub("names")));
+  RETURN_IF_ERROR(ValidateStringMap(event.attributes, *limits_, sub("attributes")));
+  RETURN_IF_ERROR(
+      ValidateEmbedding(event.text_embedding, agent.embedding.text_dim, sub("text_embedding")));
+  RETURN_IF_ERROR(
+      ValidateEmbedding(event.image_embedding, agent.embedding.image_dim, sub("image_embedding")));
+  RETURN_IF_ERROR(EmbedTextIfMissing(agent.embedding, event.description, event.text_embedding,
+                                     sub("text_embedding")));
+  RETURN_IF_ERROR(EmbedImageIfMissing(agent.embedding, *limits_, event.image, event.image_embedding,
+                                      sub("image"), sub("image_embedding")));
   event.last_accessed_at = event.created_at;
   return absl::OkStatus();
 }
 
 absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view agent_id,
                                                                std::vector<Event> events) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  AgentState& agent = **found;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  AgentState& agent = *found;
   if (events.empty()) return absl::InvalidArgumentError("events: at least one event is required");
   if (events.size() > limits_->max_events_per_batch) {
     return absl::ResourceExhaustedError(absl::StrCat("events: ", events.size(),
@@ -317,9 +281,7 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   }
   // Embedding is the slow part: done before taking the agent's write lock.
   for (size_t i = 0; i < events.size(); ++i) {
-    if (absl::Status s = PrepareEvent(agent, events[i], absl::StrCat("events[", i, "]")); !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(PrepareEvent(agent, events[i], absl::StrCat("events[", i, "]")));
   }
 
   // So is encoding the index entries; ids are filled in under the lock.
@@ -344,9 +306,7 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
     records.push_back(ToEventRecord(event));
     added_bytes += StoredBytes(records.back(), agent.embedding);
   }
-  if (absl::Status s = CheckQuotas(agent, *limits_, events.size(), added_bytes); !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(CheckQuotas(agent, *limits_, events.size(), added_bytes));
   for (size_t i = 0; i < events.size(); ++i) {
     const Event& event = events[i];
     const uint64_t id = record.next_event_id();
@@ -370,7 +330,7 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   record.set_event_count(record.event_count() + events.size());
   batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());
   std::unique_lock index_lock(agent.index->mutex());
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(storage_->Write(batch));
   for (size_t i = 0; i < entries.size(); ++i) {
     entries[i].event_id = ids[i];
     agent.index->Append(std::move(entries[i]));
@@ -398,12 +358,11 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
                                                                   const TimeRange& range,
                                                                   uint64_t after_event_id,
                                                                   size_t max_events) const {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  if (absl::Status s = ValidateTimeRange(range, ""); !s.ok()) return s;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  RETURN_IF_ERROR(ValidateTimeRange(range, ""));
   ListPage page;
   if (max_events == 0) return page;
-  EventReader reader(storage_, (*found)->internal_id);
+  EventReader reader(storage_, (found)->internal_id);
   bool more = false;
   absl::Status complete_status;
   absl::Status scan = reader.Scan(after_event_id, [&](const EventReader::ScanItem& item) {
@@ -429,9 +388,8 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
 
 absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
                                                      std::span<const uint64_t> event_ids) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  AgentState& agent = **found;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  AgentState& agent = *found;
   if (event_ids.size() > limits_->max_events_per_batch) {
     return absl::ResourceExhaustedError(absl::StrCat("event_ids: ", event_ids.size(),
                                                      " ids exceeds the batch limit of ",
@@ -445,11 +403,10 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
   uint64_t deleted = 0, freed_bytes = 0;
   for (uint64_t id : unique) {
     const std::string key = keys::EventKey(agent.internal_id, id);
-    absl::StatusOr<std::optional<std::string>> existing = storage_->Get(Family::kEvents, key);
-    if (!existing.ok()) return existing.status();
+    ASSIGN_OR_RETURN(std::optional<std::string> existing, storage_->Get(Family::kEvents, key));
     // All or nothing, like AddEvents: a caller that names a missing event learns it and the
     // batch is not half applied.
-    if (!existing->has_value()) {
+    if (!existing.has_value()) {
       const size_t position = static_cast<size_t>(
           std::find(event_ids.begin(), event_ids.end(), id) - event_ids.begin());
       return absl::NotFoundError(absl::StrCat("event_ids[", position, "]: agent ", agent_id,
@@ -457,7 +414,7 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
     }
     ++deleted;
     ella::memory::storage::EventRecord removed;
-    if (removed.ParseFromString(**existing)) {
+    if (removed.ParseFromString(*existing)) {
       freed_bytes += StoredBytes(removed, agent.embedding);
     }
     for (Family family : {Family::kEvents, Family::kAccess, Family::kBlobs}) {
@@ -472,7 +429,7 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
   record.set_event_count(record.event_count() - deleted);
   batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());
   std::unique_lock index_lock(agent.index->mutex());
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(storage_->Write(batch));
   for (uint64_t id : unique) agent.index->Remove(id);
   agent.index->MaybeCompact();
   agent.record = std::move(record);
@@ -483,23 +440,16 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
 absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_id,
                                                         const RetrievalQuery& query) {
   const auto start = std::chrono::steady_clock::now();
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  AgentState& agent = **found;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  AgentState& agent = *found;
 
-  if (absl::Status s = ValidateQuery(query, agent.embedding, *limits_); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateQuery(query, agent.embedding, *limits_));
   std::vector<float> text_embedding = query.text_embedding;
   std::vector<float> image_embedding = query.image_embedding;
-  if (absl::Status s =
-          EmbedTextIfMissing(agent.embedding, query.text, text_embedding, "text_embedding");
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = EmbedImageIfMissing(agent.embedding, *limits_, query.image, image_embedding,
-                                           "image", "image_embedding");
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(
+      EmbedTextIfMissing(agent.embedding, query.text, text_embedding, "text_embedding"));
+  RETURN_IF_ERROR(EmbedImageIfMissing(agent.embedding, *limits_, query.image, image_embedding,
+                                      "image", "image_embedding"));
 
   RetrievalResult result;
   const absl::Status ranked =
@@ -508,7 +458,7 @@ absl::StatusOr<RetrievalResult> EpisodicStore::Retrieve(absl::string_view agent_
           : RankIndexed(agent, query, text_embedding, image_embedding, result);
   if (!ranked.ok()) return ranked;
   if (!query.read_only) {
-    if (absl::Status s = TouchResults(agent, query.time, result); !s.ok()) return s;
+    RETURN_IF_ERROR(TouchResults(agent, query.time, result));
   }
   result.elapsed_us = static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
                                                 std::chrono::steady_clock::now() - start)
@@ -547,15 +497,14 @@ absl::Status EpisodicStore::RankReference(AgentState& agent, const RetrievalQuer
   CandidateSet candidates(!text.empty(), agent.embedding.text_dim, !image.empty(),
                           agent.embedding.image_dim, event_count);
   const auto accept = [&](const EventRecord& r) { return MatchesFilter(r, query.filter); };
-  if (absl::Status s = candidates.Load(reader, accept, query.interrupted); !s.ok()) return s;
+  RETURN_IF_ERROR(candidates.Load(reader, accept, query.interrupted));
 
   // Steps 2-5: the reference scorer.
   ScoringQuery scoring{query.time, query.location, text, image, query.top_k, query.params};
-  absl::StatusOr<Ranking> ranking = ScoreReference(scoring, candidates.View());
-  if (!ranking.ok()) return ranking.status();
+  ASSIGN_OR_RETURN(Ranking ranking, ScoreReference(scoring, candidates.View()));
   result.candidates = candidates.size();
   result.rescored = candidates.size();
-  return FillResults(reader, *ranking, result);
+  return FillResults(reader, ranking, result);
 }
 
 absl::Status EpisodicStore::RankIndexed(const AgentState& agent, const RetrievalQuery& query,
@@ -597,15 +546,14 @@ absl::Status EpisodicStore::TouchResults(AgentState& agent, TimeMicros time,
   for (ScoredEvent& scored : result.results) {
     // An event deleted since the snapshot must not get its access record back.
     const std::string key = keys::EventKey(agent.internal_id, scored.event.event_id);
-    absl::StatusOr<std::optional<std::string>> existing = storage_->Get(Family::kEvents, key);
-    if (!existing.ok()) return existing.status();
-    if (!existing->has_value()) continue;
+    ASSIGN_OR_RETURN(std::optional<std::string> existing, storage_->Get(Family::kEvents, key));
+    if (!existing.has_value()) continue;
     batch.Put(storage_->handle(Family::kAccess), key, encoded);
     touched.push_back(&scored);
   }
   if (touched.empty()) return absl::OkStatus();
   std::unique_lock index_lock(agent.index->mutex());
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(storage_->Write(batch));
   for (ScoredEvent* scored : touched) {
     scored->event.last_accessed_at = time;
     agent.index->Touch(scored->event.event_id, time);

@@ -3,6 +3,7 @@
 #include <tuple>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "record_codec.h"
 
 namespace ella::engine {
@@ -37,11 +38,11 @@ std::unique_ptr<rocksdb::Iterator> EventReader::NewPrefixIterator(Family family)
 
 absl::StatusOr<std::optional<Event>> EventReader::Load(uint64_t event_id) const {
   const std::string key = keys::EventKey(agent_, event_id);
-  absl::StatusOr<std::optional<std::string>> value = storage_->Get(Family::kEvents, key, snapshot_);
-  if (!value.ok()) return value.status();
-  if (!value->has_value()) return std::optional<Event>();
+  ASSIGN_OR_RETURN(std::optional<std::string> value,
+                   storage_->Get(Family::kEvents, key, snapshot_));
+  if (!value.has_value()) return std::optional<Event>();
   ella::memory::storage::EventRecord record;
-  if (!record.ParseFromString(**value)) {
+  if (!record.ParseFromString(*value)) {
     return absl::DataLossError(absl::StrCat("malformed record of event ", event_id));
   }
   absl::StatusOr<std::optional<std::string>> access =
@@ -51,9 +52,8 @@ absl::StatusOr<std::optional<Event>> EventReader::Load(uint64_t event_id) const 
   if (access->has_value() && !DecodeTime(**access, last_accessed_at)) {
     return absl::DataLossError(absl::StrCat("malformed access time of event ", event_id));
   }
-  absl::StatusOr<Event> event = Complete(event_id, record, last_accessed_at);
-  if (!event.ok()) return event.status();
-  return std::optional<Event>(*std::move(event));
+  ASSIGN_OR_RETURN(Event event, Complete(event_id, record, last_accessed_at));
+  return std::optional<Event>(std::move(event));
 }
 
 absl::StatusOr<Event> EventReader::Complete(uint64_t event_id,
@@ -62,12 +62,8 @@ absl::StatusOr<Event> EventReader::Complete(uint64_t event_id,
   const std::string key = keys::EventKey(agent_, event_id);
   Event event = FromEventRecord(record, event_id);
   event.last_accessed_at = last_accessed_at;
-  if (absl::Status s =
-          ReadVectors(event_id, record.has_text_embedding(), record.has_image_embedding(),
-                      event.text_embedding, event.image_embedding);
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ReadVectors(event_id, record.has_text_embedding(), record.has_image_embedding(),
+                              event.text_embedding, event.image_embedding));
   if (record.has_image()) {
     absl::StatusOr<std::optional<std::string>> image =
         storage_->Get(Family::kBlobs, key, snapshot_);
@@ -82,10 +78,10 @@ absl::StatusOr<Event> EventReader::Complete(uint64_t event_id,
 
 absl::Status EventReader::ReadVector(uint64_t event_id, keys::Modality modality,
                                      std::vector<float>& out) const {
-  absl::StatusOr<std::optional<std::string>> bytes =
-      storage_->Get(Family::kVectors, keys::VectorKey(agent_, event_id, modality), snapshot_);
-  if (!bytes.ok()) return bytes.status();
-  if (!bytes->has_value() || !DecodeVector(**bytes, out)) {
+  ASSIGN_OR_RETURN(
+      std::optional<std::string> bytes,
+      storage_->Get(Family::kVectors, keys::VectorKey(agent_, event_id, modality), snapshot_));
+  if (!bytes.has_value() || !DecodeVector(*bytes, out)) {
     return absl::DataLossError(absl::StrCat("missing or malformed vector of event ", event_id));
   }
   return absl::OkStatus();
@@ -95,7 +91,7 @@ absl::Status EventReader::ReadVectors(uint64_t event_id, bool text, bool image,
                                       std::vector<float>& text_out,
                                       std::vector<float>& image_out) const {
   if (text) {
-    if (absl::Status s = ReadVector(event_id, keys::Modality::kText, text_out); !s.ok()) return s;
+    RETURN_IF_ERROR(ReadVector(event_id, keys::Modality::kText, text_out));
   }
   if (image) return ReadVector(event_id, keys::Modality::kImage, image_out);
   return absl::OkStatus();
@@ -161,7 +157,7 @@ absl::Status EventReader::Scan(uint64_t after_event_id,
     }
     if (!visit(item)) break;
   }
-  if (absl::Status s = FromRocks(events->status(), "scanning events"); !s.ok()) return s;
+  RETURN_IF_ERROR(FromRocks(events->status(), "scanning events"));
   return FromRocks(access->status(), "scanning access times");
 }
 
@@ -175,7 +171,7 @@ absl::StatusOr<rocksdb::Slice> EventReader::VectorBytes(uint64_t event_id,
     AdvanceTo(*vectors_, key);
   }
   if (!vectors_->Valid() || vectors_->key() != rocksdb::Slice(key)) {
-    if (absl::Status s = FromRocks(vectors_->status(), "reading vectors"); !s.ok()) return s;
+    RETURN_IF_ERROR(FromRocks(vectors_->status(), "reading vectors"));
     return absl::DataLossError(absl::StrCat("missing vector of event ", event_id));
   }
   const rocksdb::Slice bytes = vectors_->value();

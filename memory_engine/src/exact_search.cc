@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "criteria.h"
+#include "ella/base/status_macros.h"
 #include "interruption.h"
 
 namespace ella::engine {
@@ -263,7 +264,7 @@ absl::Status Search::RefineExact(const std::vector<Ref>& refs) {
   }
   if (requests.empty()) return absl::OkStatus();
   std::vector<FullVectors> vectors;
-  if (absl::Status s = read_(requests, vectors); !s.ok()) return s;
+  RETURN_IF_ERROR(read_(requests, vectors));
   for (size_t i = 0; i < pending.size(); ++i) {
     SetExact(pending[i], criteria::Relevance(q_.text_embedding, vectors[i].text, q_.image_embedding,
                                              vectors[i].image));
@@ -297,7 +298,7 @@ absl::Status Search::FindRelevanceExtremes() {
       const Part& part = parts_[ref.part];
       if (want_max ? part.hi[ref.pos] >= bound : part.lo[ref.pos] <= bound) still.push_back(ref);
     }
-    if (absl::Status s = RefineExact(still); !s.ok()) return s;
+    RETURN_IF_ERROR(RefineExact(still));
     double extreme = want_max ? -INFINITY : INFINITY;
     for (Ref ref : still) {
       const double exact = exact_.at(ref.Key());
@@ -326,7 +327,7 @@ void Search::ScoreBounds(Part& part, uint32_t j) const {
 
 absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   const RetrievalParams& p = q_.params;
-  if (absl::Status s = combination_.Check(); !s.ok()) return s;
+  RETURN_IF_ERROR(combination_.Check());
   Ranking ranking;
   ranking.proximity_used = combination_.proximity_used;
   ranking.relevance_used = combination_.relevance_used;
@@ -352,7 +353,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
 
   // Step 3: the exact extremes of relevance.
   if (combination_.relevance_used) {
-    if (absl::Status s = FindRelevanceExtremes(); !s.ok()) return s;
+    RETURN_IF_ERROR(FindRelevanceExtremes());
   }
   if (combination_.proximity_used) proximity_linear_.emplace(ranges_.proximity);
   if (combination_.relevance_used) relevance_linear_.emplace(ranges_.relevance);
@@ -392,7 +393,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
     if (parts_[ref.part].score_hi[ref.pos] >= threshold2) reaching.push_back(ref);
   }
   if (combination_.relevance_used) {
-    if (absl::Status s = RefineExact(reaching); !s.ok()) return s;
+    RETURN_IF_ERROR(RefineExact(reaching));
   }
   std::vector<Finalist> finalists;
   for (Ref ref : reaching) {

@@ -5,6 +5,7 @@
 
 #include "absl/status/status.h"
 #include "criteria.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/retrieval.h"
 
 namespace ella::engine {
@@ -26,7 +27,7 @@ absl::StatusOr<Ranking> ScoreReference(const ScoringQuery& query,
   const criteria::Combination combination =
       criteria::Combination::Of(p, query.location.has_value(),
                                 !query.text_embedding.empty() || !query.image_embedding.empty());
-  if (absl::Status s = combination.Check(); !s.ok()) return s;
+  RETURN_IF_ERROR(combination.Check());
   Ranking ranking;
   ranking.proximity_used = combination.proximity_used;
   ranking.relevance_used = combination.relevance_used;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "key_codec.h"
 
 namespace ella::engine {
@@ -83,7 +84,7 @@ absl::StatusOr<std::unique_ptr<RocksStorage>> RocksStorage::Open(const Config& c
     return FromRocks(status, absl::StrCat("opening data directory ", config.path));
   }
   for (size_t i = 0; i < handles.size(); ++i) storage->handles_[i] = handles[i];
-  if (absl::Status s = storage->CheckSchema(); !s.ok()) return s;
+  RETURN_IF_ERROR(storage->CheckSchema());
   return storage;
 }
 
@@ -144,21 +145,16 @@ std::unique_ptr<rocksdb::Iterator> RocksStorage::NewIterator(Family family,
 
 absl::Status RocksStorage::FlushAndSync() {
   std::vector<rocksdb::ColumnFamilyHandle*> all(handles_.begin(), handles_.end());
-  if (absl::Status s = FromRocks(db_->Flush(rocksdb::FlushOptions(), all), "flush"); !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(FromRocks(db_->Flush(rocksdb::FlushOptions(), all), "flush"));
   return FromRocks(db_->SyncWAL(), "sync WAL");
 }
 
 absl::Status RocksStorage::CompactAll() {
-  if (absl::Status s = FlushAndSync(); !s.ok()) return s;
+  RETURN_IF_ERROR(FlushAndSync());
   rocksdb::CompactRangeOptions options;
   options.bottommost_level_compaction = rocksdb::BottommostLevelCompaction::kForce;
   for (rocksdb::ColumnFamilyHandle* handle : handles_) {
-    if (absl::Status s = FromRocks(db_->CompactRange(options, handle, nullptr, nullptr), "compact");
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(FromRocks(db_->CompactRange(options, handle, nullptr, nullptr), "compact"));
   }
   return absl::OkStatus();
 }

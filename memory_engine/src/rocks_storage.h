@@ -12,6 +12,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::engine {
 
@@ -89,11 +90,8 @@ absl::Status ForEachInRange(RocksStorage& storage, Family family, const std::str
   std::unique_ptr<rocksdb::Iterator> it = storage.NewIterator(family, options);
   for (it->Seek(begin); it->Valid(); it->Next()) {
     const rocksdb::Slice key = it->key();
-    if (absl::Status s =
-            fn(std::string_view(key.data() + begin.size(), key.size() - begin.size()), it->value());
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(
+        fn(std::string_view(key.data() + begin.size(), key.size() - begin.size()), it->value()));
   }
   return FromRocks(it->status(), what);
 }

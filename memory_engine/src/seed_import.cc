@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::engine {
 namespace {
@@ -96,17 +97,14 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
   if (!doc.is_object()) return Invalid("json", "expected an object");
   Planner plan(time);
 
-  absl::StatusOr<std::string> self = StringField(doc, "name", "json");
-  if (!self.ok()) return self.status();
-  if (self->empty()) return Invalid("json.name", "required: the agent's own name");
-  absl::StatusOr<std::string> self_description = StringField(doc, "description", "json");
-  if (!self_description.ok()) return self_description.status();
-  plan.Node(*self, "agent", *self_description, "json");
+  ASSIGN_OR_RETURN(std::string self, StringField(doc, "name", "json"));
+  if (self.empty()) return Invalid("json.name", "required: the agent's own name");
+  ASSIGN_OR_RETURN(std::string self_description, StringField(doc, "description", "json"));
+  plan.Node(self, "agent", self_description, "json");
 
-  absl::StatusOr<const Json*> places = ArrayField(doc, "known_places", "json");
-  if (!places.ok()) return places.status();
-  for (size_t i = 0; i < (*places)->size(); ++i) {
-    const Json& p = (**places)[i];
+  ASSIGN_OR_RETURN(const Json* places, ArrayField(doc, "known_places", "json"));
+  for (size_t i = 0; i < (places)->size(); ++i) {
+    const Json& p = (*places)[i];
     const std::string path = absl::StrCat("json.known_places[", i, "]");
     if (!p.is_object()) return Invalid(path, "expected an object");
     absl::StatusOr<std::string> name = StringField(p, "name", path);
@@ -132,17 +130,15 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
     }
   }
 
-  absl::StatusOr<std::string> home = StringField(doc, "living_place", "json");
-  if (!home.ok()) return home.status();
-  if (!home->empty()) {
-    plan.Node(*home, "place", "", "json.living_place");
-    plan.Item(*self, "lives_at", *home, "", "", "json.living_place");
+  ASSIGN_OR_RETURN(std::string home, StringField(doc, "living_place", "json"));
+  if (!home.empty()) {
+    plan.Node(home, "place", "", "json.living_place");
+    plan.Item(self, "lives_at", home, "", "", "json.living_place");
   }
 
-  absl::StatusOr<const Json*> agents = ArrayField(doc, "familiar_agents", "json");
-  if (!agents.ok()) return agents.status();
-  for (size_t i = 0; i < (*agents)->size(); ++i) {
-    const Json& a = (**agents)[i];
+  ASSIGN_OR_RETURN(const Json* agents, ArrayField(doc, "familiar_agents", "json"));
+  for (size_t i = 0; i < (agents)->size(); ++i) {
+    const Json& a = (*agents)[i];
     const std::string path = absl::StrCat("json.familiar_agents[", i, "]");
     if (!a.is_object()) return Invalid(path, "expected an object");
     absl::StatusOr<std::string> name = StringField(a, "name", path);
@@ -153,8 +149,8 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
     }
     if (name->empty()) return Invalid(absl::StrCat(path, ".name"), "required");
     plan.Node(*name, "agent", *description, path);
-    plan.Item(*self, "knows", *name, "",
-              relation->empty() ? "" : absl::StrCat(*self, " knows ", *name, " (", *relation, ")."),
+    plan.Item(self, "knows", *name, "",
+              relation->empty() ? "" : absl::StrCat(self, " knows ", *name, " (", *relation, ")."),
               path);
   }
 
@@ -210,7 +206,7 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
       if (!c->is_number()) return Invalid(absl::StrCat(path, ".confidence"), "expected a number");
       confidence = c->get<float>();
     }
-    plan.Item(subject->empty() ? *self : *subject, *predicate, *object, *value, *text_field, path,
+    plan.Item(subject->empty() ? self : *subject, *predicate, *object, *value, *text_field, path,
               confidence);
   }
   return plan.Take();

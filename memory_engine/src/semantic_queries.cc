@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "agent_state.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/retrieval.h"
 #include "ella/engine/semantic_store.h"
@@ -70,16 +71,14 @@ absl::StatusOr<std::vector<Scored>> ExactSimilarities(const SemanticGraph& graph
   std::vector<uint64_t> ids;
   ids.reserve(slots.size());
   for (uint32_t slot : slots) ids.push_back(graph.item(slot).id);
-  absl::StatusOr<std::vector<KnowledgeItemRecord>> read = reader.Items(ids);
-  if (!read.ok()) return read.status();
+  ASSIGN_OR_RETURN(std::vector<KnowledgeItemRecord> read, reader.Items(ids));
   std::vector<Scored> scored;
   scored.reserve(slots.size());
   std::vector<float> embedding;
   for (size_t i = 0; i < slots.size(); ++i) {
     Scored s{slots[i], ids[i]};
     if (!query.empty()) {
-      if (!DecodeVector((*read)[i].text_embedding(), embedding) ||
-          embedding.size() != query.size()) {
+      if (!DecodeVector(read[i].text_embedding(), embedding) || embedding.size() != query.size()) {
         return absl::DataLossError(absl::StrCat("item ", ids[i], " has a malformed embedding"));
       }
       s.similarity = CosineSimilarity(embedding, query);
@@ -87,7 +86,7 @@ absl::StatusOr<std::vector<Scored>> ExactSimilarities(const SemanticGraph& graph
     s.score = s.similarity;
     scored.push_back(s);
   }
-  if (records != nullptr) *records = *std::move(read);
+  if (records != nullptr) *records = std::move(read);
   return scored;
 }
 
@@ -99,12 +98,11 @@ absl::StatusOr<std::vector<ScoredKnowledge>> Publish(const SemanticGraph& graph,
   if (scored.size() > k) scored.resize(k);
   std::vector<uint64_t> ids;
   for (const Scored& s : scored) ids.push_back(s.id);
-  absl::StatusOr<std::vector<KnowledgeItemRecord>> records = reader.Items(ids);
-  if (!records.ok()) return records.status();
+  ASSIGN_OR_RETURN(std::vector<KnowledgeItemRecord> records, reader.Items(ids));
   std::vector<ScoredKnowledge> out;
   for (size_t i = 0; i < scored.size(); ++i) {
     ScoredKnowledge r;
-    r.item = PublicItem(graph, (*records)[i], scored[i].id, false);
+    r.item = PublicItem(graph, records[i], scored[i].id, false);
     r.score = scored[i].score;
     r.similarity = scored[i].similarity;
     r.graph = scored[i].graph;
@@ -142,9 +140,8 @@ void Normalise(std::vector<Scored>& scored, Get get, Set set) {
 
 absl::StatusOr<uint32_t> FindNodeSlot(const SemanticGraph& graph, absl::string_view name,
                                       const EngineLimits& limits, absl::string_view field) {
-  absl::StatusOr<std::string> key = KeyOf(name, limits, field);
-  if (!key.ok()) return key.status();
-  const uint32_t slot = graph.FindNode(*key);
+  ASSIGN_OR_RETURN(std::string key, KeyOf(name, limits, field));
+  const uint32_t slot = graph.FindNode(key);
   if (slot == SemanticGraph::kNone) {
     return absl::NotFoundError(absl::StrCat(field, ": no node named \"", name, "\""));
   }
@@ -173,12 +170,11 @@ absl::StatusOr<GraphView> ReadGraph(const AgentRegistry* registry, absl::string_
 absl::StatusOr<std::vector<KnowledgeItem>> ItemsById(const SemanticGraph& graph,
                                                      const SemanticReader& reader,
                                                      const std::vector<uint64_t>& ids) {
-  absl::StatusOr<std::vector<KnowledgeItemRecord>> records = reader.Items(ids);
-  if (!records.ok()) return records.status();
+  ASSIGN_OR_RETURN(std::vector<KnowledgeItemRecord> records, reader.Items(ids));
   std::vector<KnowledgeItem> items;
   items.reserve(ids.size());
   for (size_t i = 0; i < ids.size(); ++i) {
-    items.push_back(PublicItem(graph, (*records)[i], ids[i], false));
+    items.push_back(PublicItem(graph, records[i], ids[i], false));
   }
   return items;
 }
@@ -187,28 +183,24 @@ absl::StatusOr<std::vector<KnowledgeItem>> ItemsById(const SemanticGraph& graph,
 
 absl::StatusOr<SemanticNode> SemanticStore::GetNode(absl::string_view agent_id,
                                                     absl::string_view name) const {
-  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
-  if (!view.ok()) return view.status();
-  const SemanticGraph& graph = *view->graph;
-  const std::shared_ptr<AgentState>& agent = view->agent;
-  absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, name, *limits_, "name");
-  if (!slot.ok()) return slot.status();
+  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
+  const SemanticGraph& graph = *view.graph;
+  const std::shared_ptr<AgentState>& agent = view.agent;
+  ASSIGN_OR_RETURN(uint32_t slot, FindNodeSlot(graph, name, *limits_, "name"));
   SemanticReader reader(storage_, agent->internal_id);
-  absl::StatusOr<SemanticNode> node = reader.Node(graph.node(*slot).key);
-  if (node.ok()) node->item_count = graph.node(*slot).live_items;
+  absl::StatusOr<SemanticNode> node = reader.Node(graph.node(slot).key);
+  if (node.ok()) node->item_count = graph.node(slot).live_items;
   return node;
 }
 
 absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::NodeItems(absl::string_view agent_id,
                                                                     absl::string_view name) const {
-  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
-  if (!view.ok()) return view.status();
-  const SemanticGraph& graph = *view->graph;
-  const std::shared_ptr<AgentState>& agent = view->agent;
-  absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, name, *limits_, "name");
-  if (!slot.ok()) return slot.status();
+  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
+  const SemanticGraph& graph = *view.graph;
+  const std::shared_ptr<AgentState>& agent = view.agent;
+  ASSIGN_OR_RETURN(uint32_t slot, FindNodeSlot(graph, name, *limits_, "name"));
   std::vector<uint64_t> ids;
-  for (uint32_t item : graph.node(*slot).items) {
+  for (uint32_t item : graph.node(slot).items) {
     if (graph.item(item).live) ids.push_back(graph.item(item).id);
   }
   std::sort(ids.begin(), ids.end());
@@ -219,33 +211,27 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::NodeItems(absl::string
 absl::StatusOr<std::vector<uint64_t>> SemanticStore::EventsNaming(absl::string_view agent_id,
                                                                   absl::string_view name,
                                                                   size_t max_events) const {
-  absl::StatusOr<std::string> key = KeyOf(name, *limits_, "name");
-  if (!key.ok()) return key.status();
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = registry_->Find(agent_id);
-  if (!agent.ok()) return agent.status();
-  const EventIndex& index = *(*agent)->index;
+  ASSIGN_OR_RETURN(std::string key, KeyOf(name, *limits_, "name"));
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> agent, registry_->Find(agent_id));
+  const EventIndex& index = *(agent)->index;
   std::shared_lock lock(index.mutex());
-  return index.EventsNaming([&](const std::string& s) { return NameKey(s) == *key; }, max_events);
+  return index.EventsNaming([&](const std::string& s) { return NameKey(s) == key; }, max_events);
 }
 
 absl::StatusOr<NodePage> SemanticStore::ListNodes(absl::string_view agent_id,
                                                   const std::vector<std::string>& types,
                                                   uint32_t page_size,
                                                   absl::string_view page_token) const {
-  if (absl::Status s = ValidateStringList(types, *limits_, "types"); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateStringList(types, *limits_, "types"));
   if (page_size == 0) page_size = 100;
   if (page_size > limits_->max_page_size) {
     return absl::ResourceExhaustedError(
         absl::StrCat("page_size: ", page_size, " exceeds the limit of ", limits_->max_page_size));
   }
-  if (absl::Status s = ValidateString(page_token, limits_->max_short_string_bytes, "page_token");
-      !s.ok()) {
-    return s;
-  }
-  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
-  if (!view.ok()) return view.status();
-  const SemanticGraph& graph = *view->graph;
-  const uint32_t internal = view->agent->internal_id;
+  RETURN_IF_ERROR(ValidateString(page_token, limits_->max_short_string_bytes, "page_token"));
+  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
+  const SemanticGraph& graph = *view.graph;
+  const uint32_t internal = view.agent->internal_id;
   const std::string begin = semantic_keys::TagBegin(internal, semantic_keys::kNode);
   const std::string end = semantic_keys::TagEnd(internal, semantic_keys::kNode);
   rocksdb::Slice upper(end);
@@ -273,7 +259,7 @@ absl::StatusOr<NodePage> SemanticStore::ListNodes(absl::string_view agent_id,
     if (slot != SemanticGraph::kNone) node.item_count = graph.node(slot).live_items;
     page.nodes.push_back(std::move(node));
   }
-  if (absl::Status s = FromRocks(it->status(), "listing nodes"); !s.ok()) return s;
+  RETURN_IF_ERROR(FromRocks(it->status(), "listing nodes"));
   return page;
 }
 
@@ -291,31 +277,27 @@ absl::StatusOr<KnowledgeResult> SemanticStore::RankByCosine(absl::string_view ag
                                                             const KnowledgeQuery& query,
                                                             bool brute_force) const {
   const Clock::time_point start = Clock::now();
-  if (absl::Status s = ValidateTopK(query.top_k, *limits_); !s.ok()) return s;
-  if (absl::Status s = ValidateFilter(query.filter, *limits_, "filter"); !s.ok()) return s;
-  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
-  if (!view.ok()) return view.status();
-  const SemanticGraph& graph = *view->graph;
-  absl::StatusOr<std::vector<float>> embedding =
-      QueryEmbedding(view->agent->embedding, query.text, query.text_embedding, *limits_);
-  if (!embedding.ok()) return embedding.status();
-  if (embedding->empty()) return absl::InvalidArgumentError("text: has no words to compare");
-  SemanticReader reader(storage_, view->agent->internal_id);
+  RETURN_IF_ERROR(ValidateTopK(query.top_k, *limits_));
+  RETURN_IF_ERROR(ValidateFilter(query.filter, *limits_, "filter"));
+  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
+  const SemanticGraph& graph = *view.graph;
+  ASSIGN_OR_RETURN(std::vector<float> embedding, QueryEmbedding(view.agent->embedding, query.text,
+                                                                query.text_embedding, *limits_));
+  if (embedding.empty()) return absl::InvalidArgumentError("text: has no words to compare");
+  SemanticReader reader(storage_, view.agent->internal_id);
   const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
   const std::vector<uint32_t> candidates = Candidates(graph, filter);
   // The reference re-scores every candidate from its stored vector; the fast path only those
   // whose code brackets can reach the top k.
   const std::vector<uint32_t> rescored =
       brute_force ? candidates
-                  : TopKContenders(graph, candidates, CodeQuery(graph.layout(), *embedding),
+                  : TopKContenders(graph, candidates, CodeQuery(graph.layout(), embedding),
                                    query.top_k, pool_);
-  absl::StatusOr<std::vector<Scored>> scored =
-      ExactSimilarities(graph, reader, rescored, *embedding, nullptr);
-  if (!scored.ok()) return scored.status();
-  absl::StatusOr<std::vector<ScoredKnowledge>> results =
-      Publish(graph, reader, *std::move(scored), query.top_k);
-  if (!results.ok()) return results.status();
-  return KnowledgeResult{*std::move(results), candidates.size(), MicrosSince(start)};
+  ASSIGN_OR_RETURN(std::vector<Scored> scored,
+                   ExactSimilarities(graph, reader, rescored, embedding, nullptr));
+  ASSIGN_OR_RETURN(std::vector<ScoredKnowledge> results,
+                   Publish(graph, reader, std::move(scored), query.top_k));
+  return KnowledgeResult{std::move(results), candidates.size(), MicrosSince(start)};
 }
 
 absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent_id,
@@ -330,18 +312,16 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
         "max_nodes: ", query.max_nodes, " exceeds the limit of ", limits_->max_neighbor_nodes));
   }
   const uint32_t max_nodes = query.max_nodes == 0 ? limits_->max_neighbor_nodes : query.max_nodes;
-  if (absl::Status s = ValidateFilter(query.filter, *limits_, "filter"); !s.ok()) return s;
-  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
-  if (!view.ok()) return view.status();
-  const SemanticGraph& graph = *view->graph;
-  const std::shared_ptr<AgentState>& agent = view->agent;
-  absl::StatusOr<uint32_t> start = FindNodeSlot(graph, query.name, *limits_, "name");
-  if (!start.ok()) return start.status();
+  RETURN_IF_ERROR(ValidateFilter(query.filter, *limits_, "filter"));
+  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
+  const SemanticGraph& graph = *view.graph;
+  const std::shared_ptr<AgentState>& agent = view.agent;
+  ASSIGN_OR_RETURN(uint32_t start, FindNodeSlot(graph, query.name, *limits_, "name"));
   const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
 
   NeighborsResult result;
-  std::unordered_map<uint32_t, uint32_t> distance{{*start, 0}};
-  std::vector<uint32_t> frontier{*start}, order{*start};
+  std::unordered_map<uint32_t, uint32_t> distance{{start, 0}};
+  std::vector<uint32_t> frontier{start}, order{start};
   std::vector<uint32_t> crossed;  // item slots of expanded nodes
   for (uint32_t d = 0; d < query.hops && !frontier.empty(); ++d) {
     std::vector<uint32_t> next;
@@ -393,9 +373,9 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
 absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_id,
                                                        const MultiHopQuery& query) const {
   const Clock::time_point start = Clock::now();
-  if (absl::Status s = ValidateTopK(query.top_k, *limits_); !s.ok()) return s;
-  if (absl::Status s = ValidateFilter(query.filter, *limits_, "filter"); !s.ok()) return s;
-  if (absl::Status s = ValidateStringList(query.seeds, *limits_, "seeds"); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateTopK(query.top_k, *limits_));
+  RETURN_IF_ERROR(ValidateFilter(query.filter, *limits_, "filter"));
+  RETURN_IF_ERROR(ValidateStringList(query.seeds, *limits_, "seeds"));
   for (const auto& [w, field] : {std::pair{query.similarity_weight, "weights.similarity"},
                                  std::pair{query.keyword_weight, "weights.keywords"},
                                  std::pair{query.graph_weight, "weights.graph"}}) {
@@ -410,18 +390,12 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
       query.restart_probability >= 1.0) {
     return absl::InvalidArgumentError("restart_probability: must be in (0, 1)");
   }
-  if (absl::Status s = ValidateString(query.text, limits_->max_text_bytes, "text"); !s.ok()) {
-    return s;
-  }
-  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
-  if (!view.ok()) return view.status();
-  const SemanticGraph& graph = *view->graph;
-  const EmbeddingSpec& spec = view->agent->embedding;
-  if (absl::Status s = ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding");
-      !s.ok()) {
-    return s;
-  }
-  SemanticReader reader(storage_, view->agent->internal_id);
+  RETURN_IF_ERROR(ValidateString(query.text, limits_->max_text_bytes, "text"));
+  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
+  const SemanticGraph& graph = *view.graph;
+  const EmbeddingSpec& spec = view.agent->embedding;
+  RETURN_IF_ERROR(ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding"));
+  SemanticReader reader(storage_, view.agent->internal_id);
 
   // Seeds: the names given and those the text mentions; the similarity criterion compares the
   // rest of the text, since the graph term already accounts for the names.
@@ -432,10 +406,9 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
     }
   };
   for (size_t i = 0; i < query.seeds.size(); ++i) {
-    absl::StatusOr<uint32_t> slot =
-        FindNodeSlot(graph, query.seeds[i], *limits_, absl::StrCat("seeds[", i, "]"));
-    if (!slot.ok()) return slot.status();
-    add_seed(*slot);
+    ASSIGN_OR_RETURN(uint32_t slot,
+                     FindNodeSlot(graph, query.seeds[i], *limits_, absl::StrCat("seeds[", i, "]")));
+    add_seed(slot);
   }
   const std::vector<std::string> words = NameWords(query.text);
   std::vector<bool> covered(words.size(), false);
@@ -474,12 +447,11 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
       return absl::InvalidArgumentError(
           "text: names no known node and has nothing to compare; give seeds or text");
     }
-    absl::StatusOr<std::vector<Scored>> top =
-        ExactSimilarities(graph, reader, by_similarity, embedding, nullptr);
-    if (!top.ok()) return top.status();
-    std::sort(top->begin(), top->end(), Better);
-    if (top->size() > kSimilaritySeedItems) top->resize(kSimilaritySeedItems);
-    for (const Scored& s : *top) {
+    ASSIGN_OR_RETURN(std::vector<Scored> top,
+                     ExactSimilarities(graph, reader, by_similarity, embedding, nullptr));
+    std::sort(top.begin(), top.end(), Better);
+    if (top.size() > kSimilaritySeedItems) top.resize(kSimilaritySeedItems);
+    for (const Scored& s : top) {
       const double w = std::max(s.similarity, 1e-6);
       add_seed(graph.item(s.slot).subject);
       seeds.emplace_back(graph.item(s.slot).subject, w);
@@ -612,20 +584,18 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   }
   MultiHopResult result;
   result.candidates = scored.size();
-  absl::StatusOr<std::vector<ScoredKnowledge>> top =
-      Publish(graph, reader, std::move(scored), query.top_k);
-  if (!top.ok()) return top.status();
-  result.results = *std::move(top);
+  ASSIGN_OR_RETURN(std::vector<ScoredKnowledge> top,
+                   Publish(graph, reader, std::move(scored), query.top_k));
+  result.results = std::move(top);
   for (uint32_t slot : seed_slots) result.seeds.push_back(graph.node(slot).key);
   for (const auto& [node, m] : reached) {
     if (result.nodes.size() >= query.top_k) break;
     if (std::find(seed_slots.begin(), seed_slots.end(), node) != seed_slots.end()) continue;
     if (m <= 0.0) continue;
-    absl::StatusOr<SemanticNode> n = reader.Node(graph.node(node).key);
-    if (!n.ok()) return n.status();
-    n->text_embedding.clear();
-    n->item_count = graph.node(node).live_items;
-    result.nodes.emplace_back(*std::move(n), m);
+    ASSIGN_OR_RETURN(SemanticNode n, reader.Node(graph.node(node).key));
+    n.text_embedding.clear();
+    n.item_count = graph.node(node).live_items;
+    result.nodes.emplace_back(std::move(n), m);
   }
   result.elapsed_us = MicrosSince(start);
   return result;
@@ -634,21 +604,16 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
 absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::History(
     absl::string_view agent_id, absl::string_view subject, absl::string_view predicate) const {
   if (predicate.empty()) return absl::InvalidArgumentError("predicate: required");
-  if (absl::Status s = ValidateString(predicate, limits_->max_short_string_bytes, "predicate");
-      !s.ok()) {
-    return s;
-  }
-  absl::StatusOr<GraphView> view = ReadGraph(registry_, agent_id);
-  if (!view.ok()) return view.status();
-  const SemanticGraph& graph = *view->graph;
-  const std::shared_ptr<AgentState>& agent = view->agent;
-  absl::StatusOr<uint32_t> slot = FindNodeSlot(graph, subject, *limits_, "subject");
-  if (!slot.ok()) return slot.status();
+  RETURN_IF_ERROR(ValidateString(predicate, limits_->max_short_string_bytes, "predicate"));
+  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
+  const SemanticGraph& graph = *view.graph;
+  const std::shared_ptr<AgentState>& agent = view.agent;
+  ASSIGN_OR_RETURN(uint32_t slot, FindNodeSlot(graph, subject, *limits_, "subject"));
   const uint32_t predicate_id = graph.FindPredicate(predicate);
   std::vector<uint32_t> slots;
-  for (uint32_t item : graph.node(*slot).items) {
+  for (uint32_t item : graph.node(slot).items) {
     const SemanticGraph::Item& i = graph.item(item);
-    if (i.live && i.subject == *slot && i.predicate == predicate_id) slots.push_back(item);
+    if (i.live && i.subject == slot && i.predicate == predicate_id) slots.push_back(item);
   }
   std::sort(slots.begin(), slots.end(), [&](uint32_t a, uint32_t b) {
     const SemanticGraph::Item &x = graph.item(a), &y = graph.item(b);

@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "agent_state.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/text_embedder.h"
 #include "item_text.h"
@@ -33,18 +34,10 @@ absl::Status ValidateNode(const SemanticNode& node, const EmbeddingSpec& spec,
   if (absl::StatusOr<std::string> key = KeyOf(node.name, limits, sub("name")); !key.ok()) {
     return key.status();
   }
-  if (absl::Status s = ValidateString(node.type, limits.max_short_string_bytes, sub("type"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateString(node.description, limits.max_text_bytes, sub("description"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateStringMap(node.attributes, limits, sub("attributes")); !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateLocation(node.location, sub("location")); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateString(node.type, limits.max_short_string_bytes, sub("type")));
+  RETURN_IF_ERROR(ValidateString(node.description, limits.max_text_bytes, sub("description")));
+  RETURN_IF_ERROR(ValidateStringMap(node.attributes, limits, sub("attributes")));
+  RETURN_IF_ERROR(ValidateLocation(node.location, sub("location")));
   if (node.first_seen && node.last_seen && *node.first_seen > *node.last_seen) {
     return absl::InvalidArgumentError(absl::StrCat(sub("last_seen"), ": before first_seen"));
   }
@@ -66,29 +59,19 @@ absl::StatusOr<PreparedItem> PrepareItem(KnowledgeItem item, const EmbeddingSpec
   if (!subject.ok()) return subject.status();
   prepared.subject_key = *std::move(subject);
   if (item.predicate.empty()) return absl::InvalidArgumentError(sub("predicate") + ": required");
-  if (absl::Status s =
-          ValidateString(item.predicate, limits.max_short_string_bytes, sub("predicate"));
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateString(item.predicate, limits.max_short_string_bytes, sub("predicate")));
   if (item.object.empty() == item.object_literal.empty()) {
     return absl::InvalidArgumentError(absl::StrCat(
         sub("object"), item.object.empty() ? ": give object (a node name) or object_literal"
                                            : ": give object or object_literal, not both"));
   }
   if (!item.object.empty()) {
-    absl::StatusOr<std::string> object = KeyOf(item.object, limits, sub("object"));
-    if (!object.ok()) return object.status();
-    prepared.object_key = *std::move(object);
+    ASSIGN_OR_RETURN(std::string object, KeyOf(item.object, limits, sub("object")));
+    prepared.object_key = std::move(object);
   }
-  if (absl::Status s =
-          ValidateString(item.object_literal, limits.max_text_bytes, sub("object_literal"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = ValidateString(item.text, limits.max_text_bytes, sub("text")); !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(
+      ValidateString(item.object_literal, limits.max_text_bytes, sub("object_literal")));
+  RETURN_IF_ERROR(ValidateString(item.text, limits.max_text_bytes, sub("text")));
   if (item.text.empty()) {
     item.text = DerivedItemText(item.subject, item.predicate,
                                 item.object.empty() ? item.object_literal : item.object);
@@ -112,10 +95,7 @@ absl::StatusOr<PreparedItem> PrepareItem(KnowledgeItem item, const EmbeddingSpec
     return absl::InvalidArgumentError(absl::StrCat(sub("confidence"), ": must be in (0, 1]"));
   }
   if (item.confidence == 0.0f) item.confidence = 1.0f;
-  if (absl::Status s = ValidateEmbedding(item.text_embedding, spec.text_dim, sub("text_embedding"));
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateEmbedding(item.text_embedding, spec.text_dim, sub("text_embedding")));
   if (item.text_embedding.empty()) {
     if (spec.text_model != kBuiltinTextModel) {
       return absl::InvalidArgumentError(absl::StrCat(sub("text_embedding"),
@@ -147,10 +127,8 @@ absl::Status CheckBatch(size_t count, const EngineLimits& limits, absl::string_v
 absl::Status CommitWithin(SemanticWriter& writer, AgentState& agent, const EngineLimits& limits,
                           absl::string_view field) {
   const int64_t delta = writer.BytesDelta();
-  if (absl::Status s = CheckByteQuota(agent, limits.max_bytes_per_agent, delta, field); !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = writer.Commit(); !s.ok()) return s;
+  RETURN_IF_ERROR(CheckByteQuota(agent, limits.max_bytes_per_agent, delta, field));
+  RETURN_IF_ERROR(writer.Commit());
   agent.semantic_bytes = static_cast<uint64_t>(
       std::max<int64_t>(0, static_cast<int64_t>(agent.semantic_bytes) + delta));
   return absl::OkStatus();
@@ -167,8 +145,8 @@ absl::Status WriteLocked(RocksStorage* storage, AgentState& agent, absl::string_
   SemanticGraph& graph = *agent.semantic;
   std::unique_lock lock(graph.mutex());
   SemanticWriter writer(storage, &graph, agent.internal_id, &agent.embedding);
-  if (absl::Status s = stage(writer); !s.ok()) return s;
-  if (absl::Status s = CommitWithin(writer, agent, limits, field); !s.ok()) return s;
+  RETURN_IF_ERROR(stage(writer));
+  RETURN_IF_ERROR(CommitWithin(writer, agent, limits, field));
   done(writer, graph);
   return absl::OkStatus();
 }
@@ -244,11 +222,10 @@ absl::Status SemanticStore::LoadGraphs() {
           return absl::OkStatus();
         });
     if (!s.ok()) return s;
-    absl::StatusOr<std::optional<std::string>> meta =
-        storage_->Get(Family::kSemantic, semantic_keys::Meta(agent));
-    if (!meta.ok()) return meta.status();
+    ASSIGN_OR_RETURN(std::optional<std::string> meta,
+                     storage_->Get(Family::kSemantic, semantic_keys::Meta(agent)));
     ella::memory::storage::SemanticMetaRecord m;
-    if (*meta && m.ParseFromString(**meta)) {
+    if (meta && m.ParseFromString(*meta)) {
       graph.set_next_item_id(std::max(graph.next_item_id(), m.next_item_id()));
     }
     state->semantic_bytes = bytes;
@@ -258,16 +235,12 @@ absl::Status SemanticStore::LoadGraphs() {
 
 absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::UpsertNodes(
     absl::string_view agent_id, std::vector<SemanticNode> nodes) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  AgentState& agent = **found;
-  if (absl::Status s = CheckBatch(nodes.size(), *limits_, "nodes"); !s.ok()) return s;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  AgentState& agent = *found;
+  RETURN_IF_ERROR(CheckBatch(nodes.size(), *limits_, "nodes"));
   for (size_t i = 0; i < nodes.size(); ++i) {
-    if (absl::Status s =
-            ValidateNode(nodes[i], agent.embedding, *limits_, absl::StrCat("nodes[", i, "]"));
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(
+        ValidateNode(nodes[i], agent.embedding, *limits_, absl::StrCat("nodes[", i, "]")));
   }
   std::vector<std::string> keys;
   std::vector<SemanticNode> stored;
@@ -278,7 +251,7 @@ absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::Up
         for (SemanticNode& node : nodes) {
           keys.push_back(NameKey(node.name));
           bool is_new = false;
-          if (absl::Status s = writer.UpsertNode(std::move(node), is_new); !s.ok()) return s;
+          RETURN_IF_ERROR(writer.UpsertNode(std::move(node), is_new));
         }
         return absl::OkStatus();
       },
@@ -295,29 +268,27 @@ absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::Up
 
 absl::StatusOr<uint64_t> SemanticStore::DeleteNode(absl::string_view agent_id,
                                                    absl::string_view name) {
-  absl::StatusOr<std::string> key = KeyOf(name, *limits_, "name");
-  if (!key.ok()) return key.status();
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  AgentState& agent = **found;
+  ASSIGN_OR_RETURN(std::string key, KeyOf(name, *limits_, "name"));
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  AgentState& agent = *found;
   std::lock_guard agent_lock(agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
   SemanticGraph& graph = *agent.semantic;
   std::unique_lock lock(graph.mutex());
-  const uint32_t slot = graph.FindNode(*key);
+  const uint32_t slot = graph.FindNode(key);
   if (slot == SemanticGraph::kNone) {
     return absl::NotFoundError(absl::StrCat("name: no node named \"", name, "\""));
   }
   rocksdb::WriteBatch batch;
   rocksdb::ColumnFamilyHandle* family = storage_->handle(Family::kSemantic);
-  batch.Delete(family, semantic_keys::Node(agent.internal_id, *key));
+  batch.Delete(family, semantic_keys::Node(agent.internal_id, key));
   std::vector<uint32_t> items;
   for (uint32_t item : graph.node(slot).items) {
     if (!graph.item(item).live) continue;
     items.push_back(item);
     batch.Delete(family, semantic_keys::Item(agent.internal_id, graph.item(item).id));
   }
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(storage_->Write(batch));
   uint64_t freed = graph.node(slot).record_bytes;
   for (uint32_t item : items) {
     freed += graph.item(item).record_bytes;
@@ -330,17 +301,13 @@ absl::StatusOr<uint64_t> SemanticStore::DeleteNode(absl::string_view agent_id,
 
 absl::StatusOr<std::vector<PredicateSpec>> SemanticStore::DeclarePredicates(
     absl::string_view agent_id, const std::vector<PredicateSpec>& predicates) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  AgentState& agent = **found;
-  if (absl::Status s = CheckBatch(predicates.size(), *limits_, "predicates"); !s.ok()) return s;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  AgentState& agent = *found;
+  RETURN_IF_ERROR(CheckBatch(predicates.size(), *limits_, "predicates"));
   for (size_t i = 0; i < predicates.size(); ++i) {
     const std::string field = absl::StrCat("predicates[", i, "].name");
     if (predicates[i].name.empty()) return absl::InvalidArgumentError(field + ": required");
-    if (absl::Status s = ValidateString(predicates[i].name, limits_->max_short_string_bytes, field);
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(ValidateString(predicates[i].name, limits_->max_short_string_bytes, field));
   }
   absl::Status written = WriteLocked(
       storage_, agent, agent_id, *limits_, "predicates",
@@ -366,29 +333,24 @@ absl::StatusOr<std::vector<PredicateSpec>> SemanticStore::DeclarePredicates(
 absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view agent_id,
                                                                std::vector<KnowledgeItem> items,
                                                                bool create_missing_nodes) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  AgentState& agent = **found;
-  if (absl::Status s = CheckBatch(items.size(), *limits_, "items"); !s.ok()) return s;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  AgentState& agent = *found;
+  RETURN_IF_ERROR(CheckBatch(items.size(), *limits_, "items"));
   std::vector<PreparedItem> prepared;
   prepared.reserve(items.size());
   for (size_t i = 0; i < items.size(); ++i) {
-    absl::StatusOr<PreparedItem> p =
-        PrepareItem(std::move(items[i]), agent.embedding, agent.semantic->layout(), *limits_,
-                    absl::StrCat("items[", i, "]"));
-    if (!p.ok()) return p.status();
-    prepared.push_back(*std::move(p));
+    ASSIGN_OR_RETURN(PreparedItem p,
+                     PrepareItem(std::move(items[i]), agent.embedding, agent.semantic->layout(),
+                                 *limits_, absl::StrCat("items[", i, "]")));
+    prepared.push_back(std::move(p));
   }
   AddKnowledgeResult result;
   absl::Status written = WriteLocked(
       storage_, agent, agent_id, *limits_, "items",
       [&](SemanticWriter& writer) {
         for (size_t i = 0; i < prepared.size(); ++i) {
-          if (absl::Status s = writer.AddItem(std::move(prepared[i]), create_missing_nodes,
-                                              absl::StrCat("items[", i, "]"));
-              !s.ok()) {
-            return s;
-          }
+          RETURN_IF_ERROR(writer.AddItem(std::move(prepared[i]), create_missing_nodes,
+                                         absl::StrCat("items[", i, "]")));
         }
         return absl::OkStatus();
       },
@@ -403,41 +365,35 @@ absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view
 absl::StatusOr<SeedImportResult> SemanticStore::ImportSeed(absl::string_view agent_id,
                                                            absl::string_view json,
                                                            TimeMicros time) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  AgentState& agent = **found;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  AgentState& agent = *found;
   if (json.size() > limits_->max_seed_bytes) {
     return absl::ResourceExhaustedError(absl::StrCat(
         "json: ", json.size(), " bytes exceed the limit of ", limits_->max_seed_bytes));
   }
-  absl::StatusOr<SeedPlan> plan = PlanSeedImport(json, time);
-  if (!plan.ok()) return plan.status();
-  for (const auto& [node, path] : plan->nodes) {
-    if (absl::Status s = ValidateNode(node, agent.embedding, *limits_, path); !s.ok()) return s;
+  ASSIGN_OR_RETURN(SeedPlan plan, PlanSeedImport(json, time));
+  for (const auto& [node, path] : plan.nodes) {
+    RETURN_IF_ERROR(ValidateNode(node, agent.embedding, *limits_, path));
   }
   std::vector<PreparedItem> prepared;
-  for (auto& [item, path] : plan->items) {
-    absl::StatusOr<PreparedItem> p =
-        PrepareItem(std::move(item), agent.embedding, agent.semantic->layout(), *limits_, path);
-    if (!p.ok()) return p.status();
-    prepared.push_back(*std::move(p));
+  for (auto& [item, path] : plan.items) {
+    ASSIGN_OR_RETURN(PreparedItem p, PrepareItem(std::move(item), agent.embedding,
+                                                 agent.semantic->layout(), *limits_, path));
+    prepared.push_back(std::move(p));
   }
   std::set<std::string> node_keys;
   SeedImportResult result;
   absl::Status written = WriteLocked(
       storage_, agent, agent_id, *limits_, "json",
       [&](SemanticWriter& writer) {
-        for (const PredicateSpec& p : plan->predicates) writer.DeclarePredicate(p);
-        for (auto& [node, path] : plan->nodes) {
+        for (const PredicateSpec& p : plan.predicates) writer.DeclarePredicate(p);
+        for (auto& [node, path] : plan.nodes) {
           node_keys.insert(NameKey(node.name));
           bool created = false;
-          if (absl::Status s = writer.UpsertNode(std::move(node), created); !s.ok()) return s;
+          RETURN_IF_ERROR(writer.UpsertNode(std::move(node), created));
         }
         for (size_t i = 0; i < prepared.size(); ++i) {
-          if (absl::Status s = writer.AddItem(std::move(prepared[i]), true, plan->items[i].second);
-              !s.ok()) {
-            return s;
-          }
+          RETURN_IF_ERROR(writer.AddItem(std::move(prepared[i]), true, plan.items[i].second));
         }
         return absl::OkStatus();
       },

@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/text_embedder.h"
 #include "name_key.h"
 #include "semantic_codec.h"
@@ -41,11 +42,10 @@ absl::StatusOr<std::vector<KnowledgeItemRecord>> SemanticReader::Items(
 }
 
 absl::StatusOr<SemanticNode> SemanticReader::Node(const std::string& key) const {
-  absl::StatusOr<std::optional<std::string>> value =
-      storage_->Get(Family::kSemantic, semantic_keys::Node(agent_, key), snapshot_);
-  if (!value.ok()) return value.status();
+  ASSIGN_OR_RETURN(std::optional<std::string> value,
+                   storage_->Get(Family::kSemantic, semantic_keys::Node(agent_, key), snapshot_));
   ella::memory::storage::NodeRecord record;
-  if (!*value || !record.ParseFromString(**value)) {
+  if (!value || !record.ParseFromString(*value)) {
     return absl::DataLossError(absl::StrCat("node record of \"", key, "\" is missing or corrupt"));
   }
   return FromNodeRecord(record, key);
@@ -72,16 +72,10 @@ TimeMicros WallClockMicros() {
 
 absl::Status ValidateFilter(const KnowledgeFilter& filter, const EngineLimits& limits,
                             absl::string_view field) {
-  if (absl::Status s =
-          ValidateStringList(filter.node_types, limits, absl::StrCat(field, ".node_types"));
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          ValidateStringList(filter.predicates, limits, absl::StrCat(field, ".predicates"));
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(
+      ValidateStringList(filter.node_types, limits, absl::StrCat(field, ".node_types")));
+  RETURN_IF_ERROR(
+      ValidateStringList(filter.predicates, limits, absl::StrCat(field, ".predicates")));
   if (filter.sources.size() > limits.max_list_entries) {
     return absl::ResourceExhaustedError(
         absl::StrCat(field, ".sources: more than ", limits.max_list_entries, " entries"));
@@ -105,9 +99,7 @@ absl::Status ValidateTopK(uint32_t top_k, const EngineLimits& limits) {
 
 absl::StatusOr<std::string> KeyOf(absl::string_view name, const EngineLimits& limits,
                                   absl::string_view field) {
-  if (absl::Status s = ValidateString(name, limits.max_short_string_bytes, field); !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateString(name, limits.max_short_string_bytes, field));
   std::string key = NameKey(name);
   if (key.empty()) {
     return absl::InvalidArgumentError(
@@ -119,10 +111,8 @@ absl::StatusOr<std::string> KeyOf(absl::string_view name, const EngineLimits& li
 absl::StatusOr<std::vector<float>> QueryEmbedding(const EmbeddingSpec& spec, absl::string_view text,
                                                   std::vector<float> embedding,
                                                   const EngineLimits& limits) {
-  if (absl::Status s = ValidateString(text, limits.max_text_bytes, "text"); !s.ok()) return s;
-  if (absl::Status s = ValidateEmbedding(embedding, spec.text_dim, "text_embedding"); !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateString(text, limits.max_text_bytes, "text"));
+  RETURN_IF_ERROR(ValidateEmbedding(embedding, spec.text_dim, "text_embedding"));
   if (!embedding.empty() && !text.empty()) {
     return absl::InvalidArgumentError("text_embedding: give text or text_embedding, not both");
   }

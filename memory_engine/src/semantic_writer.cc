@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/text_embedder.h"
 #include "name_key.h"
 #include "rocks_storage.h"
@@ -42,11 +43,10 @@ absl::Status SemanticWriter::UpsertNode(SemanticNode node, bool& created) {
   if (auto it = nodes_.find(key); it != nodes_.end()) {
     base = it->second.node;
   } else if (graph_->FindNode(key) != SemanticGraph::kNone) {
-    absl::StatusOr<std::optional<std::string>> value =
-        storage_->Get(Family::kSemantic, semantic_keys::Node(agent_, key));
-    if (!value.ok()) return value.status();
+    ASSIGN_OR_RETURN(std::optional<std::string> value,
+                     storage_->Get(Family::kSemantic, semantic_keys::Node(agent_, key)));
     NodeRecord record;
-    if (!*value || !record.ParseFromString(**value)) {
+    if (!value || !record.ParseFromString(*value)) {
       return absl::DataLossError(
           absl::StrCat("node record of \"", key, "\" is missing or corrupt"));
     }
@@ -163,9 +163,8 @@ absl::StatusOr<std::optional<uint64_t>> SemanticWriter::SameFact(const PreparedI
     // The graph keeps a literal's first kLiteralBytes only; longer ones are compared in full.
     if (known.literal != item.object_literal.substr(0, SemanticGraph::kLiteralBytes)) continue;
     if (item.object_literal.size() < SemanticGraph::kLiteralBytes) return known.id;
-    absl::StatusOr<KnowledgeItemRecord> record = ReadItemRecord(known.id);
-    if (!record.ok()) return record.status();
-    if (record->object_literal() == item.object_literal) return known.id;
+    ASSIGN_OR_RETURN(KnowledgeItemRecord record, ReadItemRecord(known.id));
+    if (record.object_literal() == item.object_literal) return known.id;
   }
   return std::nullopt;
 }
@@ -175,17 +174,15 @@ absl::StatusOr<KnowledgeItemRecord*> SemanticWriter::ClosableRecord(uint64_t id)
     if (staged_ids_[i] == id) return &item_records_[i];
   }
   if (auto it = closed_.find(id); it != closed_.end()) return &it->second;
-  absl::StatusOr<KnowledgeItemRecord> record = ReadItemRecord(id);
-  if (!record.ok()) return record.status();
-  return &closed_.emplace(id, *std::move(record)).first->second;
+  ASSIGN_OR_RETURN(KnowledgeItemRecord record, ReadItemRecord(id));
+  return &closed_.emplace(id, std::move(record)).first->second;
 }
 
 absl::StatusOr<KnowledgeItemRecord> SemanticWriter::ReadItemRecord(uint64_t id) const {
-  absl::StatusOr<std::optional<std::string>> value =
-      storage_->Get(Family::kSemantic, semantic_keys::Item(agent_, id));
-  if (!value.ok()) return value.status();
+  ASSIGN_OR_RETURN(std::optional<std::string> value,
+                   storage_->Get(Family::kSemantic, semantic_keys::Item(agent_, id)));
   KnowledgeItemRecord record;
-  if (!*value || !record.ParseFromString(**value)) {
+  if (!value || !record.ParseFromString(*value)) {
     return absl::DataLossError(absl::StrCat("item record ", id, " is missing or corrupt"));
   }
   return record;
@@ -194,22 +191,15 @@ absl::StatusOr<KnowledgeItemRecord> SemanticWriter::ReadItemRecord(uint64_t id) 
 absl::Status SemanticWriter::AddItem(PreparedItem prepared, bool create_missing_nodes,
                                      absl::string_view field) {
   const KnowledgeItem& item = prepared.item;
-  if (absl::Status s = EnsureNode(prepared.subject_key, item.subject, create_missing_nodes,
-                                  absl::StrCat(field, ".subject"));
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(EnsureNode(prepared.subject_key, item.subject, create_missing_nodes,
+                             absl::StrCat(field, ".subject")));
   if (!prepared.object_key.empty()) {
-    if (absl::Status s = EnsureNode(prepared.object_key, item.object, create_missing_nodes,
-                                    absl::StrCat(field, ".object"));
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(EnsureNode(prepared.object_key, item.object, create_missing_nodes,
+                               absl::StrCat(field, ".object")));
   }
-  absl::StatusOr<std::optional<uint64_t>> known = SameFact(prepared);
-  if (!known.ok()) return known.status();
-  if (known->has_value()) {
-    item_ids_.push_back(**known);
+  ASSIGN_OR_RETURN(std::optional<uint64_t> known, SameFact(prepared));
+  if (known.has_value()) {
+    item_ids_.push_back(*known);
     ++unchanged_items_;
     return absl::OkStatus();
   }
@@ -231,9 +221,8 @@ absl::Status SemanticWriter::AddItem(PreparedItem prepared, bool create_missing_
       }
     }
     if (before && before->valid_to > from) {
-      absl::StatusOr<KnowledgeItemRecord*> old = ClosableRecord(before->id);
-      if (!old.ok()) return old.status();
-      CloseRecord(**old, from, id, *item.learned_at);
+      ASSIGN_OR_RETURN(KnowledgeItemRecord * old, ClosableRecord(before->id));
+      CloseRecord(*old, from, id, *item.learned_at);
     }
     if (after && (!record.has_valid_to() || record.valid_to_us() > after->valid_from)) {
       CloseRecord(record, after->valid_from, after->id, *item.learned_at);
@@ -302,7 +291,7 @@ absl::Status SemanticWriter::Commit() {
     meta.set_next_item_id(next_item_id_);
     batch.Put(family, semantic_keys::Meta(agent_), meta.SerializeAsString());
   }
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(storage_->Write(batch));
 
   for (auto& [key, staged] : nodes_) {
     const uint32_t slot = graph_->FindNode(key);

@@ -5,6 +5,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/semantic_store.h"
 #include "ella/engine/spatial_store.h"
 #include "occupancy_render.h"
@@ -68,10 +69,9 @@ absl::StatusOr<std::vector<PlaceInfo>> SpatialStore::Places(absl::string_view ag
 }
 
 absl::StatusOr<uint64_t> SpatialStore::StoredBytes(absl::string_view agent_id) const {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  std::lock_guard lock((*found)->mu);
-  return (*found)->spatial_bytes;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  std::lock_guard lock((found)->mu);
+  return (found)->spatial_bytes;
 }
 
 absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_id,
@@ -79,7 +79,7 @@ absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_
                                                         const std::optional<Rect2>& bounds,
                                                         uint32_t max_side) const {
   if (bounds) {
-    if (absl::Status s = ValidateRect(*bounds, "bounds"); !s.ok()) return s;
+    RETURN_IF_ERROR(ValidateRect(*bounds, "bounds"));
   }
   if (max_side == 0 || max_side > limits_->max_map_side) {
     return absl::InvalidArgumentError(
@@ -87,9 +87,8 @@ absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_
   }
   return ReadSpatial(
       *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<OccupancyWindow> {
-        absl::StatusOr<const PlaceMap*> found = FindPlace(map, place);
-        if (!found.ok()) return found.status();
-        const OccupancyGrid& grid = (*found)->occupancy;
+        ASSIGN_OR_RETURN(const PlaceMap* found, FindPlace(map, place));
+        const OccupancyGrid& grid = (found)->occupancy;
         OccupancyWindow window;
         window.cell_size_m = grid.cell_size_m();
         CellIndex min, max;
@@ -142,19 +141,16 @@ absl::StatusOr<std::string> SpatialStore::RenderOccupancy(
         "buildings: ", buildings.size(), " exceed the limit of ", config_->regions.max_buildings));
   }
   for (size_t i = 0; i < buildings.size(); ++i) {
-    if (absl::Status s =
-            ValidateRect(buildings[i].footprint, absl::StrCat("buildings[", i, "].footprint"));
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(
+        ValidateRect(buildings[i].footprint, absl::StrCat("buildings[", i, "].footprint")));
   }
   return RenderOccupancyPng(window, path, buildings);
 }
 
 absl::StatusOr<PathResult> SpatialStore::PlanPath(absl::string_view agent_id,
                                                   const PathQuery& query) const {
-  if (absl::Status s = ValidatePoint(query.start, "start"); !s.ok()) return s;
-  if (absl::Status s = ValidateRect(query.goal, "goal"); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidatePoint(query.start, "start"));
+  RETURN_IF_ERROR(ValidateRect(query.goal, "goal"));
   if (!(query.heuristic_weight == 0 ||
         (query.heuristic_weight >= 1 && query.heuristic_weight <= 10))) {
     return absl::InvalidArgumentError(
@@ -166,17 +162,12 @@ absl::StatusOr<PathResult> SpatialStore::PlanPath(absl::string_view agent_id,
                                                      limits_->max_path_points));
   }
   for (size_t i = 0; i < query.previous_path.size(); ++i) {
-    if (absl::Status s =
-            ValidatePoint(query.previous_path[i], absl::StrCat("previous_path[", i, "]"));
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(ValidatePoint(query.previous_path[i], absl::StrCat("previous_path[", i, "]")));
   }
   return ReadSpatial(*registry_, agent_id,
                      [&](const SpatialMap& map) -> absl::StatusOr<PathResult> {
-                       absl::StatusOr<const PlaceMap*> found = FindPlace(map, query.place);
-                       if (!found.ok()) return found.status();
-                       return engine::PlanPath((*found)->occupancy, config_->planner, query);
+                       ASSIGN_OR_RETURN(const PlaceMap* found, FindPlace(map, query.place));
+                       return engine::PlanPath((found)->occupancy, config_->planner, query);
                      });
 }
 
@@ -196,7 +187,7 @@ absl::StatusOr<SpatialObject> SpatialStore::GetObject(absl::string_view agent_id
 absl::StatusOr<std::vector<SpatialObject>> SpatialStore::ListObjects(
     absl::string_view agent_id, const ObjectQuery& query) const {
   if (query.near) {
-    if (absl::Status s = ValidateLocation(query.near, "near"); !s.ok()) return s;
+    RETURN_IF_ERROR(ValidateLocation(query.near, "near"));
   }
   if (!std::isfinite(query.radius_m) || query.radius_m < 0) {
     return absl::InvalidArgumentError("radius_m: must be finite and not negative");
@@ -205,7 +196,7 @@ absl::StatusOr<std::vector<SpatialObject>> SpatialStore::ListObjects(
     return absl::InvalidArgumentError(
         absl::StrCat("limit: must be 1 to ", limits_->max_page_size, ", got ", query.limit));
   }
-  if (absl::Status s = ValidateStringList(query.tags, *limits_, "tags"); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateStringList(query.tags, *limits_, "tags"));
   return ReadSpatial(*registry_, agent_id,
                      [&](const SpatialMap& map) -> absl::StatusOr<std::vector<SpatialObject>> {
                        std::vector<SpatialObject> out;
@@ -250,20 +241,14 @@ absl::StatusOr<RegionsResult> SpatialStore::Regions(absl::string_view agent_id,
     if (buildings[i].name.empty()) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".name: empty"));
     }
-    if (absl::Status s =
-            ValidateString(buildings[i].name, limits_->max_short_string_bytes, field + ".name");
-        !s.ok()) {
-      return s;
-    }
-    if (absl::Status s = ValidateRect(buildings[i].footprint, field + ".footprint"); !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(
+        ValidateString(buildings[i].name, limits_->max_short_string_bytes, field + ".name"));
+    RETURN_IF_ERROR(ValidateRect(buildings[i].footprint, field + ".footprint"));
   }
   const bool from_memory = buildings.empty();
   if (from_memory) {
-    absl::StatusOr<std::vector<Building>> known = BuildingsFromSemantic(agent_id);
-    if (!known.ok()) return known.status();
-    buildings = *std::move(known);
+    ASSIGN_OR_RETURN(std::vector<Building> known, BuildingsFromSemantic(agent_id));
+    buildings = std::move(known);
   }
   return ReadSpatial(
       *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<RegionsResult> {

@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "agent_state.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/agent_registry.h"
 #include "key_codec.h"
 #include "rocks_storage.h"
@@ -82,19 +83,13 @@ absl::StatusOr<std::vector<BlockDelta>> ValidateDelta(const perception::VoxelDel
 absl::Status ValidateObservation(const ObjectObservation& o, const EngineLimits& limits,
                                  const std::string& field) {
   if (o.tag.empty()) return absl::InvalidArgumentError(absl::StrCat(field, ".tag: empty"));
-  if (absl::Status s = ValidateString(o.tag, limits.max_short_string_bytes, field + ".tag");
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateString(o.tag, limits.max_short_string_bytes, field + ".tag"));
   if (o.points.empty() || o.points.size() > limits.max_points_per_object) {
     return absl::InvalidArgumentError(absl::StrCat(
         field, ".points: expected 1 to ", limits.max_points_per_object, ", got ", o.points.size()));
   }
   for (size_t i = 0; i < o.points.size(); ++i) {
-    if (absl::Status s = ValidateLocation(o.points[i], absl::StrCat(field, ".points[", i, "]"));
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(ValidateLocation(o.points[i], absl::StrCat(field, ".points[", i, "]")));
   }
   if (o.feature.empty() || o.feature.size() > limits.max_embedding_dim) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".feature: expected 1 to ",
@@ -189,11 +184,10 @@ absl::Status SpatialStore::Load() {
           return absl::OkStatus();
         });
     if (!s.ok()) return s;
-    absl::StatusOr<std::optional<std::string>> meta =
-        storage_->Get(Family::kSpatial, spatial_keys::Meta(agent));
-    if (!meta.ok()) return meta.status();
+    ASSIGN_OR_RETURN(std::optional<std::string> meta,
+                     storage_->Get(Family::kSpatial, spatial_keys::Meta(agent)));
     storage_pb::SpatialMetaRecord m;
-    if (*meta && m.ParseFromString(**meta)) {
+    if (meta && m.ParseFromString(*meta)) {
       map.next_place_id = std::max(map.next_place_id, m.next_place_id());
       map.next_object_id = std::max(map.next_object_id, m.next_object_id());
     }
@@ -205,16 +199,13 @@ absl::Status SpatialStore::Load() {
 absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view agent_id,
                                                              absl::string_view place,
                                                              const perception::VoxelDelta& delta) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  if (absl::Status s = ValidateString(place, limits_->max_short_string_bytes, "place"); !s.ok()) {
-    return s;
-  }
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  RETURN_IF_ERROR(ValidateString(place, limits_->max_short_string_bytes, "place"));
   absl::StatusOr<std::vector<BlockDelta>> blocks =
       ValidateDelta(delta, *limits_, config_->occupancy);
   if (!blocks.ok()) return blocks.status();
 
-  AgentState& agent = **found;
+  AgentState& agent = *found;
   std::lock_guard agent_lock(agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
   SpatialMap& map = *agent.spatial;
@@ -248,13 +239,11 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
     const std::string key = spatial_keys::VoxelBlock(agent.internal_id, target->place_id, b.block);
     std::vector<VoxelSample> stored;
     if (target->volume.HasBlock(b.block)) {
-      absl::StatusOr<std::optional<std::string>> old = storage_->Get(Family::kSpatial, key);
-      if (!old.ok()) return old.status();
-      if (!*old) return absl::DataLossError("voxel block indexed in memory but not stored");
-      absl::StatusOr<std::vector<VoxelSample>> decoded = DecodeVoxelBlock(**old);
-      if (!decoded.ok()) return decoded.status();
-      stored = *std::move(decoded);
-      bytes -= static_cast<int64_t>((*old)->size());
+      ASSIGN_OR_RETURN(std::optional<std::string> old, storage_->Get(Family::kSpatial, key));
+      if (!old) return absl::DataLossError("voxel block indexed in memory but not stored");
+      ASSIGN_OR_RETURN(std::vector<VoxelSample> decoded, DecodeVoxelBlock(*old));
+      stored = std::move(decoded);
+      bytes -= static_cast<int64_t>((old)->size());
     } else {
       bytes += static_cast<int64_t>(key.size());
     }
@@ -263,10 +252,8 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
     bytes += static_cast<int64_t>(value.size());
     batch.Put(storage_->handle(Family::kSpatial), key, value);
   }
-  if (absl::Status s = CheckByteQuota(agent, limits_->max_bytes_per_agent, bytes, "blocks");
-      !s.ok())
-    return s;
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(CheckByteQuota(agent, limits_->max_bytes_per_agent, bytes, "blocks"));
+  RETURN_IF_ERROR(storage_->Write(batch));
 
   agent.spatial_bytes = static_cast<uint64_t>(
       std::max<int64_t>(0, static_cast<int64_t>(agent.spatial_bytes) + bytes));
@@ -284,25 +271,19 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
 absl::StatusOr<std::vector<ObjectUpdate>> SpatialStore::ObserveObjects(
     absl::string_view agent_id, absl::string_view place, TimeMicros time,
     const std::vector<ObjectObservation>& observations) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
-  if (absl::Status s = ValidateString(place, limits_->max_short_string_bytes, "place"); !s.ok()) {
-    return s;
-  }
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
+  RETURN_IF_ERROR(ValidateString(place, limits_->max_short_string_bytes, "place"));
   if (observations.size() > limits_->max_objects_per_batch) {
     return absl::ResourceExhaustedError(absl::StrCat("observations: ", observations.size(),
                                                      " exceed the limit of ",
                                                      limits_->max_objects_per_batch));
   }
   for (size_t i = 0; i < observations.size(); ++i) {
-    if (absl::Status s =
-            ValidateObservation(observations[i], *limits_, absl::StrCat("observations[", i, "]"));
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(
+        ValidateObservation(observations[i], *limits_, absl::StrCat("observations[", i, "]")));
   }
 
-  AgentState& agent = **found;
+  AgentState& agent = *found;
   std::lock_guard agent_lock(agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
   SpatialMap& map = *agent.spatial;
@@ -336,11 +317,8 @@ absl::StatusOr<std::vector<ObjectUpdate>> SpatialStore::ObserveObjects(
     batch.Put(storage_->handle(Family::kSpatial), key, value);
   }
   PutMeta(batch, storage_, agent.internal_id, map, 0, next_id);
-  if (absl::Status s = CheckByteQuota(agent, limits_->max_bytes_per_agent, bytes, "observations");
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s = storage_->Write(batch); !s.ok()) return s;
+  RETURN_IF_ERROR(CheckByteQuota(agent, limits_->max_bytes_per_agent, bytes, "observations"));
+  RETURN_IF_ERROR(storage_->Write(batch));
   agent.spatial_bytes = static_cast<uint64_t>(
       std::max<int64_t>(0, static_cast<int64_t>(agent.spatial_bytes) + bytes));
   map.next_object_id = next_id;

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "agent_state.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/limits.h"
 #include "rocks_storage.h"
@@ -28,9 +29,8 @@ absl::Status ForEachSpatialRecord(RocksStorage* storage, uint32_t agent, char ta
 template <typename Fn>
 auto ReadSpatial(const AgentRegistry& registry, absl::string_view agent_id, Fn fn)
     -> decltype(fn(std::declval<const SpatialMap&>())) {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry.Find(agent_id);
-  if (!found.ok()) return found.status();
-  const SpatialMap& map = *(*found)->spatial;
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry.Find(agent_id));
+  const SpatialMap& map = *(found)->spatial;
   std::shared_lock lock(map.mutex());
   if (map.dropped()) return AgentNotFound(agent_id);
   return fn(map);

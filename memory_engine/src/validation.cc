@@ -4,6 +4,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/text_embedder.h"
 #include "ella/perception/image_descriptor.h"
 
@@ -59,9 +60,7 @@ absl::Status ValidateString(absl::string_view value, size_t max_bytes, absl::str
 
 absl::Status ValidateAgentId(absl::string_view agent_id, const EngineLimits& limits) {
   if (agent_id.empty()) return absl::InvalidArgumentError("agent_id: must not be empty");
-  if (absl::Status s = ValidateString(agent_id, limits.max_agent_id_bytes, "agent_id"); !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateString(agent_id, limits.max_agent_id_bytes, "agent_id"));
   for (unsigned char c : agent_id) {
     if (c < 0x20 || c == 0x7F) {
       return absl::InvalidArgumentError("agent_id: must not contain control characters");
@@ -77,11 +76,8 @@ absl::Status ValidateStringList(const std::vector<std::string>& values, const En
         field, ": ", values.size(), " entries exceeds the limit of ", limits.max_list_entries));
   }
   for (size_t i = 0; i < values.size(); ++i) {
-    if (absl::Status s = ValidateString(values[i], limits.max_short_string_bytes,
-                                        absl::StrCat(field, "[", i, "]"));
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(
+        ValidateString(values[i], limits.max_short_string_bytes, absl::StrCat(field, "[", i, "]")));
   }
   return absl::OkStatus();
 }
@@ -94,16 +90,10 @@ absl::Status ValidateStringMap(const std::map<std::string, std::string>& values,
   }
   for (const auto& [key, value] : values) {
     if (key.empty()) return absl::InvalidArgumentError(absl::StrCat(field, ": empty key"));
-    if (absl::Status s =
-            ValidateString(key, limits.max_short_string_bytes, absl::StrCat(field, " key"));
-        !s.ok()) {
-      return s;
-    }
-    if (absl::Status s = ValidateString(value, limits.max_attribute_value_bytes,
-                                        absl::StrCat(field, "[", key, "]"));
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(
+        ValidateString(key, limits.max_short_string_bytes, absl::StrCat(field, " key")));
+    RETURN_IF_ERROR(ValidateString(value, limits.max_attribute_value_bytes,
+                                   absl::StrCat(field, "[", key, "]")));
   }
   return absl::OkStatus();
 }
@@ -150,15 +140,8 @@ absl::StatusOr<EmbeddingSpec> ResolveEmbeddingSpec(const EmbeddingSpec& requeste
   EmbeddingSpec spec = requested;
   if (spec.text_model.empty()) spec.text_model = kBuiltinTextModel;
   if (spec.image_model.empty()) spec.image_model = perception::kBuiltinImageModel;
-  if (absl::Status s = ValidateString(spec.text_model, limits.max_short_string_bytes, "text_model");
-      !s.ok()) {
-    return s;
-  }
-  if (absl::Status s =
-          ValidateString(spec.image_model, limits.max_short_string_bytes, "image_model");
-      !s.ok()) {
-    return s;
-  }
+  RETURN_IF_ERROR(ValidateString(spec.text_model, limits.max_short_string_bytes, "text_model"));
+  RETURN_IF_ERROR(ValidateString(spec.image_model, limits.max_short_string_bytes, "image_model"));
 
   const bool builtin_text = spec.text_model == kBuiltinTextModel;
   if (spec.text_dim == 0) {

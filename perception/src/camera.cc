@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::perception {
 namespace {
@@ -72,7 +73,7 @@ absl::Status ValidateFrame(const RgbdFrame& frame, const FrameLimits& limits) {
 
 absl::StatusOr<PinholeCamera> PinholeCamera::FromFrame(const RgbdFrame& frame,
                                                        const FrameLimits& limits) {
-  if (absl::Status s = ValidateFrame(frame, limits); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateFrame(frame, limits));
   return PinholeCamera(frame.width, frame.height, frame.fov_deg, CameraToWorldOpenCv(frame));
 }
 

@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::perception {
 namespace {
@@ -164,7 +165,7 @@ std::vector<float> DescribePixels(const cv::Mat& bgr) {
 }
 
 absl::StatusOr<std::vector<float>> DescribeImage(absl::string_view encoded, uint64_t max_pixels) {
-  if (absl::Status s = CheckImageSize(encoded, max_pixels).status(); !s.ok()) return s;
+  RETURN_IF_ERROR(CheckImageSize(encoded, max_pixels).status());
   try {
     const cv::Mat raw(1, static_cast<int>(encoded.size()), CV_8UC1,
                       const_cast<char*>(encoded.data()));

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "depth_pixels.h"
+#include "ella/base/status_macros.h"
 #include "ella/perception/image_descriptor.h"
 
 namespace ella::perception {
@@ -38,8 +39,7 @@ CropDescriber BuiltinCropDescriber() {
 absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
     const RgbdFrame& frame, const LabelledMasks& masks, const CandidateConfig& config,
     const CropDescriber& describe) {
-  absl::StatusOr<PinholeCamera> camera = PinholeCamera::FromFrame(frame);
-  if (!camera.ok()) return camera.status();
+  ASSIGN_OR_RETURN(PinholeCamera camera, PinholeCamera::FromFrame(frame));
   const size_t pixels = static_cast<size_t>(frame.width) * frame.height;
   if (masks.labels.size() != pixels) {
     return absl::InvalidArgumentError(
@@ -68,7 +68,7 @@ absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
   }
 
   std::map<uint32_t, PointCloud> clouds;
-  ForEachDepthPixel(frame, *camera, config.depth, nullptr,
+  ForEachDepthPixel(frame, camera, config.depth, nullptr,
                     [&](uint32_t pixel, const Eigen::Vector3d& world, const uint8_t* rgb) {
                       const uint32_t label = masks.labels[pixel];
                       if (!extents.contains(label)) return;

@@ -5,16 +5,16 @@
 
 #include "absl/strings/str_cat.h"
 #include "depth_pixels.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::perception {
 
 absl::StatusOr<PointCloud> BackProject(const RgbdFrame& frame, const DepthConfig& depth,
                                        const std::vector<uint8_t>* keep) {
-  absl::StatusOr<PinholeCamera> camera = PinholeCamera::FromFrame(frame);
-  if (!camera.ok()) return camera.status();
-  if (absl::Status s = CheckKeepMask(frame, keep); !s.ok()) return s;
+  ASSIGN_OR_RETURN(PinholeCamera camera, PinholeCamera::FromFrame(frame));
+  RETURN_IF_ERROR(CheckKeepMask(frame, keep));
   PointCloud cloud;
-  ForEachDepthPixel(frame, *camera, depth, keep,
+  ForEachDepthPixel(frame, camera, depth, keep,
                     [&](uint32_t pixel, const Eigen::Vector3d& world, const uint8_t* rgb) {
                       cloud.points.push_back(world.cast<float>());
                       cloud.colors.push_back({rgb[0], rgb[1], rgb[2]});

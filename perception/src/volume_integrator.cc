@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "depth_pixels.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::perception {
 namespace {
@@ -59,9 +60,8 @@ absl::StatusOr<VoxelDelta> VolumeIntegrator::Integrate(const RgbdFrame& frame,
     return absl::InvalidArgumentError(
         absl::StrCat("voxel_size_m: must be positive, got ", config_.voxel_size_m));
   }
-  absl::StatusOr<PinholeCamera> camera = PinholeCamera::FromFrame(frame);
-  if (!camera.ok()) return camera.status();
-  if (absl::Status s = CheckKeepMask(frame, keep); !s.ok()) return s;
+  ASSIGN_OR_RETURN(PinholeCamera camera, PinholeCamera::FromFrame(frame));
+  RETURN_IF_ERROR(CheckKeepMask(frame, keep));
 
   // Sized for four times the previous frame's voxels, so that it stays small enough for the
   // cache (a frame has far fewer voxels than pixels) and rarely grows mid-frame.
@@ -70,7 +70,7 @@ absl::StatusOr<VoxelDelta> VolumeIntegrator::Integrate(const RgbdFrame& frame,
   if (table_.size() != capacity) table_.assign(capacity, Slot{});
   used_.clear();
   const double voxel = config_.voxel_size_m;
-  ForEachDepthPixel(frame, *camera, config_.depth, keep,
+  ForEachDepthPixel(frame, camera, config_.depth, keep,
                     [&](uint32_t, const Eigen::Vector3d& world, const uint8_t* rgb) {
                       if (std::optional<uint64_t> key = PackedVoxelKey(world, voxel)) {
                         Add(*key, rgb);

@@ -2,6 +2,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/string_view.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::server {
 namespace {
@@ -27,24 +28,21 @@ absl::StatusOr<std::optional<engine::AccessToken>> Authorizer::Caller(
   if (!absl::StartsWith(value, kBearer)) {
     return absl::UnauthenticatedError("the authorization header is not \"Bearer <secret>\"");
   }
-  absl::StatusOr<engine::AccessToken> token = tokens_->Authenticate(value.substr(kBearer.size()));
-  if (!token.ok()) return token.status();
-  return std::optional<engine::AccessToken>(*std::move(token));
+  ASSIGN_OR_RETURN(engine::AccessToken token, tokens_->Authenticate(value.substr(kBearer.size())));
+  return std::optional<engine::AccessToken>(std::move(token));
 }
 
 absl::Status Authorizer::CheckAgent(const grpc::ServerContextBase& context,
                                     absl::string_view agent_id, bool write) const {
-  absl::StatusOr<std::optional<engine::AccessToken>> caller = Caller(context);
-  if (!caller.ok()) return caller.status();
-  if (!caller->has_value()) return absl::OkStatus();
-  return engine::CheckAgentAccess(**caller, agent_id, write);
+  ASSIGN_OR_RETURN(std::optional<engine::AccessToken> caller, Caller(context));
+  if (!caller.has_value()) return absl::OkStatus();
+  return engine::CheckAgentAccess(*caller, agent_id, write);
 }
 
 absl::Status Authorizer::CheckAdmin(const grpc::ServerContextBase& context) const {
-  absl::StatusOr<std::optional<engine::AccessToken>> caller = Caller(context);
-  if (!caller.ok()) return caller.status();
-  if (!caller->has_value()) return absl::OkStatus();
-  return engine::CheckAdmin(**caller);
+  ASSIGN_OR_RETURN(std::optional<engine::AccessToken> caller, Caller(context));
+  if (!caller.has_value()) return absl::OkStatus();
+  return engine::CheckAdmin(*caller);
 }
 
 }  // namespace ella::server

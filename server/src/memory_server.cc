@@ -15,6 +15,7 @@
 #include "agent_registry_service.h"
 #include "authorizer.h"
 #include "calls_in_flight.h"
+#include "ella/base/status_macros.h"
 #include "episodic_memory_service.h"
 #include "reactor_util.h"
 #include "semantic_memory_service.h"
@@ -49,16 +50,13 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const Serve
     }
     return grpc::InsecureServerCredentials();
   }
-  absl::StatusOr<std::string> cert = ReadFile(config.tls_cert_file, "tls_cert");
-  if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = ReadFile(config.tls_key_file, "tls_key");
-  if (!key.ok()) return key.status();
+  ASSIGN_OR_RETURN(std::string cert, ReadFile(config.tls_cert_file, "tls_cert"));
+  ASSIGN_OR_RETURN(std::string key, ReadFile(config.tls_key_file, "tls_key"));
   grpc::SslServerCredentialsOptions options(GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
-  options.pem_key_cert_pairs.push_back({*key, *cert});
+  options.pem_key_cert_pairs.push_back({key, cert});
   if (!config.tls_client_ca_file.empty()) {
-    absl::StatusOr<std::string> ca = ReadFile(config.tls_client_ca_file, "tls_client_ca");
-    if (!ca.ok()) return ca.status();
-    options.pem_root_certs = *ca;
+    ASSIGN_OR_RETURN(std::string ca, ReadFile(config.tls_client_ca_file, "tls_client_ca"));
+    options.pem_root_certs = ca;
     options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   return grpc::SslServerCredentials(options);
@@ -98,15 +96,13 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
         "Use --auth (and --tls-cert/--tls-key), listen on 127.0.0.1, or pass "
         "--allow-unauthenticated-remote"));
   }
-  absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> credentials = Credentials(config);
-  if (!credentials.ok()) return credentials.status();
+  ASSIGN_OR_RETURN(std::shared_ptr<grpc::ServerCredentials> credentials, Credentials(config));
   std::unique_ptr<MemoryServer> server(new MemoryServer());
   server->config_ = config;
   server->calls_ = std::make_unique<CallsInFlight>();
-  absl::StatusOr<std::unique_ptr<engine::Engine>> engine = engine::Engine::Open(config.engine);
-  if (!engine.ok()) return engine.status();
-  server->engine_ = *std::move(engine);
-  if (absl::Status s = server->BootstrapAdminToken(); !s.ok()) return s;
+  ASSIGN_OR_RETURN(std::unique_ptr<engine::Engine> engine, engine::Engine::Open(config.engine));
+  server->engine_ = std::move(engine);
+  RETURN_IF_ERROR(server->BootstrapAdminToken());
   server->auth_ = std::make_unique<Authorizer>(&server->engine_->tokens(), config.auth);
   server->agents_service_ =
       std::make_unique<AgentRegistryService>(server->engine_.get(), server->auth_.get());
@@ -131,7 +127,7 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   // gRPC sets SO_REUSEPORT on Linux by default, so a second server on a taken port would start
   // and silently share its calls with the first: own the port, or fail to start.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
-  builder.AddListeningPort(config.listen, *credentials, &server->port_);
+  builder.AddListeningPort(config.listen, credentials, &server->port_);
   const int max_bytes = static_cast<int>(std::min<size_t>(config.max_message_bytes, INT32_MAX));
   builder.SetMaxReceiveMessageSize(max_bytes);
   builder.SetMaxSendMessageSize(max_bytes);

@@ -1,6 +1,7 @@
 #include "ella/server/proto_convert.h"
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::server {
 namespace {
@@ -15,13 +16,11 @@ absl::StatusOr<engine::TimeRange> ToTimeRange(bool has_after,
                                               bool has_before,
                                               const google::protobuf::Timestamp& before,
                                               absl::string_view prefix) {
-  absl::StatusOr<std::optional<engine::TimeMicros>> from =
-      OptionalTime(has_after, after, absl::StrCat(prefix, "created_after"));
-  if (!from.ok()) return from.status();
-  absl::StatusOr<std::optional<engine::TimeMicros>> to =
-      OptionalTime(has_before, before, absl::StrCat(prefix, "created_before"));
-  if (!to.ok()) return to.status();
-  return engine::TimeRange{*from, *to};
+  ASSIGN_OR_RETURN(std::optional<engine::TimeMicros> from,
+                   OptionalTime(has_after, after, absl::StrCat(prefix, "created_after")));
+  ASSIGN_OR_RETURN(std::optional<engine::TimeMicros> to,
+                   OptionalTime(has_before, before, absl::StrCat(prefix, "created_before")));
+  return engine::TimeRange{from, to};
 }
 
 template <typename Repeated>
@@ -44,9 +43,8 @@ absl::StatusOr<engine::TimeMicros> FromTimestamp(const google::protobuf::Timesta
 absl::StatusOr<std::optional<engine::TimeMicros>> OptionalTime(
     bool present, const google::protobuf::Timestamp& timestamp, absl::string_view field) {
   if (!present) return std::optional<engine::TimeMicros>();
-  absl::StatusOr<engine::TimeMicros> time = FromTimestamp(timestamp, field);
-  if (!time.ok()) return time.status();
-  return std::optional<engine::TimeMicros>(*time);
+  ASSIGN_OR_RETURN(engine::TimeMicros time, FromTimestamp(timestamp, field));
+  return std::optional<engine::TimeMicros>(time);
 }
 
 std::optional<engine::Vec3> FromProto(bool present, const v1::Vec3& v) {
@@ -105,10 +103,9 @@ absl::StatusOr<engine::Event> FromProto(const v1::Event& event, absl::string_vie
   }
   engine::Event out;
   out.event_id = event.event_id();
-  absl::StatusOr<engine::TimeMicros> created =
-      FromTimestamp(event.created_at(), absl::StrCat(field, ".created_at"));
-  if (!created.ok()) return created.status();
-  out.created_at = *created;
+  ASSIGN_OR_RETURN(engine::TimeMicros created,
+                   FromTimestamp(event.created_at(), absl::StrCat(field, ".created_at")));
+  out.created_at = created;
   out.location = FromProto(event.has_location(), event.location());
   out.place = event.place();
   out.description = event.description();

@@ -1,6 +1,7 @@
 #include "semantic_memory_service.h"
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "ella/server/proto_convert.h"
 #include "reactor_util.h"
 #include "semantic_convert.h"
@@ -14,10 +15,9 @@ grpc::ServerUnaryReactor* SemanticMemoryService::UpsertNodes(grpc::CallbackServe
       context, auth_, "UpsertNodes", request->agent_id(), true, [&]() -> absl::Status {
         std::vector<engine::SemanticNode> nodes;
         for (int i = 0; i < request->nodes_size(); ++i) {
-          absl::StatusOr<engine::SemanticNode> node =
-              FromProto(request->nodes(i), absl::StrCat("nodes[", i, "]"));
-          if (!node.ok()) return node.status();
-          nodes.push_back(*std::move(node));
+          ASSIGN_OR_RETURN(engine::SemanticNode node,
+                           FromProto(request->nodes(i), absl::StrCat("nodes[", i, "]")));
+          nodes.push_back(std::move(node));
         }
         auto stored = engine_->semantic().UpsertNodes(request->agent_id(), std::move(nodes));
         if (!stored.ok()) return stored.status();
@@ -33,10 +33,9 @@ grpc::ServerUnaryReactor* SemanticMemoryService::GetNode(grpc::CallbackServerCon
   return HandleAgentCall(
       context, auth_, "GetNode", request->agent_id(), false, [&]() -> absl::Status {
         engine::SemanticStore& store = engine_->semantic();
-        absl::StatusOr<engine::SemanticNode> node =
-            store.GetNode(request->agent_id(), request->name());
-        if (!node.ok()) return node.status();
-        ToProto(*node, *response->mutable_node());
+        ASSIGN_OR_RETURN(engine::SemanticNode node,
+                         store.GetNode(request->agent_id(), request->name()));
+        ToProto(node, *response->mutable_node());
         if (request->include_items()) {
           auto items = store.NodeItems(request->agent_id(), request->name());
           if (!items.ok()) return items.status();
@@ -110,10 +109,9 @@ grpc::ServerUnaryReactor* SemanticMemoryService::AddKnowledge(
       context, auth_, "AddKnowledge", request->agent_id(), true, [&]() -> absl::Status {
         std::vector<engine::KnowledgeItem> items;
         for (int i = 0; i < request->items_size(); ++i) {
-          absl::StatusOr<engine::KnowledgeItem> item =
-              FromProto(request->items(i), absl::StrCat("items[", i, "]"));
-          if (!item.ok()) return item.status();
-          items.push_back(*std::move(item));
+          ASSIGN_OR_RETURN(engine::KnowledgeItem item,
+                           FromProto(request->items(i), absl::StrCat("items[", i, "]")));
+          items.push_back(std::move(item));
         }
         auto added = engine_->semantic().AddKnowledge(request->agent_id(), std::move(items),
                                                       request->create_missing_nodes());
@@ -132,9 +130,8 @@ grpc::ServerUnaryReactor* SemanticMemoryService::QueryKnowledge(
     v1::QueryKnowledgeResponse* response) {
   return HandleAgentCall(context, auth_, "QueryKnowledge", request->agent_id(), false,
                          [&]() -> absl::Status {
-                           absl::StatusOr<engine::KnowledgeQuery> query = FromProto(*request);
-                           if (!query.ok()) return query.status();
-                           auto result = engine_->semantic().Query(request->agent_id(), *query);
+                           ASSIGN_OR_RETURN(engine::KnowledgeQuery query, FromProto(*request));
+                           auto result = engine_->semantic().Query(request->agent_id(), query);
                            if (!result.ok()) return result.status();
                            for (const engine::ScoredKnowledge& s : result->results) {
                              ToProto(s, *response->add_results());
@@ -150,9 +147,8 @@ grpc::ServerUnaryReactor* SemanticMemoryService::Neighbors(grpc::CallbackServerC
                                                            v1::NeighborsResponse* response) {
   return HandleAgentCall(context, auth_, "Neighbors", request->agent_id(), false,
                          [&]() -> absl::Status {
-                           absl::StatusOr<engine::NeighborsQuery> query = FromProto(*request);
-                           if (!query.ok()) return query.status();
-                           auto result = engine_->semantic().Neighbors(request->agent_id(), *query);
+                           ASSIGN_OR_RETURN(engine::NeighborsQuery query, FromProto(*request));
+                           auto result = engine_->semantic().Neighbors(request->agent_id(), query);
                            if (!result.ok()) return result.status();
                            for (const auto& [node, distance] : result->nodes) {
                              v1::NodeAtDistance* out = response->add_nodes();
@@ -171,9 +167,8 @@ grpc::ServerUnaryReactor* SemanticMemoryService::MultiHop(grpc::CallbackServerCo
                                                           v1::MultiHopResponse* response) {
   return HandleAgentCall(context, auth_, "MultiHop", request->agent_id(), false,
                          [&]() -> absl::Status {
-                           absl::StatusOr<engine::MultiHopQuery> query = FromProto(*request);
-                           if (!query.ok()) return query.status();
-                           auto result = engine_->semantic().MultiHop(request->agent_id(), *query);
+                           ASSIGN_OR_RETURN(engine::MultiHopQuery query, FromProto(*request));
+                           auto result = engine_->semantic().MultiHop(request->agent_id(), query);
                            if (!result.ok()) return result.status();
                            for (const engine::ScoredKnowledge& s : result->results)
                              ToProto(s, *response->add_results());
@@ -212,9 +207,8 @@ grpc::ServerUnaryReactor* SemanticMemoryService::ImportSeedKnowledge(
           return absl::InvalidArgumentError(
               "time: required (learned_at and valid_from of the seed items)");
         }
-        absl::StatusOr<engine::TimeMicros> time = FromTimestamp(request->time(), "time");
-        if (!time.ok()) return time.status();
-        auto imported = engine_->semantic().ImportSeed(request->agent_id(), request->json(), *time);
+        ASSIGN_OR_RETURN(engine::TimeMicros time, FromTimestamp(request->time(), "time"));
+        auto imported = engine_->semantic().ImportSeed(request->agent_id(), request->json(), time);
         if (!imported.ok()) return imported.status();
         response->set_nodes(imported->nodes);
         response->set_items(imported->items);
@@ -229,10 +223,9 @@ grpc::ServerUnaryReactor* SemanticMemoryService::Context(grpc::CallbackServerCon
   // Marking the events as accessed writes.
   return HandleAgentCall(context, auth_, "Context", request->agent_id(), !request->read_only(),
                          [&]() -> absl::Status {
-                           absl::StatusOr<engine::ContextQuery> query = FromProto(*request);
-                           if (!query.ok()) return query.status();
-                           query->interrupted = InterruptionOf(context);
-                           auto result = engine_->Context(request->agent_id(), *query);
+                           ASSIGN_OR_RETURN(engine::ContextQuery query, FromProto(*request));
+                           query.interrupted = InterruptionOf(context);
+                           auto result = engine_->Context(request->agent_id(), query);
                            if (!result.ok()) return result.status();
                            for (const engine::ScoredEvent& e : result->events) {
                              ToProto(e, *response->add_events());

@@ -1,6 +1,7 @@
 #include "spatial_memory_service.h"
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "ella/server/proto_convert.h"
 #include "reactor_util.h"
 #include "spatial_convert.h"
@@ -23,14 +24,13 @@ grpc::ServerUnaryReactor* SpatialMemoryService::IntegrateVoxels(
               absl::StrCat("blocks: ", request->blocks_size(), " blocks exceed the limit of ",
                            engine_->limits().max_voxel_blocks_per_batch));
         }
-        absl::StatusOr<perception::VoxelDelta> delta = FromProto(*request);
-        if (!delta.ok()) return delta.status();
-        absl::StatusOr<engine::IntegrateStats> stats =
-            engine_->spatial().IntegrateVoxels(request->agent_id(), request->place(), *delta);
-        if (!stats.ok()) return stats.status();
-        response->set_blocks_written(stats->blocks_written);
-        response->set_voxels_added(stats->voxels_added);
-        response->set_cells_changed(stats->cells_changed);
+        ASSIGN_OR_RETURN(perception::VoxelDelta delta, FromProto(*request));
+        ASSIGN_OR_RETURN(
+            engine::IntegrateStats stats,
+            engine_->spatial().IntegrateVoxels(request->agent_id(), request->place(), delta));
+        response->set_blocks_written(stats.blocks_written);
+        response->set_voxels_added(stats.voxels_added);
+        response->set_cells_changed(stats.cells_changed);
         return absl::OkStatus();
       });
 }
@@ -40,12 +40,10 @@ grpc::ServerUnaryReactor* SpatialMemoryService::ObserveObjects(
     v1::ObserveObjectsResponse* response) {
   return HandleAgentCall(
       context, auth_, "ObserveObjects", request->agent_id(), true, [&]() -> absl::Status {
-        absl::StatusOr<engine::TimeMicros> time = FromTimestamp(request->time(), "time");
-        if (!time.ok()) return time.status();
-        absl::StatusOr<std::vector<engine::ObjectObservation>> observations = FromProto(*request);
-        if (!observations.ok()) return observations.status();
+        ASSIGN_OR_RETURN(engine::TimeMicros time, FromTimestamp(request->time(), "time"));
+        ASSIGN_OR_RETURN(std::vector<engine::ObjectObservation> observations, FromProto(*request));
         auto updates = engine_->spatial().ObserveObjects(request->agent_id(), request->place(),
-                                                         *time, *observations);
+                                                         time, observations);
         if (!updates.ok()) return updates.status();
         for (const engine::ObjectUpdate& u : *updates) {
           v1::ObjectUpdate* out = response->add_updates();
@@ -78,29 +76,28 @@ grpc::ServerUnaryReactor* SpatialMemoryService::GetOccupancyMap(
         std::optional<engine::Rect2> bounds;
         if (request->has_bounds()) bounds = FromProto(request->bounds());
         const uint32_t max_side = request->max_side() == 0 ? kDefaultMapSide : request->max_side();
-        absl::StatusOr<engine::OccupancyWindow> window =
-            spatial.Occupancy(request->agent_id(), request->place(), bounds, max_side);
-        if (!window.ok()) return window.status();
-        response->set_origin_x(window->origin_x);
-        response->set_origin_y(window->origin_y);
-        response->set_cell_size_m(window->cell_size_m);
-        response->set_width(window->width);
-        response->set_height(window->height);
+        ASSIGN_OR_RETURN(
+            engine::OccupancyWindow window,
+            spatial.Occupancy(request->agent_id(), request->place(), bounds, max_side));
+        response->set_origin_x(window.origin_x);
+        response->set_origin_y(window.origin_y);
+        response->set_cell_size_m(window.cell_size_m);
+        response->set_width(window.width);
+        response->set_height(window.height);
         if (request->include_cells()) {
           std::string* cells = response->mutable_cells();
-          cells->resize(window->cells.size());
-          for (size_t i = 0; i < window->cells.size(); ++i) {
-            (*cells)[i] = static_cast<char>(window->cells[i]);
+          cells->resize(window.cells.size());
+          for (size_t i = 0; i < window.cells.size(); ++i) {
+            (*cells)[i] = static_cast<char>(window.cells[i]);
           }
-          response->mutable_heights()->Add(window->heights.begin(), window->heights.end());
+          response->mutable_heights()->Add(window.heights.begin(), window.heights.end());
         }
         if (request->render_png()) {
           std::vector<engine::Vec3> path;
           for (const v1::Vec3& p : request->path()) path.push_back({p.x(), p.y(), p.z()});
-          absl::StatusOr<std::string> png =
-              spatial.RenderOccupancy(*window, path, FromProto(request->buildings()));
-          if (!png.ok()) return png.status();
-          response->set_png(*std::move(png));
+          ASSIGN_OR_RETURN(std::string png,
+                           spatial.RenderOccupancy(window, path, FromProto(request->buildings())));
+          response->set_png(std::move(png));
         }
         auto places = spatial.Places(request->agent_id());
         if (!places.ok()) return places.status();
@@ -119,10 +116,9 @@ grpc::ServerUnaryReactor* SpatialMemoryService::PlanPath(grpc::CallbackServerCon
                                                          v1::PlanPathResponse* response) {
   return HandleAgentCall(
       context, auth_, "PlanPath", request->agent_id(), false, [&]() -> absl::Status {
-        absl::StatusOr<engine::PathResult> path =
-            engine_->spatial().PlanPath(request->agent_id(), FromProto(*request));
-        if (!path.ok()) return path.status();
-        ToProto(*path, *response);
+        ASSIGN_OR_RETURN(engine::PathResult path,
+                         engine_->spatial().PlanPath(request->agent_id(), FromProto(*request)));
+        ToProto(path, *response);
         return absl::OkStatus();
       });
 }
@@ -132,10 +128,9 @@ grpc::ServerUnaryReactor* SpatialMemoryService::GetObject(grpc::CallbackServerCo
                                                           v1::GetObjectResponse* response) {
   return HandleAgentCall(
       context, auth_, "GetObject", request->agent_id(), false, [&]() -> absl::Status {
-        absl::StatusOr<engine::SpatialObject> object =
-            engine_->spatial().GetObject(request->agent_id(), request->object_id());
-        if (!object.ok()) return object.status();
-        ToProto(*object, request->include_points(), *response->mutable_object());
+        ASSIGN_OR_RETURN(engine::SpatialObject object,
+                         engine_->spatial().GetObject(request->agent_id(), request->object_id()));
+        ToProto(object, request->include_points(), *response->mutable_object());
         return absl::OkStatus();
       });
 }

@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "bench_util.h"
+#include "ella/base/status_macros.h"
 #include "ella/client/memory_client.h"
 #include "ella/server/memory_server.h"
 #include "ella/server/proto_convert.h"
@@ -42,13 +43,13 @@ absl::StatusOr<Timing> Measure(const Method& method,
   Timing timing;
   const Clock::time_point warmup_start = Clock::now();
   for (size_t i = 0; i < std::min(config.warmup_queries, queries.size()); ++i) {
-    if (absl::Status s = method(queries[i]).status(); !s.ok()) return s;
+    RETURN_IF_ERROR(method(queries[i]).status());
     if (Seconds(warmup_start) > config.max_seconds_per_method / 4) break;
   }
   const Clock::time_point start = Clock::now();
   for (size_t i = 0; i < queries.size(); ++i) {
     const Clock::time_point t = Clock::now();
-    if (absl::Status s = method(queries[i]).status(); !s.ok()) return s;
+    RETURN_IF_ERROR(method(queries[i]).status());
     timing.latencies_ms.push_back(Seconds(t) * 1000);
     if (i % 10 == 0) Progress(Bar(label, i + 1, queries.size()));
     if (Seconds(start) > config.max_seconds_per_method) break;
@@ -129,7 +130,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
     create.set_image_model("clip-vit-b-32");
     create.set_image_dim(town_config.image_dim);
   }
-  if (absl::Status s = client->CreateAgent(create).status(); !s.ok()) return s;
+  RETURN_IF_ERROR(client->CreateAgent(create).status());
 
   std::vector<BenchRow> rows;
   size_t stored = 0;
@@ -143,7 +144,8 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       const size_t batch = std::min(config.ingest_batch, n - stored);
       std::vector<v1::Event> events = town.NextEvents(batch);
       const Clock::time_point call_start = Clock::now();
-      absl::StatusOr<std::vector<uint64_t>> ids = client->AddEvents(kRetrievalAgent, std::move(events));
+      absl::StatusOr<std::vector<uint64_t>> ids =
+          client->AddEvents(kRetrievalAgent, std::move(events));
       ingest_seconds += Seconds(call_start);
       if (!ids.ok()) return ids.status();
       stored += batch;
@@ -163,7 +165,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
     if (!server.ok()) return server.status();
     const double startup_ms = Seconds(startup_start) * 1000;
     client = make_client(**server);
-    if (absl::Status s = (*server)->engine().Flush(); !s.ok()) return s;
+    RETURN_IF_ERROR((*server)->engine().Flush());
     const double disk_per_event = static_cast<double>(DirectoryBytes(data_dir)) / n;
 
     std::vector<v1::RetrieveRequest> queries;
@@ -177,31 +179,28 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
     };
     const auto in_process = [&](v1::RetrieveMode mode) -> Method {
       return [&, mode](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
-        absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(with_mode(q, mode));
-        if (!query.ok()) return query.status();
-        absl::StatusOr<engine::RetrievalResult> result = engine.episodic().Retrieve(kRetrievalAgent, *query);
-        if (!result.ok()) return result.status();
+        ASSIGN_OR_RETURN(engine::RetrievalQuery query, server::FromProto(with_mode(q, mode)));
+        ASSIGN_OR_RETURN(engine::RetrievalResult result,
+                         engine.episodic().Retrieve(kRetrievalAgent, query));
         std::vector<uint64_t> ids;
-        for (const engine::ScoredEvent& s : result->results) ids.push_back(s.event.event_id);
+        for (const engine::ScoredEvent& s : result.results) ids.push_back(s.event.event_id);
         return ids;
       };
     };
     const auto over_grpc = [&](v1::RetrieveMode mode) -> Method {
       return [&, mode](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
-        absl::StatusOr<v1::RetrieveResponse> response = client->Retrieve(with_mode(q, mode));
-        if (!response.ok()) return response.status();
-        return Ids(*response);
+        ASSIGN_OR_RETURN(v1::RetrieveResponse response, client->Retrieve(with_mode(q, mode)));
+        return Ids(response);
       };
     };
     // The comparison baseline: the same data as float32 matrices in RAM, scanned in full, with
     // one thread and with as many as exact mode uses.
-    absl::StatusOr<FloatScanBaseline> float_scan = FloatScanBaseline::Load(engine, kRetrievalAgent);
-    if (!float_scan.ok()) return float_scan.status();
+    ASSIGN_OR_RETURN(FloatScanBaseline float_scan,
+                     FloatScanBaseline::Load(engine, kRetrievalAgent));
     const auto full_scan = [&](size_t threads) -> Method {
       return [&, threads](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
-        absl::StatusOr<engine::RetrievalQuery> query = server::FromProto(q);
-        if (!query.ok()) return query.status();
-        return float_scan->Retrieve(*query, threads);
+        ASSIGN_OR_RETURN(engine::RetrievalQuery query, server::FromProto(q));
+        return float_scan.Retrieve(query, threads);
       };
     };
     const size_t cores = config.search_threads != 0
@@ -219,9 +218,8 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
     // the reference scorer's: recall@k and the share of identical rankings (order included).
     std::vector<std::vector<uint64_t>> expected;
     for (const v1::RetrieveRequest& q : queries) {
-      absl::StatusOr<std::vector<uint64_t>> ids = in_process(v1::RETRIEVE_MODE_EXACT)(q);
-      if (!ids.ok()) return ids.status();
-      expected.push_back(*std::move(ids));
+      ASSIGN_OR_RETURN(std::vector<uint64_t> ids, in_process(v1::RETRIEVE_MODE_EXACT)(q));
+      expected.push_back(std::move(ids));
     }
     for (const auto& [name, method] : methods) {
       if (!config.methods.empty() &&
@@ -233,29 +231,27 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       size_t hits = 0, wanted = 0, identical = 0, compared = 0;
       const Clock::time_point compare_start = Clock::now();
       for (size_t i = 0; i < queries.size(); ++i) {
-        absl::StatusOr<std::vector<uint64_t>> ids = method(queries[i]);
-        if (!ids.ok()) return ids.status();
+        ASSIGN_OR_RETURN(std::vector<uint64_t> ids, method(queries[i]));
         for (uint64_t id : expected[i]) {
-          hits += std::find(ids->begin(), ids->end(), id) != ids->end();
+          hits += std::find(ids.begin(), ids.end(), id) != ids.end();
         }
         wanted += expected[i].size();
-        identical += *ids == expected[i];
+        identical += ids == expected[i];
         ++compared;
         Progress(Bar(absl::StrCat("N=", n, " ", name, " vs exact"), i + 1, queries.size()));
         if (Seconds(compare_start) > config.max_seconds_per_method / 4) break;
       }
-      absl::StatusOr<Timing> timing =
-          Measure(method, queries, config, absl::StrCat("N=", n, " ", name));
-      if (!timing.ok()) return timing.status();
+      ASSIGN_OR_RETURN(Timing timing,
+                       Measure(method, queries, config, absl::StrCat("N=", n, " ", name)));
       BenchRow row;
       row.n = n;
       row.method = name;
-      row.queries = timing->latencies_ms.size();
-      row.p50_ms = Percentile(timing->latencies_ms, 0.50);
-      row.p95_ms = Percentile(timing->latencies_ms, 0.95);
-      row.p99_ms = Percentile(timing->latencies_ms, 0.99);
-      row.qps_1_thread = timing->qps_1;
-      row.qps_2_threads = timing->qps_2;
+      row.queries = timing.latencies_ms.size();
+      row.p50_ms = Percentile(timing.latencies_ms, 0.50);
+      row.p95_ms = Percentile(timing.latencies_ms, 0.95);
+      row.p99_ms = Percentile(timing.latencies_ms, 0.99);
+      row.qps_1_thread = timing.qps_1;
+      row.qps_2_threads = timing.qps_2;
       row.recall_at_k = wanted == 0 ? 1.0 : static_cast<double>(hits) / wanted;
       row.identical_share = static_cast<double>(identical) / static_cast<double>(compared);
       row.compared_queries = compared;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <thread>
 
+#include "ella/base/status_macros.h"
 #include "ella/engine/text_embedder.h"
 #include "ella/perception/image_descriptor.h"
 
@@ -36,11 +37,10 @@ void AppendNormalised(const std::vector<float>& v, size_t dim, std::vector<float
 
 absl::StatusOr<FloatScanBaseline> FloatScanBaseline::Load(engine::Engine& engine,
                                                           const std::string& agent) {
-  absl::StatusOr<engine::AgentInfo> info = engine.agents().Get(agent);
-  if (!info.ok()) return info.status();
+  ASSIGN_OR_RETURN(engine::AgentInfo info, engine.agents().Get(agent));
   FloatScanBaseline scan;
-  scan.text_dim_ = info->embedding.text_dim;
-  scan.image_dim_ = info->embedding.image_dim;
+  scan.text_dim_ = info.embedding.text_dim;
+  scan.image_dim_ = info.embedding.image_dim;
   uint64_t after = 0;
   while (true) {
     absl::StatusOr<engine::EpisodicStore::ListPage> page =
@@ -76,9 +76,8 @@ absl::StatusOr<std::vector<uint64_t>> FloatScanBaseline::Retrieve(
   if (!query.image_embedding.empty()) {
     AppendNormalised(query.image_embedding, image_dim_, image_query);
   } else if (!query.image.empty()) {
-    absl::StatusOr<std::vector<float>> d = perception::DescribeImage(query.image, 1u << 26);
-    if (!d.ok()) return d.status();
-    AppendNormalised(*d, image_dim_, image_query);
+    ASSIGN_OR_RETURN(std::vector<float> d, perception::DescribeImage(query.image, 1u << 26));
+    AppendNormalised(d, image_dim_, image_query);
   }
   const size_t n = ids_.size();
   const bool use_prox = query.location.has_value();

@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "bench_util.h"
+#include "ella/base/status_macros.h"
 #include "ella/client/memory_client.h"
 #include "ella/engine/engine.h"
 #include "ella/server/memory_server.h"
@@ -108,13 +109,13 @@ class SyntheticKnowledge {
 absl::StatusOr<KnowledgeRow> Measure(const std::string& method, const KnowledgeBenchConfig& config,
                                      const std::function<absl::Status(size_t)>& call) {
   for (size_t i = 0; i < 10; ++i) {  // warm-up
-    if (absl::Status s = call(i); !s.ok()) return s;
+    RETURN_IF_ERROR(call(i));
   }
   std::vector<double> ms;
   const Clock::time_point budget_start = Clock::now();
   for (size_t i = 0; i < config.queries; ++i) {
     const Clock::time_point start = Clock::now();
-    if (absl::Status s = call(i + 10); !s.ok()) return s;
+    RETURN_IF_ERROR(call(i + 10));
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
     if (std::chrono::duration<double>(Clock::now() - budget_start).count() >
         config.max_seconds_per_method) {
@@ -145,14 +146,13 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
   server_config.listen = "127.0.0.1:0";
   server_config.engine.data_dir = data_dir;
   server_config.engine.limits.max_knowledge_per_batch = kBatch;
-  absl::StatusOr<std::unique_ptr<server::MemoryServer>> server =
-      server::MemoryServer::Start(server_config);
-  if (!server.ok()) return server.status();
+  ASSIGN_OR_RETURN(std::unique_ptr<server::MemoryServer> server,
+                   server::MemoryServer::Start(server_config));
   client::ClientConfig cc;
-  cc.target = (*server)->address();
+  cc.target = (server)->address();
   cc.deadline = std::chrono::seconds(600);
   client::MemoryClient client(cc);
-  engine::Engine& engine = (*server)->engine();
+  engine::Engine& engine = (server)->engine();
   engine::AgentSpec spec;
   spec.agent_id = kKnowledgeAgent;
   if (auto created = engine.agents().Create(spec, 0); !created.ok()) return created.status();
@@ -170,7 +170,8 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
     const uint64_t grown_from = stored;
     while (stored < size) {
       const uint64_t end = std::min<uint64_t>(size, stored + kBatch);
-      auto added = engine.semantic().AddKnowledge(kKnowledgeAgent, knowledge.Items(stored, end, size), true);
+      auto added =
+          engine.semantic().AddKnowledge(kKnowledgeAgent, knowledge.Items(stored, end, size), true);
       if (!added.ok()) return added.status();
       stored = end;
       Progress(
@@ -217,7 +218,9 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
         {"query exact in-process",
          [&](size_t i) { return engine.semantic().Query(kKnowledgeAgent, query_of(i)).status(); }},
         {"query reference in-process",
-         [&](size_t i) { return engine.semantic().QueryReference(kKnowledgeAgent, query_of(i)).status(); }},
+         [&](size_t i) {
+           return engine.semantic().QueryReference(kKnowledgeAgent, query_of(i)).status();
+         }},
         {"query exact gRPC",
          [&](size_t i) {
            v1::QueryKnowledgeRequest r;
@@ -228,7 +231,9 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
            return client.QueryKnowledge(r).status();
          }},
         {"multihop in-process",
-         [&](size_t i) { return engine.semantic().MultiHop(kKnowledgeAgent, multihop_of(i)).status(); }},
+         [&](size_t i) {
+           return engine.semantic().MultiHop(kKnowledgeAgent, multihop_of(i)).status();
+         }},
         {"multihop gRPC",
          [&](size_t i) {
            v1::MultiHopRequest r;
@@ -241,19 +246,18 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
     };
     for (auto& [name, call] : methods) {
       Progress(absl::StrCat("measuring ", name, " at ", size, " items"));
-      absl::StatusOr<KnowledgeRow> row = Measure(name, config, call);
-      if (!row.ok()) return row.status();
-      row->items = size;
-      row->nodes = knowledge.nodes();
-      row->ingest_items_per_s = ingest;
+      ASSIGN_OR_RETURN(KnowledgeRow row, Measure(name, config, call));
+      row.items = size;
+      row.nodes = knowledge.nodes();
+      row.ingest_items_per_s = ingest;
       if (name == "query exact in-process") {
-        row->identical = compared ? static_cast<double>(same) / static_cast<double>(compared) : 0;
+        row.identical = compared ? static_cast<double>(same) / static_cast<double>(compared) : 0;
       }
-      rows.push_back(*std::move(row));
+      rows.push_back(std::move(row));
     }
   }
   Progress("");
-  server->reset();  // closes the engine before its directory goes
+  server.reset();  // closes the engine before its directory goes
   std::filesystem::remove_all(data_dir);
   if (config.work_dir.empty()) std::filesystem::remove_all(work);
   return rows;

@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "bench_util.h"
+#include "ella/base/status_macros.h"
 #include "ella/client/memory_client.h"
 #include "ella/server/memory_server.h"
 #include "synthetic_town.h"
@@ -95,17 +96,16 @@ absl::StatusOr<LoadResult> RunLoad(const LoadConfig& config) {
   server_config.listen = "127.0.0.1:0";
   server_config.engine.data_dir = work + "/data";
   server_config.engine.search_threads = config.search_threads;
-  absl::StatusOr<std::unique_ptr<server::MemoryServer>> server =
-      server::MemoryServer::Start(server_config);
-  if (!server.ok()) return server.status();
+  ASSIGN_OR_RETURN(std::unique_ptr<server::MemoryServer> server,
+                   server::MemoryServer::Start(server_config));
   {
     client::ClientConfig cc;
-    cc.target = (*server)->address();
+    cc.target = (server)->address();
     client::MemoryClient admin(cc);
     for (size_t a = 0; a < config.agents; ++a) {
       v1::CreateAgentRequest create;
       create.set_agent_id(AgentId(a));
-      if (absl::Status s = admin.CreateAgent(create).status(); !s.ok()) return s;
+      RETURN_IF_ERROR(admin.CreateAgent(create).status());
     }
   }
 
@@ -115,7 +115,7 @@ absl::StatusOr<LoadResult> RunLoad(const LoadConfig& config) {
   const Clock::time_point start = Clock::now() + std::chrono::milliseconds(200);
   std::vector<std::thread> threads;
   for (size_t t = 0; t < config.client_threads; ++t) {
-    threads.emplace_back(Drive, (*server)->address(), std::cref(config), t, start, seconds,
+    threads.emplace_back(Drive, (server)->address(), std::cref(config), t, start, seconds,
                          std::ref(records[t]));
   }
   for (size_t s = 0; s < seconds; ++s) {

@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "bench_util.h"
+#include "ella/base/status_macros.h"
 #include "ella/engine/engine.h"
 #include "ella/perception/point_cloud.h"
 #include "ella/perception/volume_integrator.h"
@@ -97,11 +98,10 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
     if (!delta.ok()) return delta.status();
     if (f % kBaselineEvery == 0) {
       t0 = Clock::now();
-      absl::StatusOr<perception::PointCloud> cloud =
-          perception::BackProject(frame, integrator_config.depth);
-      if (!cloud.ok()) return cloud.status();
+      ASSIGN_OR_RETURN(perception::PointCloud cloud,
+                       perception::BackProject(frame, integrator_config.depth));
       const perception::PointCloud binned =
-          perception::DownsampleToVoxels(*cloud, integrator_config.voxel_size_m);
+          perception::DownsampleToVoxels(cloud, integrator_config.voxel_size_m);
       baseline_ms.push_back(Ms(Clock::now() - t0));
       // Same points, binned the plain way (a face exactly on a voxel boundary may bin a few
       // float-rounded points one voxel over, so the counts compared are points, not voxels).
@@ -109,7 +109,7 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
       for (const perception::BlockDelta& b : delta->blocks) {
         for (const perception::VoxelSample& v : b.voxels) hits += v.hits;
       }
-      if (hits != cloud->points.size() || binned.points.empty()) {
+      if (hits != cloud.points.size() || binned.points.empty()) {
         return absl::InternalError("the baseline and the integrator saw different points");
       }
     }
@@ -135,17 +135,15 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
   result.voxels_per_frame = frames ? voxels / static_cast<double>(frames) : 0;
   result.blocks_per_frame = frames ? blocks / static_cast<double>(frames) : 0;
 
-  absl::StatusOr<std::vector<engine::PlaceInfo>> places = engine->spatial().Places(kSpatialAgent);
-  if (!places.ok()) return places.status();
-  if (!places->empty()) {
-    result.voxels = (*places)[0].voxels;
-    result.blocks = (*places)[0].blocks;
-    result.free_cells = (*places)[0].occupancy.free_cells;
-    result.obstacle_cells = (*places)[0].occupancy.obstacle_cells;
+  ASSIGN_OR_RETURN(std::vector<engine::PlaceInfo> places, engine->spatial().Places(kSpatialAgent));
+  if (!places.empty()) {
+    result.voxels = places[0].voxels;
+    result.blocks = places[0].blocks;
+    result.free_cells = places[0].occupancy.free_cells;
+    result.obstacle_cells = places[0].occupancy.obstacle_cells;
   }
-  absl::StatusOr<uint64_t> bytes = engine->spatial().StoredBytes(kSpatialAgent);
-  if (!bytes.ok()) return bytes.status();
-  result.logical_bytes = *bytes;
+  ASSIGN_OR_RETURN(uint64_t bytes, engine->spatial().StoredBytes(kSpatialAgent));
+  result.logical_bytes = bytes;
 
   // Across the town, corner to corner, on what the walk mapped (a short walk: to its end).
   engine::PathQuery query;
@@ -170,19 +168,18 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
 
   if (!config.out_dir.empty()) {
     fs::create_directories(config.out_dir);
-    absl::StatusOr<engine::OccupancyWindow> window =
-        engine->spatial().Occupancy(kSpatialAgent, "", std::nullopt, 2048);
-    if (!window.ok()) return window.status();
+    ASSIGN_OR_RETURN(engine::OccupancyWindow window,
+                     engine->spatial().Occupancy(kSpatialAgent, "", std::nullopt, 2048));
     std::vector<engine::Building> buildings;
     absl::StatusOr<std::string> png =
-        engine->spatial().RenderOccupancy(*window, path->waypoints, buildings);
+        engine->spatial().RenderOccupancy(window, path->waypoints, buildings);
     if (!png.ok()) return png.status();
     std::ofstream(config.out_dir + "/map.png", std::ios::binary) << *png;
   }
 
-  if (absl::Status s = engine->Flush(); !s.ok()) return s;
+  RETURN_IF_ERROR(engine->Flush());
   result.flushed_bytes = DirectoryBytes(engine_config.data_dir);
-  if (absl::Status s = engine->Compact(); !s.ok()) return s;
+  RETURN_IF_ERROR(engine->Compact());
   result.disk_bytes = DirectoryBytes(engine_config.data_dir);
   engine.reset();
   const Clock::time_point reopen = Clock::now();

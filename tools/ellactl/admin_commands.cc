@@ -3,6 +3,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "commands.h"
+#include "ella/base/status_macros.h"
 #include "output.h"
 #include "values.h"
 
@@ -54,14 +55,13 @@ absl::Status CreateToken(const Args& args, CommandContext& ctx) {
 
 absl::Status ListTokens(const Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("unexpected argument");
-  absl::StatusOr<std::vector<v1::AccessToken>> tokens = ctx.client->ListTokens();
-  if (!tokens.ok()) return tokens.status();
+  ASSIGN_OR_RETURN(std::vector<v1::AccessToken> tokens, ctx.client->ListTokens());
   if (ctx.json) {
-    for (const v1::AccessToken& t : *tokens) *ctx.out << ToJsonLine(t) << '\n';
+    for (const v1::AccessToken& t : tokens) *ctx.out << ToJsonLine(t) << '\n';
     return absl::OkStatus();
   }
   Table table({"TOKEN_ID", "ROLE", "AGENTS", "NAME", "CREATED"});
-  for (const v1::AccessToken& t : *tokens) {
+  for (const v1::AccessToken& t : tokens) {
     std::string agents;
     for (const std::string& a : t.agent_ids())
       absl::StrAppend(&agents, agents.empty() ? "" : ",", a);
@@ -74,7 +74,7 @@ absl::Status ListTokens(const Args& args, CommandContext& ctx) {
 
 absl::Status RevokeToken(const Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected exactly one TOKEN_ID");
-  if (absl::Status s = ctx.client->RevokeToken(args.positional()[0]); !s.ok()) return s;
+  RETURN_IF_ERROR(ctx.client->RevokeToken(args.positional()[0]));
   if (ctx.json) {
     *ctx.out << nlohmann::json{{"revoked", args.positional()[0]}}.dump() << '\n';
   } else {
@@ -87,13 +87,12 @@ absl::Status Checkpoint(const Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("unexpected argument");
   const std::optional<std::string> out = args.Get("out");
   if (!out) return UsageError("--out DIR is required");
-  absl::StatusOr<v1::CheckpointResponse> done = ctx.client->Checkpoint(*out);
-  if (!done.ok()) return done.status();
+  ASSIGN_OR_RETURN(v1::CheckpointResponse done, ctx.client->Checkpoint(*out));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*done) << '\n';
+    *ctx.out << ToJsonLine(done) << '\n';
   } else {
-    *ctx.out << "checkpoint written to " << done->out_dir() << " (" << done->bytes()
-             << " bytes); start a server with --data-dir " << done->out_dir() << " to restore it\n";
+    *ctx.out << "checkpoint written to " << done.out_dir() << " (" << done.bytes()
+             << " bytes); start a server with --data-dir " << done.out_dir() << " to restore it\n";
   }
   return absl::OkStatus();
 }

@@ -1,6 +1,7 @@
 // ellactl agents create|list|get|delete
 #include "absl/strings/str_cat.h"
 #include "commands.h"
+#include "ella/base/status_macros.h"
 #include "output.h"
 #include "values.h"
 
@@ -35,7 +36,7 @@ absl::Status RequireOnePositional(const Args& args, absl::string_view what) {
 }
 
 absl::Status Create(const Args& args, CommandContext& ctx) {
-  if (absl::Status s = RequireOnePositional(args, "AGENT_ID"); !s.ok()) return s;
+  RETURN_IF_ERROR(RequireOnePositional(args, "AGENT_ID"));
   v1::CreateAgentRequest request;
   request.set_agent_id(args.positional()[0]);
   request.set_display_name(args.Get("display-name").value_or(""));
@@ -56,37 +57,33 @@ absl::Status Create(const Args& args, CommandContext& ctx) {
       (request.*setter)(static_cast<uint32_t>(*dim));
     }
   }
-  absl::StatusOr<v1::Agent> agent = ctx.client->CreateAgent(request);
-  if (!agent.ok()) return agent.status();
-  PrintAgents({*agent}, ctx);
+  ASSIGN_OR_RETURN(v1::Agent agent, ctx.client->CreateAgent(request));
+  PrintAgents({agent}, ctx);
   return absl::OkStatus();
 }
 
 absl::Status List(const Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("agents list takes no arguments");
-  absl::StatusOr<std::vector<v1::Agent>> agents = ctx.client->ListAgents();
-  if (!agents.ok()) return agents.status();
-  PrintAgents(*agents, ctx);
+  ASSIGN_OR_RETURN(std::vector<v1::Agent> agents, ctx.client->ListAgents());
+  PrintAgents(agents, ctx);
   return absl::OkStatus();
 }
 
 absl::Status Get(const Args& args, CommandContext& ctx) {
-  if (absl::Status s = RequireOnePositional(args, "AGENT_ID"); !s.ok()) return s;
-  absl::StatusOr<v1::Agent> agent = ctx.client->GetAgent(args.positional()[0]);
-  if (!agent.ok()) return agent.status();
+  RETURN_IF_ERROR(RequireOnePositional(args, "AGENT_ID"));
+  ASSIGN_OR_RETURN(v1::Agent agent, ctx.client->GetAgent(args.positional()[0]));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*agent) << '\n';
+    *ctx.out << ToJsonLine(agent) << '\n';
     return absl::OkStatus();
   }
-  PrintAgents({*agent}, ctx);
-  for (const auto& [key, value] : agent->profile())
-    *ctx.out << "  " << key << ": " << value << '\n';
+  PrintAgents({agent}, ctx);
+  for (const auto& [key, value] : agent.profile()) *ctx.out << "  " << key << ": " << value << '\n';
   return absl::OkStatus();
 }
 
 absl::Status Delete(const Args& args, CommandContext& ctx) {
-  if (absl::Status s = RequireOnePositional(args, "AGENT_ID"); !s.ok()) return s;
-  if (absl::Status s = ctx.client->DeleteAgent(args.positional()[0]); !s.ok()) return s;
+  RETURN_IF_ERROR(RequireOnePositional(args, "AGENT_ID"));
+  RETURN_IF_ERROR(ctx.client->DeleteAgent(args.positional()[0]));
   if (ctx.json) {
     *ctx.out << "{\"deleted\":true}\n";
   } else {

@@ -3,6 +3,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "commands.h"
+#include "ella/base/status_macros.h"
 #include "event_input.h"
 #include "output.h"
 #include "values.h"
@@ -71,28 +72,27 @@ absl::Status GetEvent(const Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID EVENT_ID");
   absl::StatusOr<uint64_t> id = ParseUint(args.positional()[1], "EVENT_ID");
   if (!id.ok()) return UsageError(id.status().message());
-  absl::StatusOr<v1::Event> event = ctx.client->GetEvent(args.positional()[0], *id);
-  if (!event.ok()) return event.status();
+  ASSIGN_OR_RETURN(v1::Event event, ctx.client->GetEvent(args.positional()[0], *id));
   if (ctx.json) {
-    PrintEvents({*event}, ctx);
+    PrintEvents({event}, ctx);
     return absl::OkStatus();
   }
   std::ostream& out = *ctx.out;
-  out << "event_id:          " << event->event_id() << '\n'
-      << "created_at:        " << FormatTime(event->created_at()) << '\n'
-      << "last_accessed_at:  " << FormatTime(event->last_accessed_at()) << '\n'
-      << "location:          " << (event->has_location() ? FormatLocation(event->location()) : "-")
+  out << "event_id:          " << event.event_id() << '\n'
+      << "created_at:        " << FormatTime(event.created_at()) << '\n'
+      << "last_accessed_at:  " << FormatTime(event.last_accessed_at()) << '\n'
+      << "location:          " << (event.has_location() ? FormatLocation(event.location()) : "-")
       << '\n'
-      << "place:             " << event->place() << '\n'
-      << "kind:              " << event->kind() << '\n'
-      << "description:       " << event->description() << '\n'
-      << "image:             " << event->image().size() << " bytes\n"
-      << "text_embedding:    " << event->text_embedding_size() << " values\n"
-      << "image_embedding:   " << event->image_embedding_size() << " values\n";
+      << "place:             " << event.place() << '\n'
+      << "kind:              " << event.kind() << '\n'
+      << "description:       " << event.description() << '\n'
+      << "image:             " << event.image().size() << " bytes\n"
+      << "text_embedding:    " << event.text_embedding_size() << " values\n"
+      << "image_embedding:   " << event.image_embedding_size() << " values\n";
   std::string names;
-  for (const std::string& name : event->names()) names += (names.empty() ? "" : ", ") + name;
+  for (const std::string& name : event.names()) names += (names.empty() ? "" : ", ") + name;
   out << "names:             " << names << '\n';
-  for (const auto& [k, v] : event->attributes()) out << "  " << k << ": " << v << '\n';
+  for (const auto& [k, v] : event.attributes()) out << "  " << k << ": " << v << '\n';
   return absl::OkStatus();
 }
 
@@ -121,9 +121,8 @@ absl::Status ListEvents(const Args& args, CommandContext& ctx) {
       return true;
     });
   }
-  absl::StatusOr<std::vector<v1::Event>> events = ctx.client->ListEvents(request);
-  if (!events.ok()) return events.status();
-  PrintEvents(*events, ctx);
+  ASSIGN_OR_RETURN(std::vector<v1::Event> events, ctx.client->ListEvents(request));
+  PrintEvents(events, ctx);
   return absl::OkStatus();
 }
 

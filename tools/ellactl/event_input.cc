@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "values.h"
 
 namespace ella::tools {
@@ -16,9 +17,8 @@ namespace v1 = ::ella::memory::v1;
 absl::Status SetEventField(const std::string& key, const json& value,
                            const std::filesystem::path& base_dir, v1::Event& event) {
   if (key == "time" || key == "created_at") {
-    absl::StatusOr<google::protobuf::Timestamp> t = ParseTime(value.get<std::string>(), key);
-    if (!t.ok()) return t.status();
-    *event.mutable_created_at() = *t;
+    ASSIGN_OR_RETURN(google::protobuf::Timestamp t, ParseTime(value.get<std::string>(), key));
+    *event.mutable_created_at() = t;
   } else if (key == "location") {
     v1::Vec3* loc = event.mutable_location();
     if (value.is_array()) {
@@ -42,9 +42,8 @@ absl::Status SetEventField(const std::string& key, const json& value,
   } else if (key == "image") {
     std::filesystem::path path = value.get<std::string>();
     if (path.is_relative()) path = base_dir / path;
-    absl::StatusOr<std::string> bytes = ReadFile(path.string());
-    if (!bytes.ok()) return bytes.status();
-    event.set_image(*std::move(bytes));
+    ASSIGN_OR_RETURN(std::string bytes, ReadFile(path.string()));
+    event.set_image(std::move(bytes));
   } else if (key == "names") {
     for (const json& name : value) event.add_names(name.get<std::string>());
   } else if (key == "attributes") {
@@ -66,26 +65,21 @@ absl::StatusOr<v1::Event> EventFromArgs(const Args& args) {
   v1::Event event;
   const std::optional<std::string> time = args.Get("time");
   if (!time) return absl::InvalidArgumentError("--time is required (e.g. 2025-05-01T09:00:00Z)");
-  absl::StatusOr<google::protobuf::Timestamp> t = ParseTime(*time, "time");
-  if (!t.ok()) return t.status();
-  *event.mutable_created_at() = *t;
+  ASSIGN_OR_RETURN(google::protobuf::Timestamp t, ParseTime(*time, "time"));
+  *event.mutable_created_at() = t;
   if (std::optional<std::string> loc = args.Get("location")) {
-    absl::StatusOr<v1::Vec3> v = ParseLocation(*loc, "location");
-    if (!v.ok()) return v.status();
-    *event.mutable_location() = *v;
+    ASSIGN_OR_RETURN(v1::Vec3 v, ParseLocation(*loc, "location"));
+    *event.mutable_location() = v;
   }
   event.set_place(args.Get("place").value_or(""));
   event.set_description(args.Get("description").value_or(""));
   event.set_kind(args.Get("kind").value_or(""));
   for (const std::string& name : args.GetAll("name")) event.add_names(name);
-  absl::StatusOr<std::map<std::string, std::string>> attrs =
-      ParsePairs(args.GetAll("attr"), "attr");
-  if (!attrs.ok()) return attrs.status();
-  event.mutable_attributes()->insert(attrs->begin(), attrs->end());
+  ASSIGN_OR_RETURN(auto attrs, ParsePairs(args.GetAll("attr"), "attr"));
+  event.mutable_attributes()->insert(attrs.begin(), attrs.end());
   if (std::optional<std::string> image = args.Get("image")) {
-    absl::StatusOr<std::string> bytes = ReadFile(*image);
-    if (!bytes.ok()) return bytes.status();
-    event.set_image(*std::move(bytes));
+    ASSIGN_OR_RETURN(std::string bytes, ReadFile(*image));
+    event.set_image(std::move(bytes));
   }
   return event;
 }

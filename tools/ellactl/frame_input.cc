@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "values.h"
 
 namespace ella::tools {
@@ -56,9 +57,8 @@ absl::StatusOr<std::vector<float>> ReadPfm(const std::string& path, uint32_t wid
 }  // namespace
 
 absl::StatusOr<FrameFile> ReadFrameFile(const std::string& json_path) {
-  absl::StatusOr<std::string> text = ReadFile(json_path);
-  if (!text.ok()) return text.status();
-  const Json meta = Json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  ASSIGN_OR_RETURN(std::string text, ReadFile(json_path));
+  const Json meta = Json::parse(text, nullptr, /*allow_exceptions=*/false);
   const auto bad = [&](absl::string_view field, absl::string_view what) {
     return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", field, ": ", what));
   };

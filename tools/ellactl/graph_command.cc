@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "commands.h"
+#include "ella/base/status_macros.h"
 #include "graph_dot.h"
 #include "values.h"
 
@@ -46,12 +47,11 @@ absl::Status Graph(const Args& args, CommandContext& ctx) {
   list.set_agent_id(agent_id);
   list.set_page_size(500);
   do {
-    absl::StatusOr<v1::ListNodesResponse> page = ctx.client->ListNodes(list);
-    if (!page.ok()) return page.status();
-    for (const v1::Node& n : page->nodes()) {
+    ASSIGN_OR_RETURN(v1::ListNodesResponse page, ctx.client->ListNodes(list));
+    for (const v1::Node& n : page.nodes()) {
       if (nodes.size() < max_nodes) nodes.push_back(n);
     }
-    list.set_page_token(nodes.size() < max_nodes ? page->next_page_token() : "");
+    list.set_page_token(nodes.size() < max_nodes ? page.next_page_token() : "");
   } while (!list.page_token().empty());
   std::vector<v1::KnowledgeItem> items;
   std::set<uint64_t> seen;
@@ -60,9 +60,8 @@ absl::Status Graph(const Args& args, CommandContext& ctx) {
     get.set_agent_id(agent_id);
     get.set_name(n.name());
     get.set_include_items(true);
-    absl::StatusOr<v1::GetNodeResponse> got = ctx.client->GetNode(get);
-    if (!got.ok()) return got.status();
-    for (const v1::KnowledgeItem& i : got->items()) {
+    ASSIGN_OR_RETURN(v1::GetNodeResponse got, ctx.client->GetNode(get));
+    for (const v1::KnowledgeItem& i : got.items()) {
       if ((args.Has("any-time") || ValidAt(i, at)) && seen.insert(i.item_id()).second) {
         items.push_back(i);
       }

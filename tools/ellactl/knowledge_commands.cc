@@ -4,6 +4,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "commands.h"
+#include "ella/base/status_macros.h"
 #include "knowledge_input.h"
 #include "output.h"
 #include "values.h"
@@ -105,21 +106,19 @@ absl::Status Import(const Args& args, CommandContext& ctx) {
   if (!file) return UsageError("--file SEED.json is required");
   absl::StatusOr<std::string> json = ReadFile(*file);
   if (!json.ok()) return UsageError(json.status().message());
-  absl::StatusOr<google::protobuf::Timestamp> time =
-      RequiredTime(args, "time", "when the agent learned this knowledge");
-  if (!time.ok()) return time.status();
+  ASSIGN_OR_RETURN(google::protobuf::Timestamp time,
+                   RequiredTime(args, "time", "when the agent learned this knowledge"));
   v1::ImportSeedKnowledgeRequest request;
   request.set_agent_id(args.positional()[0]);
   request.set_json(*std::move(json));
-  *request.mutable_time() = *time;
-  absl::StatusOr<v1::ImportSeedKnowledgeResponse> done = ctx.client->ImportSeedKnowledge(request);
-  if (!done.ok()) return done.status();
+  *request.mutable_time() = time;
+  ASSIGN_OR_RETURN(v1::ImportSeedKnowledgeResponse done, ctx.client->ImportSeedKnowledge(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*done) << '\n';
+    *ctx.out << ToJsonLine(done) << '\n';
   } else {
-    *ctx.out << "imported " << done->nodes() << " nodes and " << done->items() << " items";
-    if (done->unchanged_items() > 0) {
-      *ctx.out << " (" << done->unchanged_items() << " items already known)";
+    *ctx.out << "imported " << done.nodes() << " nodes and " << done.items() << " items";
+    if (done.unchanged_items() > 0) {
+      *ctx.out << " (" << done.unchanged_items() << " items already known)";
     }
     *ctx.out << '\n';
   }
@@ -149,13 +148,12 @@ absl::Status UpsertNode(const Args& args, CommandContext& ctx) {
     *node->mutable_first_seen() = *t;
     *node->mutable_last_seen() = *t;
   }
-  absl::StatusOr<v1::UpsertNodesResponse> done = ctx.client->UpsertNodes(request);
-  if (!done.ok()) return done.status();
+  ASSIGN_OR_RETURN(v1::UpsertNodesResponse done, ctx.client->UpsertNodes(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(done->nodes(0)) << '\n';
+    *ctx.out << ToJsonLine(done.nodes(0)) << '\n';
   } else {
-    *ctx.out << (done->created() ? "created " : "updated ") << done->nodes(0).type() << " node \""
-             << done->nodes(0).name() << "\"\n";
+    *ctx.out << (done.created() ? "created " : "updated ") << done.nodes(0).type() << " node \""
+             << done.nodes(0).name() << "\"\n";
   }
   return absl::OkStatus();
 }
@@ -167,14 +165,13 @@ absl::Status Predicate(const Args& args, CommandContext& ctx) {
   v1::Predicate* p = request.add_predicates();
   p->set_name(args.positional()[1]);
   p->set_functional(args.Has("functional"));
-  absl::StatusOr<v1::DeclarePredicatesResponse> done = ctx.client->DeclarePredicates(request);
-  if (!done.ok()) return done.status();
+  ASSIGN_OR_RETURN(v1::DeclarePredicatesResponse done, ctx.client->DeclarePredicates(request));
   if (ctx.json) {
-    for (const v1::Predicate& d : done->predicates()) *ctx.out << ToJsonLine(d) << '\n';
+    for (const v1::Predicate& d : done.predicates()) *ctx.out << ToJsonLine(d) << '\n';
     return absl::OkStatus();
   }
   Table table({"PREDICATE", "FUNCTIONAL"});
-  for (const v1::Predicate& d : done->predicates()) {
+  for (const v1::Predicate& d : done.predicates()) {
     table.AddRow({d.name(), d.functional() ? "yes" : "no"});
   }
   table.Print(*ctx.out);
@@ -209,10 +206,9 @@ absl::Status AddItems(const Args& args, CommandContext& ctx) {
       item->set_object(args.positional()[3]);
     }
     item->set_text(args.Get("text").value_or(""));
-    absl::StatusOr<google::protobuf::Timestamp> time =
-        RequiredTime(args, "time", "when it became true (valid_from)");
-    if (!time.ok()) return time.status();
-    *item->mutable_valid_from() = *time;
+    ASSIGN_OR_RETURN(google::protobuf::Timestamp time,
+                     RequiredTime(args, "time", "when it became true (valid_from)"));
+    *item->mutable_valid_from() = time;
     if (std::optional<std::string> to = args.Get("valid-to")) {
       absl::StatusOr<google::protobuf::Timestamp> t = ParseTime(*to, "valid-to");
       if (!t.ok()) return UsageError(t.status().message());
@@ -235,21 +231,20 @@ absl::Status AddItems(const Args& args, CommandContext& ctx) {
     }
   }
   request.set_agent_id(args.positional()[0]);
-  absl::StatusOr<v1::AddKnowledgeResponse> done = ctx.client->AddKnowledge(request);
-  if (!done.ok()) return done.status();
+  ASSIGN_OR_RETURN(v1::AddKnowledgeResponse done, ctx.client->AddKnowledge(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*done) << '\n';
+    *ctx.out << ToJsonLine(done) << '\n';
     return absl::OkStatus();
   }
-  *ctx.out << "added " << done->item_ids_size() - static_cast<int>(done->unchanged_items())
+  *ctx.out << "added " << done.item_ids_size() - static_cast<int>(done.unchanged_items())
            << " items";
-  if (done->unchanged_items() > 0) {
-    *ctx.out << ", " << done->unchanged_items() << " already known";
+  if (done.unchanged_items() > 0) {
+    *ctx.out << ", " << done.unchanged_items() << " already known";
   }
-  if (done->closed_item_ids_size() > 0) {
-    *ctx.out << ", closed " << done->closed_item_ids_size() << " older values";
+  if (done.closed_item_ids_size() > 0) {
+    *ctx.out << ", closed " << done.closed_item_ids_size() << " older values";
   }
-  if (done->created_nodes() > 0) *ctx.out << ", created " << done->created_nodes() << " nodes";
+  if (done.created_nodes() > 0) *ctx.out << ", created " << done.created_nodes() << " nodes";
   *ctx.out << '\n';
   return absl::OkStatus();
 }
@@ -267,13 +262,12 @@ absl::Status GetNode(const Args& args, CommandContext& ctx) {
     events = *v;
   }
   request.set_max_event_ids(static_cast<uint32_t>(events));
-  absl::StatusOr<v1::GetNodeResponse> got = ctx.client->GetNode(request);
-  if (!got.ok()) return got.status();
+  ASSIGN_OR_RETURN(v1::GetNodeResponse got, ctx.client->GetNode(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*got) << '\n';
+    *ctx.out << ToJsonLine(got) << '\n';
     return absl::OkStatus();
   }
-  const v1::Node& n = got->node();
+  const v1::Node& n = got.node();
   *ctx.out << n.name() << " (" << n.type() << ", key \"" << n.key() << "\")\n";
   if (!n.description().empty()) *ctx.out << "  " << n.description() << '\n';
   for (const auto& [k, v] : n.attributes()) *ctx.out << "  " << k << ": " << v << '\n';
@@ -283,9 +277,9 @@ absl::Status GetNode(const Args& args, CommandContext& ctx) {
              << '\n';
   }
   std::string ids;
-  for (uint64_t id : got->event_ids()) absl::StrAppend(&ids, ids.empty() ? "" : ",", id);
+  for (uint64_t id : got.event_ids()) absl::StrAppend(&ids, ids.empty() ? "" : ",", id);
   *ctx.out << "  events naming it (newest first): " << (ids.empty() ? "none" : ids) << "\n\n";
-  PrintItems(got->items(), ctx);
+  PrintItems(got.items(), ctx);
   return absl::OkStatus();
 }
 
@@ -297,9 +291,8 @@ absl::Status ListNodes(const Args& args, CommandContext& ctx) {
   request.set_page_size(500);
   Table table({"NAME", "TYPE", "ITEMS", "LOCATION", "DESCRIPTION"});
   do {
-    absl::StatusOr<v1::ListNodesResponse> page = ctx.client->ListNodes(request);
-    if (!page.ok()) return page.status();
-    for (const v1::Node& n : page->nodes()) {
+    ASSIGN_OR_RETURN(v1::ListNodesResponse page, ctx.client->ListNodes(request));
+    for (const v1::Node& n : page.nodes()) {
       if (ctx.json) {
         *ctx.out << ToJsonLine(n) << '\n';
       } else {
@@ -308,7 +301,7 @@ absl::Status ListNodes(const Args& args, CommandContext& ctx) {
                       Truncate(n.description(), kTextColumnChars)});
       }
     }
-    request.set_page_token(page->next_page_token());
+    request.set_page_token(page.next_page_token());
   } while (!request.page_token().empty());
   if (!ctx.json) table.Print(*ctx.out);
   return absl::OkStatus();
@@ -319,15 +312,13 @@ absl::Status Query(const Args& args, CommandContext& ctx) {
   v1::QueryKnowledgeRequest request;
   request.set_agent_id(args.positional()[0]);
   request.set_text(args.positional()[1]);
-  absl::StatusOr<uint32_t> k = TopK(args);
-  if (!k.ok()) return k.status();
-  request.set_top_k(*k);
-  if (absl::Status s = FillFilter(args, *request.mutable_filter()); !s.ok()) return s;
-  absl::StatusOr<v1::QueryKnowledgeResponse> r = ctx.client->QueryKnowledge(request);
-  if (!r.ok()) return r.status();
-  PrintScored(r->results(), false, ctx);
+  ASSIGN_OR_RETURN(uint32_t k, TopK(args));
+  request.set_top_k(k);
+  RETURN_IF_ERROR(FillFilter(args, *request.mutable_filter()));
+  ASSIGN_OR_RETURN(v1::QueryKnowledgeResponse r, ctx.client->QueryKnowledge(request));
+  PrintScored(r.results(), false, ctx);
   if (!ctx.json) {
-    *ctx.out << r->candidates() << " candidates, " << r->elapsed_us() << " us on the server\n";
+    *ctx.out << r.candidates() << " candidates, " << r.elapsed_us() << " us on the server\n";
   }
   return absl::OkStatus();
 }
@@ -338,27 +329,25 @@ absl::Status MultiHop(const Args& args, CommandContext& ctx) {
   request.set_agent_id(args.positional()[0]);
   request.set_text(args.positional()[1]);
   for (const std::string& s : args.GetAll("seed")) request.add_seeds(s);
-  absl::StatusOr<uint32_t> k = TopK(args);
-  if (!k.ok()) return k.status();
-  request.set_top_k(*k);
-  if (absl::Status s = FillFilter(args, *request.mutable_filter()); !s.ok()) return s;
-  absl::StatusOr<v1::MultiHopResponse> r = ctx.client->MultiHop(request);
-  if (!r.ok()) return r.status();
+  ASSIGN_OR_RETURN(uint32_t k, TopK(args));
+  request.set_top_k(k);
+  RETURN_IF_ERROR(FillFilter(args, *request.mutable_filter()));
+  ASSIGN_OR_RETURN(v1::MultiHopResponse r, ctx.client->MultiHop(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*r) << '\n';
+    *ctx.out << ToJsonLine(r) << '\n';
     return absl::OkStatus();
   }
   std::string seeds;
-  for (const std::string& s : r->seeds()) absl::StrAppend(&seeds, seeds.empty() ? "" : ", ", s);
+  for (const std::string& s : r.seeds()) absl::StrAppend(&seeds, seeds.empty() ? "" : ", ", s);
   *ctx.out << "seeds: " << (seeds.empty() ? "(none)" : seeds) << '\n';
-  PrintScored(r->results(), true, ctx);
+  PrintScored(r.results(), true, ctx);
   std::string reached;
-  for (const v1::ScoredNode& n : r->nodes()) {
+  for (const v1::ScoredNode& n : r.nodes()) {
     absl::StrAppend(&reached, reached.empty() ? "" : ", ", n.node().name(),
                     absl::StrFormat(" (%.3f)", n.graph()));
   }
   *ctx.out << "reached: " << (reached.empty() ? "(none)" : reached) << '\n'
-           << r->candidates() << " candidates, " << r->elapsed_us() << " us on the server\n";
+           << r.candidates() << " candidates, " << r.elapsed_us() << " us on the server\n";
   return absl::OkStatus();
 }
 
@@ -372,22 +361,21 @@ absl::Status Neighbors(const Args& args, CommandContext& ctx) {
     if (!v.ok() || *v == 0 || *v > UINT32_MAX) return UsageError("--hops: a positive integer");
     request.set_hops(static_cast<uint32_t>(*v));
   }
-  if (absl::Status s = FillFilter(args, *request.mutable_filter()); !s.ok()) return s;
-  absl::StatusOr<v1::NeighborsResponse> r = ctx.client->Neighbors(request);
-  if (!r.ok()) return r.status();
+  RETURN_IF_ERROR(FillFilter(args, *request.mutable_filter()));
+  ASSIGN_OR_RETURN(v1::NeighborsResponse r, ctx.client->Neighbors(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*r) << '\n';
+    *ctx.out << ToJsonLine(r) << '\n';
     return absl::OkStatus();
   }
   Table nodes({"HOPS", "NAME", "TYPE", "ITEMS"});
-  for (const v1::NodeAtDistance& n : r->nodes()) {
+  for (const v1::NodeAtDistance& n : r.nodes()) {
     nodes.AddRow({std::to_string(n.distance()), n.node().name(), n.node().type(),
                   std::to_string(n.node().item_count())});
   }
   nodes.Print(*ctx.out);
-  if (r->truncated()) *ctx.out << "(truncated at the node limit)\n";
+  if (r.truncated()) *ctx.out << "(truncated at the node limit)\n";
   *ctx.out << '\n';
-  PrintItems(r->items(), ctx);
+  PrintItems(r.items(), ctx);
   return absl::OkStatus();
 }
 
@@ -397,9 +385,8 @@ absl::Status History(const Args& args, CommandContext& ctx) {
   request.set_agent_id(args.positional()[0]);
   request.set_subject(args.positional()[1]);
   request.set_predicate(args.positional()[2]);
-  absl::StatusOr<v1::HistoryResponse> r = ctx.client->History(request);
-  if (!r.ok()) return r.status();
-  PrintItems(r->items(), ctx);
+  ASSIGN_OR_RETURN(v1::HistoryResponse r, ctx.client->History(request));
+  PrintItems(r.items(), ctx);
   return absl::OkStatus();
 }
 
@@ -408,13 +395,11 @@ absl::Status DeleteNode(const Args& args, CommandContext& ctx) {
   v1::DeleteNodeRequest request;
   request.set_agent_id(args.positional()[0]);
   request.set_name(args.positional()[1]);
-  absl::StatusOr<v1::DeleteNodeResponse> r = ctx.client->DeleteNode(request);
-  if (!r.ok()) return r.status();
+  ASSIGN_OR_RETURN(v1::DeleteNodeResponse r, ctx.client->DeleteNode(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*r) << '\n';
+    *ctx.out << ToJsonLine(r) << '\n';
   } else {
-    *ctx.out << "deleted node \"" << request.name() << "\" and " << r->deleted_items()
-             << " items\n";
+    *ctx.out << "deleted node \"" << request.name() << "\" and " << r.deleted_items() << " items\n";
   }
   return absl::OkStatus();
 }
@@ -424,9 +409,8 @@ absl::Status Context(const Args& args, CommandContext& ctx) {
   v1::ContextRequest request;
   request.set_agent_id(args.positional()[0]);
   request.set_text(args.positional()[1]);
-  absl::StatusOr<google::protobuf::Timestamp> time = RequiredTime(args, "time", "the query time");
-  if (!time.ok()) return time.status();
-  *request.mutable_time() = *time;
+  ASSIGN_OR_RETURN(google::protobuf::Timestamp time, RequiredTime(args, "time", "the query time"));
+  *request.mutable_time() = time;
   if (std::optional<std::string> loc = args.Get("location")) {
     absl::StatusOr<v1::Vec3> v = ParseLocation(*loc, "location");
     if (!v.ok()) return UsageError(v.status().message());
@@ -443,20 +427,19 @@ absl::Status Context(const Args& args, CommandContext& ctx) {
     }
   }
   request.set_read_only(args.Has("read-only"));
-  absl::StatusOr<v1::ContextResponse> r = ctx.client->Context(request);
-  if (!r.ok()) return r.status();
+  ASSIGN_OR_RETURN(v1::ContextResponse r, ctx.client->Context(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*r) << '\n';
+    *ctx.out << ToJsonLine(r) << '\n';
     return absl::OkStatus();
   }
   *ctx.out << "Experiences:\n";
-  for (const v1::ScoredEvent& e : r->events()) {
+  for (const v1::ScoredEvent& e : r.events()) {
     *ctx.out << absl::StrFormat("  %.3f  [%s] %s: %s\n", e.score(),
                                 FormatTime(e.event().created_at()), e.event().place(),
                                 e.event().description());
   }
   *ctx.out << "Knowledge:\n";
-  for (const v1::ScoredKnowledge& s : r->items()) {
+  for (const v1::ScoredKnowledge& s : r.items()) {
     *ctx.out << absl::StrFormat("  %.3f  %s\n", s.score(), s.item().text());
   }
   return absl::OkStatus();

@@ -2,6 +2,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "commands.h"
+#include "ella/base/status_macros.h"
 #include "output.h"
 #include "values.h"
 
@@ -89,27 +90,26 @@ absl::Status Retrieve(const Args& args, CommandContext& ctx) {
     }
   }
 
-  absl::StatusOr<v1::RetrieveResponse> response = ctx.client->Retrieve(request);
-  if (!response.ok()) return response.status();
+  ASSIGN_OR_RETURN(v1::RetrieveResponse response, ctx.client->Retrieve(request));
   if (ctx.json) {
     if (!ctx.vectors) {
-      for (v1::ScoredEvent& s : *response->mutable_results()) {
+      for (v1::ScoredEvent& s : *response.mutable_results()) {
         s.mutable_event()->clear_image();
         s.mutable_event()->clear_text_embedding();
         s.mutable_event()->clear_image_embedding();
       }
     }
-    *ctx.out << ToJsonLine(*response) << '\n';
+    *ctx.out << ToJsonLine(response) << '\n';
     return absl::OkStatus();
   }
   Table table({"RANK", "ID", "SCORE", "PROXIMITY", "RELEVANCE", "RECENCY", "PLACE", "CREATED",
                "DESCRIPTION"});
-  const v1::RetrieveStats& stats = response->stats();
+  const v1::RetrieveStats& stats = response.stats();
   const auto component = [](bool used, double raw, double normalized) {
     return used ? absl::StrFormat("%.3f (%.2f)", raw, normalized) : std::string("-");
   };
   int rank = 0;
-  for (const v1::ScoredEvent& s : response->results()) {
+  for (const v1::ScoredEvent& s : response.results()) {
     table.AddRow({std::to_string(++rank), std::to_string(s.event().event_id()),
                   absl::StrFormat("%.4f", s.score()),
                   component(stats.proximity_used(), s.proximity(), s.proximity_normalized()),

@@ -6,6 +6,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "commands.h"
+#include "ella/base/status_macros.h"
 #include "ella/client/spatial_requests.h"
 #include "ella/perception/volume_integrator.h"
 #include "frame_input.h"
@@ -46,9 +47,8 @@ absl::StatusOr<v1::PlanPathResponse> Plan(const Args& args, CommandContext& ctx,
   absl::StatusOr<v1::Vec3> start = ParseLocation(*from, "from");
   if (!start.ok()) return UsageError(start.status().message());
   *request.mutable_start() = *start;
-  absl::StatusOr<v1::Rect> goal = ParseRect(*to, "to");
-  if (!goal.ok()) return goal.status();
-  *request.mutable_goal() = *goal;
+  ASSIGN_OR_RETURN(v1::Rect goal, ParseRect(*to, "to"));
+  *request.mutable_goal() = goal;
   if (std::optional<std::string> weight = args.Get("weight")) {
     absl::StatusOr<double> w = ParseDouble(*weight, "weight");
     if (!w.ok()) return UsageError(w.status().message());
@@ -58,10 +58,9 @@ absl::StatusOr<v1::PlanPathResponse> Plan(const Args& args, CommandContext& ctx,
 }
 
 absl::Status Places(const Args& args, CommandContext& ctx) {
-  absl::StatusOr<std::string> agent = OneAgent(args);
-  if (!agent.ok()) return agent.status();
+  ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   v1::ListPlacesRequest request;
-  request.set_agent_id(*agent);
+  request.set_agent_id(agent);
   absl::StatusOr<v1::ListPlacesResponse> places = ctx.client->ListPlaces(request);
   if (!places.ok()) return places.status();
   if (ctx.json) {
@@ -84,18 +83,16 @@ absl::Status Places(const Args& args, CommandContext& ctx) {
 }
 
 absl::Status Map(const Args& args, CommandContext& ctx) {
-  absl::StatusOr<std::string> agent = OneAgent(args);
-  if (!agent.ok()) return agent.status();
+  ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   const std::optional<std::string> out = args.Get("png");
   if (!out) return UsageError("--png FILE.png is required");
   v1::GetOccupancyMapRequest request;
-  request.set_agent_id(*agent);
+  request.set_agent_id(agent);
   request.set_place(args.Get("place").value_or(""));
   request.set_render_png(true);
   if (std::optional<std::string> bounds = args.Get("bounds")) {
-    absl::StatusOr<v1::Rect> r = ParseRect(*bounds, "bounds");
-    if (!r.ok()) return r.status();
-    *request.mutable_bounds() = *r;
+    ASSIGN_OR_RETURN(v1::Rect r, ParseRect(*bounds, "bounds"));
+    *request.mutable_bounds() = r;
   }
   if (std::optional<std::string> side = args.Get("max-side")) {
     absl::StatusOr<uint64_t> n = ParseUint(*side, "max-side");
@@ -103,17 +100,15 @@ absl::Status Map(const Args& args, CommandContext& ctx) {
     request.set_max_side(static_cast<uint32_t>(*n));
   }
   if (args.Has("from") || args.Has("to")) {
-    absl::StatusOr<v1::PlanPathResponse> path = Plan(args, ctx, *agent);
-    if (!path.ok()) return path.status();
-    *request.mutable_path() = path->waypoints();
+    ASSIGN_OR_RETURN(v1::PlanPathResponse path, Plan(args, ctx, agent));
+    *request.mutable_path() = path.waypoints();
   }
-  absl::StatusOr<v1::GetOccupancyMapResponse> map = ctx.client->GetOccupancyMap(request);
-  if (!map.ok()) return map.status();
+  ASSIGN_OR_RETURN(v1::GetOccupancyMapResponse map, ctx.client->GetOccupancyMap(request));
   std::ofstream file(*out, std::ios::binary);
-  file << map->png();
+  file << map.png();
   if (!file.good()) return absl::UnavailableError(absl::StrCat(*out, ": cannot write"));
   if (ctx.json) {
-    v1::GetOccupancyMapResponse summary = *map;
+    v1::GetOccupancyMapResponse summary = map;
     summary.clear_png();
     *ctx.out << ToJsonLine(summary) << '\n';
     return absl::OkStatus();
@@ -121,15 +116,14 @@ absl::Status Map(const Args& args, CommandContext& ctx) {
   *ctx.out << absl::StrFormat(
       "wrote %s: %ux%u cells of %.2f m from (%.1f, %.1f); %u free, %u obstacle cells known\n"
       "colours: red explored, white obstacles, black unknown, green the path\n",
-      *out, map->width(), map->height(), map->cell_size_m(), map->origin_x(), map->origin_y(),
-      map->free_cells(), map->obstacle_cells());
+      *out, map.width(), map.height(), map.cell_size_m(), map.origin_x(), map.origin_y(),
+      map.free_cells(), map.obstacle_cells());
   return absl::OkStatus();
 }
 
 absl::Status Path(const Args& args, CommandContext& ctx) {
-  absl::StatusOr<std::string> agent = OneAgent(args);
-  if (!agent.ok()) return agent.status();
-  absl::StatusOr<v1::PlanPathResponse> path = Plan(args, ctx, *agent);
+  ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
+  absl::StatusOr<v1::PlanPathResponse> path = Plan(args, ctx, agent);
   if (!path.ok()) return path.status();
   if (ctx.json) {
     *ctx.out << ToJsonLine(*path) << '\n';
@@ -147,10 +141,9 @@ absl::Status Path(const Args& args, CommandContext& ctx) {
 }
 
 absl::Status Objects(const Args& args, CommandContext& ctx) {
-  absl::StatusOr<std::string> agent = OneAgent(args);
-  if (!agent.ok()) return agent.status();
+  ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   v1::ListObjectsRequest request;
-  request.set_agent_id(*agent);
+  request.set_agent_id(agent);
   if (std::optional<std::string> place = args.Get("place")) request.set_place(*place);
   for (const std::string& tag : args.GetAll("tag")) request.add_tags(tag);
   if (std::optional<std::string> near = args.Get("near")) {
@@ -188,10 +181,9 @@ absl::Status Objects(const Args& args, CommandContext& ctx) {
 }
 
 absl::Status Regions(const Args& args, CommandContext& ctx) {
-  absl::StatusOr<std::string> agent = OneAgent(args);
-  if (!agent.ok()) return agent.status();
+  ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   v1::GetRegionsRequest request;
-  request.set_agent_id(*agent);
+  request.set_agent_id(agent);
   request.set_place(args.Get("place").value_or(""));
   absl::StatusOr<v1::GetRegionsResponse> regions = ctx.client->GetRegions(request);
   if (!regions.ok()) return regions.status();

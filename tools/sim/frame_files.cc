@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "town_map.h"
 
 namespace ella::sim {
@@ -32,18 +33,12 @@ absl::Status WriteFrameFiles(const std::string& dir, const std::string& stem, co
                       {"axes", "opencv"},         {"extrinsic_kind", "camera_to_world"}};
   if (!frame.rgb.empty()) {
     const std::string rgb = stem + ".png";
-    if (absl::Status s = WriteRgbPng(frame.rgb, frame.width, frame.height, dir + "/" + rgb);
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(WriteRgbPng(frame.rgb, frame.width, frame.height, dir + "/" + rgb));
     meta["rgb"] = rgb;
   }
   if (!frame.depth.empty()) {
     const std::string depth = stem + ".depth.pfm";
-    if (absl::Status s = WritePfm(frame.depth, frame.width, frame.height, dir + "/" + depth);
-        !s.ok()) {
-      return s;
-    }
+    RETURN_IF_ERROR(WritePfm(frame.depth, frame.width, frame.height, dir + "/" + depth));
     meta["depth"] = depth;
   }
   const std::string path = absl::StrCat(dir, "/", stem, ".json");

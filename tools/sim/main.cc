@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "ella/base/status_macros.h"
 #include "nearest_word.h"
 #include "runner.h"
 #include "sim_service.h"
@@ -151,9 +152,8 @@ absl::StatusOr<Town> TownOf(Args& args) {
 
 absl::StatusOr<std::optional<Scenario>> ScenarioOf(Args& args, const Town& town) {
   if (args.Has("scenario")) {
-    absl::StatusOr<Scenario> s = LoadScenario(args.Get("scenario"), town);
-    if (!s.ok()) return s.status();
-    return std::optional<Scenario>(*s);
+    ASSIGN_OR_RETURN(Scenario s, LoadScenario(args.Get("scenario"), town));
+    return std::optional<Scenario>(s);
   }
   if (!args.Has("evaluation")) return std::optional<Scenario>();
   const std::string kind = args.Get("evaluation");
@@ -164,7 +164,7 @@ absl::StatusOr<std::optional<Scenario>> ScenarioOf(Args& args, const Town& town)
     s = DefaultLeadershipQuest(town);
   else
     return absl::InvalidArgumentError("--evaluation: influence_battle or leadership_quest");
-  if (absl::Status st = ValidateScenario(s, town); !st.ok()) return st;
+  RETURN_IF_ERROR(ValidateScenario(s, town));
   return std::optional<Scenario>(s);
 }
 
@@ -185,8 +185,8 @@ absl::Status Generate(Args& args) {
   if (!town.ok()) return town.status();
   const std::string out = args.Get("out");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the town");
-  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
-  if (absl::Status s = SaveTown(*town, out); !s.ok()) return s;
+  RETURN_IF_ERROR(args.CheckAllUsed());
+  RETURN_IF_ERROR(SaveTown(*town, out));
   std::printf("wrote %s: %zu streets, %zu buildings, %zu places, %zu groups, %zu characters\n",
               out.c_str(), town->streets.size(), town->buildings.size(), town->places.size(),
               town->groups.size(), town->characters.size());
@@ -196,11 +196,10 @@ absl::Status Generate(Args& args) {
 std::atomic<bool> g_stop{false};
 
 absl::Status Serve(Args& args) {
-  absl::StatusOr<Town> town = TownOf(args);
-  if (!town.ok()) return town.status();
+  ASSIGN_OR_RETURN(Town town, TownOf(args));
   Simulation::Config config;
-  if (absl::Status s = CameraOf(args, config.camera); !s.ok()) return s;
-  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, *town);
+  RETURN_IF_ERROR(CameraOf(args, config.camera));
+  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, town);
   if (!scenario.ok()) return scenario.status();
   config.scenario = *scenario;
   config.report_path = args.Get("report", config.scenario ? "report.json" : "");
@@ -209,20 +208,19 @@ absl::Status Serve(Args& args) {
   if (*deadline < 0) return absl::InvalidArgumentError("--step-deadline-s: must be >= 0");
   config.lockstep.step_deadline = absl::Seconds(*deadline);
   const std::string listen = args.Get("listen", "127.0.0.1:50061");
-  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
-  Simulation simulation(*town, config);
-  absl::StatusOr<std::unique_ptr<SimServer>> server = SimServer::Start(&simulation, listen);
-  if (!server.ok()) return server.status();
-  std::printf("ella-sim serving %s (%zu characters) on port %d\n", town->name.c_str(),
-              town->characters.size(), (*server)->port());
+  RETURN_IF_ERROR(args.CheckAllUsed());
+  Simulation simulation(town, config);
+  ASSIGN_OR_RETURN(std::unique_ptr<SimServer> server, SimServer::Start(&simulation, listen));
+  std::printf("ella-sim serving %s (%zu characters) on port %d\n", town.name.c_str(),
+              town.characters.size(), (server)->port());
   std::fflush(stdout);
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
   std::thread watcher([&] {
     while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    (*server)->Shutdown();
+    (server)->Shutdown();
   });
-  (*server)->Wait();
+  (server)->Wait();
   g_stop = true;
   watcher.join();
   absl::StatusOr<bool> partial = simulation.WritePartialReport();
@@ -235,10 +233,9 @@ absl::Status Serve(Args& args) {
 }
 
 absl::Status Run(Args& args) {
-  absl::StatusOr<Town> town = TownOf(args);
-  if (!town.ok()) return town.status();
+  ASSIGN_OR_RETURN(Town town, TownOf(args));
   RunConfig config;
-  if (absl::Status s = CameraOf(args, config.camera); !s.ok()) return s;
+  RETURN_IF_ERROR(CameraOf(args, config.camera));
   absl::StatusOr<double> steps = args.Number("steps", 3600), threads = args.Number("threads", 2),
                          every = args.Number("frame-every", 600),
                          traj_every = args.Number("trajectory-every", 10);
@@ -254,35 +251,33 @@ absl::Status Run(Args& args) {
   config.render = !args.Has("no-render");
   config.trajectories_csv = args.Get("trajectories");
   config.frames_dir = args.Get("frames");
-  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, *town);
+  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, town);
   if (!scenario.ok()) return scenario.status();
   config.scenario = *scenario;
   config.report_path = args.Get("report");
-  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  RETURN_IF_ERROR(args.CheckAllUsed());
   config.stop = &g_stop;
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
-  absl::StatusOr<RunResult> result = RunInProcess(*town, config);
-  if (!result.ok()) return result.status();
-  if (result->stopped) std::printf("interrupted: ");
+  ASSIGN_OR_RETURN(RunResult result, RunInProcess(town, config));
+  if (result.stopped) std::printf("interrupted: ");
   std::printf("%lld steps of %zu agents in %.2f s: %.1f steps/s\n",
-              static_cast<long long>(result->steps), town->characters.size(), result->seconds,
-              result->steps_per_second);
-  if (!result->report_json.empty() && config.report_path.empty())
-    std::printf("%s\n", result->report_json.c_str());
+              static_cast<long long>(result.steps), town.characters.size(), result.seconds,
+              result.steps_per_second);
+  if (!result.report_json.empty() && config.report_path.empty())
+    std::printf("%s\n", result.report_json.c_str());
   return absl::OkStatus();
 }
 
 absl::Status WriteScenario(Args& args) {
-  absl::StatusOr<Town> town = TownOf(args);
-  if (!town.ok()) return town.status();
+  ASSIGN_OR_RETURN(Town town, TownOf(args));
   args.values["evaluation"] = args.Get("kind");
-  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, *town);
+  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, town);
   if (!scenario.ok()) return scenario.status();
   if (!*scenario) return absl::InvalidArgumentError("--kind: influence_battle or leadership_quest");
   const std::string out = args.Get("out");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the scenario");
-  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  RETURN_IF_ERROR(args.CheckAllUsed());
   std::ofstream file(out);
   file << ScenarioToJson(**scenario) << "\n";
   if (!file) return absl::UnavailableError("cannot write " + out);
@@ -291,22 +286,19 @@ absl::Status WriteScenario(Args& args) {
 }
 
 absl::Status Map(Args& args) {
-  absl::StatusOr<Town> town = TownOf(args);
-  if (!town.ok()) return town.status();
+  ASSIGN_OR_RETURN(Town town, TownOf(args));
   std::vector<Trajectory> trajectories;
   if (args.Has("trajectories")) {
-    absl::StatusOr<std::vector<Trajectory>> t = LoadTrajectories(args.Get("trajectories"));
-    if (!t.ok()) return t.status();
-    trajectories = *t;
+    ASSIGN_OR_RETURN(std::vector<Trajectory> t, LoadTrajectories(args.Get("trajectories")));
+    trajectories = t;
   }
   MapConfig config;
-  absl::StatusOr<double> mpp = args.Number("metres-per-pixel", config.metres_per_pixel);
-  if (!mpp.ok()) return mpp.status();
-  config.metres_per_pixel = *mpp;
+  ASSIGN_OR_RETURN(double mpp, args.Number("metres-per-pixel", config.metres_per_pixel));
+  config.metres_per_pixel = mpp;
   const std::string out = args.Get("out");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the PNG");
-  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
-  if (absl::Status s = WriteTownMap(*town, trajectories, config, out); !s.ok()) return s;
+  RETURN_IF_ERROR(args.CheckAllUsed());
+  RETURN_IF_ERROR(WriteTownMap(town, trajectories, config, out));
   std::printf("wrote %s\n", out.c_str());
   return absl::OkStatus();
 }
@@ -325,33 +317,30 @@ absl::Status Bench(Args& args) {
       return absl::InvalidArgumentError("--sizes: e.g. 128,512");
     sizes.push_back(v);
   }
-  if (absl::Status s = args.CheckAllUsed(); !s.ok()) return s;
+  RETURN_IF_ERROR(args.CheckAllUsed());
   std::printf("town %s: %zu agents, %zu buildings; %u hardware threads\n", town->name.c_str(),
               town->characters.size(), town->buildings.size(), std::thread::hardware_concurrency());
   RunConfig base;
   base.render = false;
   base.steps = static_cast<int64_t>(*steps) * 20;  // stepping alone is fast: more steps
-  absl::StatusOr<RunResult> world_only = RunInProcess(*town, base);
-  if (!world_only.ok()) return world_only.status();
-  std::printf("%-34s %10.1f steps/s\n", "world only (no rendering)", world_only->steps_per_second);
+  ASSIGN_OR_RETURN(RunResult world_only, RunInProcess(*town, base));
+  std::printf("%-34s %10.1f steps/s\n", "world only (no rendering)", world_only.steps_per_second);
   for (int size : sizes) {
     RunConfig config = base;
     config.steps = static_cast<int64_t>(*steps);
     config.render = true;
     config.camera.width = config.camera.height = size;
-    absl::StatusOr<RunResult> alone = RunInProcess(*town, config);
-    if (!alone.ok()) return alone.status();
+    ASSIGN_OR_RETURN(RunResult alone, RunInProcess(*town, config));
     config.steps = static_cast<int64_t>(*grpc_steps);
-    absl::StatusOr<RunResult> remote = RunOverGrpc(*town, config);
-    if (!remote.ok()) return remote.status();
-    const double day_s = 34200 / alone->steps_per_second,
-                 day_grpc_s = 34200 / remote->steps_per_second;
+    ASSIGN_OR_RETURN(RunResult remote, RunOverGrpc(*town, config));
+    const double day_s = 34200 / alone.steps_per_second,
+                 day_grpc_s = 34200 / remote.steps_per_second;
     std::printf("%dx%d rgb+depth+seg, in process    %10.1f steps/s  (9 h day: %.0f s)\n", size,
-                size, alone->steps_per_second, day_s);
+                size, alone.steps_per_second, day_s);
     std::printf(
         "%dx%d rgb+depth+seg, gRPC clients  %10.1f steps/s  (9 h day: %.0f s; %.2fx in-process)\n",
-        size, size, remote->steps_per_second, day_grpc_s,
-        remote->steps_per_second / alone->steps_per_second);
+        size, size, remote.steps_per_second, day_grpc_s,
+        remote.steps_per_second / alone.steps_per_second);
   }
   return absl::OkStatus();
 }

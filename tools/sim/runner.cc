@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
 #include "absl/time/clock.h"
+#include "ella/base/status_macros.h"
 #include "frame_files.h"
 #include "scripted_agent.h"
 #include "sim_service.h"
@@ -33,7 +34,7 @@ void RenderAll(const Renderer& renderer, int agents, const CameraConfig& camera,
 }  // namespace
 
 absl::StatusOr<RunResult> RunInProcess(const Town& town, const RunConfig& config) {
-  if (absl::Status s = ValidateCamera(config.camera); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateCamera(config.camera));
   World world(town, WorldConfig{});
   std::unique_ptr<ScenarioMonitor> monitor;
   if (config.scenario) {
@@ -69,11 +70,8 @@ absl::StatusOr<RunResult> RunInProcess(const Town& town, const RunConfig& config
         const Agent& agent = world.agents()[a];
         const FrameInfo info{town.characters[a].name, step, World::FormatTime(world.Now()),
                              agent.place >= 0 ? town.places[agent.place].name : ""};
-        if (absl::Status s =
-                WriteFrameFiles(config.frames_dir, absl::StrFormat("%s_%06d", file_names[a], step),
-                                frames[a], info);
-            !s.ok())
-          return s;
+        RETURN_IF_ERROR(WriteFrameFiles(
+            config.frames_dir, absl::StrFormat("%s_%06d", file_names[a], step), frames[a], info));
       }
     if (trajectories.is_open() && step % config.trajectory_every == 0)
       for (int a = 0; a < n; ++a) {
@@ -108,9 +106,8 @@ absl::StatusOr<RunResult> RunOverGrpc(const Town& town, const RunConfig& config)
   // Every client acts every step; the deadline only keeps a failed client from stalling the rest.
   sim_config.lockstep.step_deadline = absl::Seconds(30);
   Simulation simulation(town, sim_config);
-  absl::StatusOr<std::unique_ptr<SimServer>> server = SimServer::Start(&simulation, "127.0.0.1:0");
-  if (!server.ok()) return server.status();
-  const std::string target = absl::StrCat("127.0.0.1:", (*server)->port());
+  ASSIGN_OR_RETURN(std::unique_ptr<SimServer> server, SimServer::Start(&simulation, "127.0.0.1:0"));
+  const std::string target = absl::StrCat("127.0.0.1:", (server)->port());
   const int n = static_cast<int>(town.characters.size());
   std::atomic<int> failures{0};
   std::string first_error;
@@ -158,7 +155,7 @@ absl::StatusOr<RunResult> RunOverGrpc(const Town& town, const RunConfig& config)
   for (std::thread& t : clients) t.join();
   RunResult result;
   result.seconds = absl::ToDoubleSeconds(absl::Now() - start);
-  (*server)->Shutdown();
+  (server)->Shutdown();
   if (failures > 0)
     return absl::InternalError(absl::StrCat(failures.load(), " clients failed: ", first_error));
   result.steps = config.steps;

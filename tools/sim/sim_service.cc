@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::sim {
 namespace {
@@ -102,7 +103,7 @@ absl::StatusOr<CameraConfig> CameraFromProto(const v1::CameraSpec& spec,
   c.rgb = spec.rgb();
   c.depth = spec.depth();
   c.segmentation = spec.segmentation();
-  if (absl::Status s = ValidateCamera(c); !s.ok()) return s;
+  RETURN_IF_ERROR(ValidateCamera(c));
   return c;
 }
 

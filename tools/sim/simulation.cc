@@ -3,6 +3,7 @@
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::sim {
 
@@ -60,30 +61,27 @@ Observation Simulation::Observe(int agent) {
 }
 
 absl::StatusOr<Observation> Simulation::Join(const std::string& agent, const CameraConfig& camera) {
-  absl::StatusOr<int> index = AgentIndex(agent);
-  if (!index.ok()) return index.status();
-  if (absl::Status s = ValidateCamera(camera); !s.ok()) return s;
-  if (absl::Status s = lockstep_->Join(*index); !s.ok()) return s;
+  ASSIGN_OR_RETURN(int index, AgentIndex(agent));
+  RETURN_IF_ERROR(ValidateCamera(camera));
+  RETURN_IF_ERROR(lockstep_->Join(index));
   {
     std::lock_guard lock(cameras_mu_);
-    cameras_[*index] = camera;
+    cameras_[index] = camera;
   }
-  return Observe(*index);
+  return Observe(index);
 }
 
 absl::StatusOr<Observation> Simulation::Step(const std::string& agent, const Action& action) {
-  absl::StatusOr<int> index = AgentIndex(agent);
-  if (!index.ok()) return index.status();
-  if (absl::Status s = ValidateAction(action, config_.world); !s.ok()) return s;
-  if (absl::StatusOr<int64_t> step = lockstep_->Act(*index, action); !step.ok())
+  ASSIGN_OR_RETURN(int index, AgentIndex(agent));
+  RETURN_IF_ERROR(ValidateAction(action, config_.world));
+  if (absl::StatusOr<int64_t> step = lockstep_->Act(index, action); !step.ok())
     return step.status();
-  return Observe(*index);
+  return Observe(index);
 }
 
 absl::Status Simulation::Leave(const std::string& agent) {
-  absl::StatusOr<int> index = AgentIndex(agent);
-  if (!index.ok()) return index.status();
-  return lockstep_->Leave(*index);
+  ASSIGN_OR_RETURN(int index, AgentIndex(agent));
+  return lockstep_->Leave(index);
 }
 
 int64_t Simulation::Reset() {
@@ -107,19 +105,17 @@ Character Simulation::CharacterNow(const World& w, int agent) const {
 }
 
 absl::StatusOr<Character> Simulation::GetCharacter(const std::string& agent) const {
-  absl::StatusOr<int> index = AgentIndex(agent);
-  if (!index.ok()) return index.status();
-  return lockstep_->Read([&](const World& w) { return CharacterNow(w, *index); });
+  ASSIGN_OR_RETURN(int index, AgentIndex(agent));
+  return lockstep_->Read([&](const World& w) { return CharacterNow(w, index); });
 }
 
 absl::StatusOr<Character> Simulation::SetCommunityGoal(const std::string& agent,
                                                        const std::string& goal) {
-  absl::StatusOr<int> index = AgentIndex(agent);
-  if (!index.ok()) return index.status();
+  ASSIGN_OR_RETURN(int index, AgentIndex(agent));
   if (goal.size() > 4000) return absl::InvalidArgumentError("community_goal: at most 4000 bytes");
   return lockstep_->Write([&](World& w) {
-    w.SetCommunityGoal(*index, goal);
-    return CharacterNow(w, *index);
+    w.SetCommunityGoal(index, goal);
+    return CharacterNow(w, index);
   });
 }
 

@@ -7,6 +7,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
+#include "ella/base/status_macros.h"
 #include "rng.h"
 #include "town_names.h"
 
@@ -86,7 +87,7 @@ class Generator {
     town_.start_time = config_.start_time;
     LayStreets();
     LayBuildings();
-    if (absl::Status s = AssignPlaces(); !s.ok()) return s;
+    RETURN_IF_ERROR(AssignPlaces());
     MakeGroupsAndCharacters();
     if (absl::Status s = ValidateTown(town_); !s.ok())
       return absl::InternalError(absl::StrCat("generated town is invalid: ", s.message()));
