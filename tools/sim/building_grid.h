@@ -6,24 +6,26 @@
 #include <cstdint>
 #include <vector>
 
+#include "building.h"
 #include "geometry.h"
-#include "town.h"
 
 namespace ella::sim {
 
 class BuildingGrid {
  public:
-  BuildingGrid(const Town& town, double cell_m) : cell_m_(cell_m) {
-    side_ = std::max(1, static_cast<int>(std::ceil(town.size_m / cell_m_)));
+  /// Buildings of a square town `size_m` on a side, in cells of `cell_m`.
+  BuildingGrid(const std::vector<Building>& buildings, double size_m, double cell_m)
+      : cell_m_(cell_m) {
+    side_ = std::max(1, static_cast<int>(std::ceil(size_m / cell_m_)));
     cells_.resize(static_cast<size_t>(side_) * side_);
     max_height_.assign(cells_.size(), 0);
-    for (size_t i = 0; i < town.buildings.size(); ++i) {
-      const Rect& r = town.buildings[i].footprint;
+    for (size_t i = 0; i < buildings.size(); ++i) {
+      const Rect& r = buildings[i].footprint;
       for (int y = Clamp(r.min.y); y <= Clamp(r.max.y); ++y)
         for (int x = Clamp(r.min.x); x <= Clamp(r.max.x); ++x) {
           const size_t cell = static_cast<size_t>(y) * side_ + x;
           cells_[cell].push_back(static_cast<int>(i));
-          max_height_[cell] = std::max(max_height_[cell], town.buildings[i].height_m);
+          max_height_[cell] = std::max(max_height_[cell], buildings[i].height_m);
         }
     }
   }

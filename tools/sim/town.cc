@@ -175,7 +175,7 @@ absl::Status ValidateTown(const Town& town) {
       return bad(at, ".place: no such place index");
   }
   // Entrances outside every footprint, looked up in the building grid.
-  const BuildingGrid grid(town, 8.0);
+  const BuildingGrid grid(town.buildings, town.size_m, 8.0);
   for (size_t i = 0; i < town.buildings.size(); ++i) {
     std::optional<int> inside;
     grid.ForEachNear(town.buildings[i].entrance, 0, [&](int j) {

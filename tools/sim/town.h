@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "building.h"
 #include "geometry.h"
 
 namespace ella::sim {
@@ -20,7 +21,6 @@ inline constexpr int kPlaceTypeCount = 6;
 const char* PlaceTypeName(PlaceType type);
 std::optional<PlaceType> ParsePlaceType(const std::string& name);
 
-using Rgb = std::array<uint8_t, 3>;
 // One colour per place type, shared by place signs in the renderer and the top-down map.
 Rgb PlaceTypeColour(PlaceType type);
 
@@ -30,16 +30,6 @@ struct Street {
   Vec2 from;
   Vec2 to;
   double width_m = 10;
-};
-
-struct Building {
-  std::string name;
-  Rect footprint;
-  double height_m = 10;
-  int facade = 0;  ///< window pattern 0..3, so buildings look different in RGB
-  Rgb colour{200, 200, 200};
-  Vec2 entrance;   ///< outside the footprint, in front of the door, on the street side
-  int place = -1;  ///< index into Town::places, -1: no public place inside
 };
 
 struct StoreItem {

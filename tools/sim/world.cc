@@ -84,7 +84,7 @@ Vec2 StartPosition(const Town& town, int character, double* yaw_deg) {
 }
 
 World::World(Town town, const WorldConfig& config)
-    : town_(std::move(town)), config_(config), grid_(town_, 8.0) {
+    : town_(std::move(town)), config_(config), grid_(town_.buildings, town_.size_m, 8.0) {
   std::string error;
   if (!absl::ParseTime("%Y-%m-%dT%H:%M:%S", town_.start_time, absl::UTCTimeZone(), &start_, &error))
     start_ = absl::FromUnixSeconds(0);
