@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "ella/server/proto_convert.h"
 #include "reactor_util.h"
 
@@ -94,33 +95,32 @@ class ListEventsReactor final : public grpc::ServerWriteReactor<v1::Event> {
 grpc::ServerUnaryReactor* EpisodicMemoryService::AddEvents(grpc::CallbackServerContext* context,
                                                            const v1::AddEventsRequest* request,
                                                            v1::AddEventsResponse* response) {
-  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), true); !s.ok()) {
-    return FinishUnary(context, "AddEvents", s);
-  }
-  std::vector<engine::Event> events;
-  events.reserve(static_cast<size_t>(request->events_size()));
-  for (int i = 0; i < request->events_size(); ++i) {
-    absl::StatusOr<engine::Event> event =
-        FromProto(request->events(i), absl::StrCat("events[", i, "]"));
-    if (!event.ok()) return FinishUnary(context, "AddEvents", event.status());
-    events.push_back(*std::move(event));
-  }
-  absl::StatusOr<std::vector<uint64_t>> ids =
-      engine_->episodic().AddEvents(request->agent_id(), std::move(events));
-  if (ids.ok()) response->mutable_event_ids()->Add(ids->begin(), ids->end());
-  return FinishUnary(context, "AddEvents", ids.status());
+  return HandleAgentCall(
+      context, auth_, "AddEvents", request->agent_id(), true, [&]() -> absl::Status {
+        std::vector<engine::Event> events;
+        events.reserve(static_cast<size_t>(request->events_size()));
+        for (int i = 0; i < request->events_size(); ++i) {
+          ASSIGN_OR_RETURN(engine::Event event,
+                           FromProto(request->events(i), absl::StrCat("events[", i, "]")));
+          events.push_back(std::move(event));
+        }
+        ASSIGN_OR_RETURN(std::vector<uint64_t> ids,
+                         engine_->episodic().AddEvents(request->agent_id(), std::move(events)));
+        response->mutable_event_ids()->Add(ids.begin(), ids.end());
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* EpisodicMemoryService::GetEvent(grpc::CallbackServerContext* context,
                                                           const v1::GetEventRequest* request,
                                                           v1::Event* response) {
-  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), false); !s.ok()) {
-    return FinishUnary(context, "GetEvent", s);
-  }
-  absl::StatusOr<engine::Event> event =
-      engine_->episodic().GetEvent(request->agent_id(), request->event_id());
-  if (event.ok()) ToProto(*event, *response);
-  return FinishUnary(context, "GetEvent", event.status());
+  return HandleAgentCall(
+      context, auth_, "GetEvent", request->agent_id(), false, [&]() -> absl::Status {
+        ASSIGN_OR_RETURN(engine::Event event,
+                         engine_->episodic().GetEvent(request->agent_id(), request->event_id()));
+        ToProto(event, *response);
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerWriteReactor<v1::Event>* EpisodicMemoryService::ListEvents(
@@ -132,31 +132,32 @@ grpc::ServerWriteReactor<v1::Event>* EpisodicMemoryService::ListEvents(
 grpc::ServerUnaryReactor* EpisodicMemoryService::DeleteEvents(
     grpc::CallbackServerContext* context, const v1::DeleteEventsRequest* request,
     v1::DeleteEventsResponse* response) {
-  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), true); !s.ok()) {
-    return FinishUnary(context, "DeleteEvents", s);
-  }
-  const std::vector<uint64_t> ids(request->event_ids().begin(), request->event_ids().end());
-  absl::StatusOr<uint64_t> deleted = engine_->episodic().DeleteEvents(request->agent_id(), ids);
-  if (deleted.ok()) response->set_deleted(*deleted);
-  return FinishUnary(context, "DeleteEvents", deleted.status());
+  return HandleAgentCall(
+      context, auth_, "DeleteEvents", request->agent_id(), true, [&]() -> absl::Status {
+        const std::vector<uint64_t> ids(request->event_ids().begin(), request->event_ids().end());
+        ASSIGN_OR_RETURN(uint64_t deleted,
+                         engine_->episodic().DeleteEvents(request->agent_id(), ids));
+        response->set_deleted(deleted);
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* EpisodicMemoryService::Retrieve(grpc::CallbackServerContext* context,
                                                           const v1::RetrieveRequest* request,
                                                           v1::RetrieveResponse* response) {
   // A retrieval that records last-access times writes.
-  if (absl::Status s = auth_->CheckAgent(*context, request->agent_id(), !request->read_only());
-      !s.ok()) {
-    return FinishUnary(context, "Retrieve", s);
-  }
-  absl::StatusOr<engine::RetrievalQuery> query = FromProto(*request);
-  if (!query.ok()) return FinishUnary(context, "Retrieve", query.status());
-  // A caller that went away, or whose deadline passed, stops the search between chunks.
-  query->interrupted = InterruptionOf(context);
-  absl::StatusOr<engine::RetrievalResult> result =
-      engine_->episodic().Retrieve(request->agent_id(), *query);
-  if (result.ok()) ToProto(*result, *response);
-  return FinishUnary(context, "Retrieve", result.status());
+  return HandleAgentCall(context, auth_, "Retrieve", request->agent_id(), !request->read_only(),
+                         [&]() -> absl::Status {
+                           ASSIGN_OR_RETURN(engine::RetrievalQuery query, FromProto(*request));
+                           // A caller that went away, or whose deadline passed, stops the search
+                           // between chunks.
+                           query.interrupted = InterruptionOf(context);
+                           ASSIGN_OR_RETURN(
+                               engine::RetrievalResult result,
+                               engine_->episodic().Retrieve(request->agent_id(), query));
+                           ToProto(result, *response);
+                           return absl::OkStatus();
+                         });
 }
 
 }  // namespace ella::server
