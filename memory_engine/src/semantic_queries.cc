@@ -9,6 +9,7 @@
 #include "absl/strings/str_join.h"
 #include "agent_state.h"
 #include "ella/base/status_macros.h"
+#include "ella/base/wall_clock.h"
 #include "ella/engine/agent_registry.h"
 #include "ella/engine/retrieval.h"
 #include "ella/engine/semantic_store.h"
@@ -285,7 +286,7 @@ absl::StatusOr<KnowledgeResult> SemanticStore::RankByCosine(absl::string_view ag
                                                                 query.text_embedding, *limits_));
   if (embedding.empty()) return absl::InvalidArgumentError("text: has no words to compare");
   SemanticReader reader(storage_, view.agent->internal_id);
-  const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
+  const CompiledKnowledgeFilter filter(graph, query.filter, ella::WallClockMicros());
   const std::vector<uint32_t> candidates = Candidates(graph, filter);
   // The reference re-scores every candidate from its stored vector; the fast path only those
   // whose code brackets can reach the top k.
@@ -317,7 +318,7 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
   const SemanticGraph& graph = *view.graph;
   const std::shared_ptr<AgentState>& agent = view.agent;
   ASSIGN_OR_RETURN(uint32_t start, FindNodeSlot(graph, query.name, *limits_, "name"));
-  const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
+  const CompiledKnowledgeFilter filter(graph, query.filter, ella::WallClockMicros());
 
   NeighborsResult result;
   std::unordered_map<uint32_t, uint32_t> distance{{start, 0}};
@@ -431,7 +432,7 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   }
   const bool use_similarity = !embedding.empty() && query.similarity_weight > 0.0;
 
-  const CompiledKnowledgeFilter filter(graph, query.filter, WallClockMicros());
+  const CompiledKnowledgeFilter filter(graph, query.filter, ella::WallClockMicros());
   const std::vector<uint32_t> candidates = Candidates(graph, filter);
   std::vector<uint32_t> by_similarity;
   std::optional<CodeQuery> code_query;

@@ -64,12 +64,6 @@ KnowledgeItem PublicItem(const SemanticGraph& graph, const KnowledgeItemRecord& 
   return item;
 }
 
-TimeMicros WallClockMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 absl::Status ValidateFilter(const KnowledgeFilter& filter, const EngineLimits& limits,
                             absl::string_view field) {
   RETURN_IF_ERROR(

@@ -47,9 +47,6 @@ KnowledgeItem PublicItem(const SemanticGraph& graph,
                          const ella::memory::storage::KnowledgeItemRecord& record, uint64_t id,
                          bool with_embedding);
 
-/// Microseconds since the epoch by the wall clock: the default as-of time.
-TimeMicros WallClockMicros();
-
 absl::Status ValidateFilter(const KnowledgeFilter& filter, const EngineLimits& limits,
                             absl::string_view field);
 absl::Status ValidateTopK(uint32_t top_k, const EngineLimits& limits);

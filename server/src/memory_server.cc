@@ -15,6 +15,7 @@
 #include "agent_registry_service.h"
 #include "authorizer.h"
 #include "calls_in_flight.h"
+#include "ella/base/file.h"
 #include "ella/base/status_macros.h"
 #include "episodic_memory_service.h"
 #include "reactor_util.h"
@@ -32,11 +33,10 @@ bool IsLoopback(const std::string& listen) {
 }
 
 absl::StatusOr<std::string> ReadFile(const std::string& path, absl::string_view flag) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::InvalidArgumentError(absl::StrCat(flag, ": cannot read ", path));
-  std::stringstream contents;
-  contents << in.rdbuf();
-  return contents.str();
+  absl::StatusOr<std::string> contents = ella::ReadFile(path);
+  if (!contents.ok())
+    return absl::InvalidArgumentError(absl::StrCat(flag, ": ", contents.status().message()));
+  return contents;
 }
 
 /// TLS credentials from the configured PEM files, or insecure ones when none are set.

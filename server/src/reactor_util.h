@@ -8,17 +8,14 @@
 
 #include "absl/status/status.h"
 #include "authorizer.h"
+#include "ella/base/wall_clock.h"
 #include "ella/engine/types.h"
 #include "status_mapping.h"
 
 namespace ella::server {
 
 /// Wall-clock time for records the server stamps (agent and token creation).
-inline engine::TimeMicros WallClockNow() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+inline engine::TimeMicros WallClockNow() { return ella::WallClockMicros(); }
 
 /// Tells a long query to stop when the caller went away or its deadline passed.
 inline std::function<absl::Status()> InterruptionOf(grpc::CallbackServerContext* context) {

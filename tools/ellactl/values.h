@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "ella/base/file.h"
 #include "ella/memory/v1/types.pb.h"
 
 namespace ella::tools {
@@ -33,6 +34,6 @@ absl::StatusOr<std::vector<float>> ParseFloatList(const std::string& text,
 absl::StatusOr<std::map<std::string, std::string>> ParsePairs(const std::vector<std::string>& pairs,
                                                               const std::string& option);
 
-absl::StatusOr<std::string> ReadFile(const std::string& path);
+using ::ella::ReadFile;  // ella/base/file.h
 
 }  // namespace ella::tools

@@ -6,6 +6,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "ella/base/file.h"
+#include "ella/base/status_macros.h"
 #include "nlohmann/json.hpp"
 
 namespace ella::sim {
@@ -116,11 +118,8 @@ absl::StatusOr<Scenario> ScenarioFromJson(const std::string& text, const Town& t
 }
 
 absl::StatusOr<Scenario> LoadScenario(const std::string& path, const Town& town) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError("cannot read scenario file " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return ScenarioFromJson(text.str(), town);
+  ASSIGN_OR_RETURN(std::string text, ReadFile(path));
+  return ScenarioFromJson(text, town);
 }
 
 Scenario DefaultInfluenceBattle(const Town& town) {

@@ -9,6 +9,8 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "building_grid.h"
+#include "ella/base/file.h"
+#include "ella/base/status_macros.h"
 #include "nlohmann/json.hpp"
 
 namespace ella::sim {
@@ -340,11 +342,8 @@ absl::StatusOr<Town> TownFromJson(const std::string& text) {
 }
 
 absl::StatusOr<Town> LoadTown(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError("cannot read town file " + path);
-  std::stringstream text;
-  text << in.rdbuf();
-  absl::StatusOr<Town> town = TownFromJson(text.str());
+  ASSIGN_OR_RETURN(std::string text, ReadFile(path));
+  absl::StatusOr<Town> town = TownFromJson(text);
   if (!town.ok())
     return absl::InvalidArgumentError(absl::StrCat(path, ": ", town.status().message()));
   return town;
