@@ -9,22 +9,22 @@ target_link_libraries(ella_test_support PUBLIC ella::memory_engine GTest::gtest
   PRIVATE OpenCVLite::OpenCVLite)
 
 add_executable(ella_engine_tests
-  engine/agent_registry_test.cc
-  engine/episodic_store_test.cc
-  engine/exact_search_test.cc
-  engine/key_codec_test.cc
-  engine/name_key_test.cc
-  engine/object_layer_test.cc
-  engine/occupancy_grid_test.cc
-  engine/occupancy_render_test.cc
-  engine/path_planner_test.cc
-  engine/reference_scorer_test.cc
-  engine/region_layer_test.cc
-  engine/relevance_clusters_test.cc
-  engine/semantic_store_test.cc
-  engine/spatial_store_test.cc
-  engine/text_embedder_test.cc
-  engine/vector_code_test.cc)
+  engine/core/agent_registry_test.cc
+  engine/episodic/episodic_store_test.cc
+  engine/episodic/exact_search_test.cc
+  engine/core/key_codec_test.cc
+  engine/semantic/name_key_test.cc
+  engine/spatial/object_layer_test.cc
+  engine/spatial/occupancy_grid_test.cc
+  engine/spatial/occupancy_render_test.cc
+  engine/spatial/path_planner_test.cc
+  engine/episodic/reference_scorer_test.cc
+  engine/spatial/region_layer_test.cc
+  engine/episodic/relevance_clusters_test.cc
+  engine/semantic/semantic_store_test.cc
+  engine/spatial/spatial_store_test.cc
+  engine/core/text_embedder_test.cc
+  engine/index/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella_test_support
   OpenCVLite::OpenCVLite GTest::gtest_main)

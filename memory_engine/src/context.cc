@@ -3,8 +3,8 @@
 #include <chrono>
 
 #include "ella/base/status_macros.h"
-#include "ella/engine/episodic_store.h"
-#include "ella/engine/semantic_store.h"
+#include "ella/engine/episodic/episodic_store.h"
+#include "ella/engine/semantic/semantic_store.h"
 
 namespace ella::engine {
 

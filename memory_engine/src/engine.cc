@@ -7,8 +7,8 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/rocks_storage.h"
 #include "ella/base/status_macros.h"
-#include "rocks_storage.h"
 
 namespace ella::engine {
 

@@ -6,7 +6,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "ella/engine/access_tokens.h"
+#include "ella/engine/core/access_tokens.h"
 
 namespace ella::server {
 

@@ -9,7 +9,7 @@
 #include "absl/status/status.h"
 #include "authorizer.h"
 #include "ella/base/wall_clock.h"
-#include "ella/engine/types.h"
+#include "ella/engine/core/types.h"
 #include "status_mapping.h"
 
 namespace ella::server {

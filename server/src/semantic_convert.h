@@ -4,7 +4,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "ella/engine/context.h"
-#include "ella/engine/semantic_types.h"
+#include "ella/engine/semantic/semantic_types.h"
 #include "ella/memory/v1/semantic_memory.pb.h"
 
 namespace ella::server {

@@ -3,8 +3,8 @@
 // Translation between ella.memory.v1 spatial memory messages and the engine's types.
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "ella/engine/spatial_store.h"
-#include "ella/engine/spatial_types.h"
+#include "ella/engine/spatial/spatial_store.h"
+#include "ella/engine/spatial/spatial_types.h"
 #include "ella/memory/v1/spatial_memory.pb.h"
 #include "ella/perception/voxel_layout.h"
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "ella/engine/retrieval.h"
+#include "ella/engine/episodic/retrieval.h"
 #include "test_images.h"
 
 namespace ella::perception {

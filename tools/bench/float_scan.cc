@@ -5,7 +5,7 @@
 #include <thread>
 
 #include "ella/base/status_macros.h"
-#include "ella/engine/text_embedder.h"
+#include "ella/engine/core/text_embedder.h"
 #include "ella/perception/image_descriptor.h"
 
 namespace ella::tools::bench {

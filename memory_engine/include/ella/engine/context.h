@@ -10,8 +10,8 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "ella/engine/retrieval.h"
-#include "ella/engine/semantic_types.h"
+#include "ella/engine/episodic/retrieval.h"
+#include "ella/engine/semantic/semantic_types.h"
 
 namespace ella::engine {
 

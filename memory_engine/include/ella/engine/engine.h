@@ -5,13 +5,13 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "ella/engine/access_tokens.h"
-#include "ella/engine/agent_registry.h"
 #include "ella/engine/context.h"
-#include "ella/engine/episodic_store.h"
-#include "ella/engine/limits.h"
-#include "ella/engine/semantic_store.h"
-#include "ella/engine/spatial_store.h"
+#include "ella/engine/core/access_tokens.h"
+#include "ella/engine/core/agent_registry.h"
+#include "ella/engine/core/limits.h"
+#include "ella/engine/episodic/episodic_store.h"
+#include "ella/engine/semantic/semantic_store.h"
+#include "ella/engine/spatial/spatial_store.h"
 
 namespace ella::engine {
 

@@ -8,8 +8,8 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "ella/engine/retrieval.h"
-#include "ella/engine/types.h"
+#include "ella/engine/core/types.h"
+#include "ella/engine/episodic/retrieval.h"
 #include "ella/memory/v1/agent_registry.pb.h"
 #include "ella/memory/v1/episodic_memory.pb.h"
 

@@ -1,0 +1,187 @@
+#include "ella/engine/core/agent_registry.h"
+
+#include <mutex>
+
+#include "absl/strings/str_cat.h"
+#include "core/agent_state.h"
+#include "core/key_codec.h"
+#include "core/rocks_storage.h"
+#include "core/validation.h"
+#include "ella/base/status_macros.h"
+
+namespace ella::engine {
+namespace {
+
+constexpr char kNextAgentIdKey[] = "next_agent_internal_id";
+/// Keeps AgentPrefixEnd(id) = id + 1 representable.
+constexpr uint32_t kMaxInternalId = UINT32_MAX - 1;
+
+}  // namespace
+
+absl::Status AgentNotFound(absl::string_view agent_id) {
+  return absl::NotFoundError(absl::StrCat("agent \"", agent_id, "\" not found"));
+}
+
+absl::Status CheckByteQuota(const AgentState& agent, uint64_t max_bytes_per_agent, int64_t delta,
+                            absl::string_view field) {
+  const uint64_t stored = agent.quota_bytes();
+  if (max_bytes_per_agent == 0 || delta <= 0 ||
+      stored + static_cast<uint64_t>(delta) <= max_bytes_per_agent) {
+    return absl::OkStatus();
+  }
+  return absl::ResourceExhaustedError(absl::StrCat(
+      field, ": agent \"", agent.record.agent_id(), "\" stores ", stored, " bytes; ", delta,
+      " more would exceed its quota of ", max_bytes_per_agent,
+      " bytes (--max-bytes-per-agent); delete events, knowledge or spatial memory first"));
+}
+
+AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record) {
+  AgentInfo info;
+  info.agent_id = record.agent_id();
+  info.display_name = record.display_name();
+  info.profile.insert(record.profile().begin(), record.profile().end());
+  info.embedding = EmbeddingSpec{record.text_model(), record.text_dim(), record.image_model(),
+                                 record.image_dim()};
+  info.created_at = record.created_at_us();
+  info.event_count = record.event_count();
+  return info;
+}
+
+AgentRegistry::AgentRegistry(RocksStorage* storage, const EngineLimits* limits,
+                             const SpatialConfig* spatial)
+    : storage_(storage), limits_(limits), spatial_(spatial ? *spatial : SpatialConfig{}) {}
+
+AgentRegistry::~AgentRegistry() = default;
+
+absl::Status AgentRegistry::Load() {
+  std::unique_lock lock(mu_);
+  ASSIGN_OR_RETURN(std::optional<std::string> next, storage_->Get(Family::kMeta, kNextAgentIdKey));
+  if (next.has_value()) {
+    if ((next)->size() != 4) return absl::DataLossError("malformed agent id counter");
+    next_internal_id_ = keys::ReadBigEndian32(*next);
+  }
+  std::unique_ptr<rocksdb::Iterator> it =
+      storage_->NewIterator(Family::kAgents, rocksdb::ReadOptions());
+  for (it->SeekToFirst(); it->Valid(); it->Next()) {
+    auto state = std::make_shared<AgentState>();
+    if (!state->record.ParseFromArray(it->value().data(), static_cast<int>(it->value().size()))) {
+      return absl::DataLossError(absl::StrCat("malformed record of agent ", it->key().ToString()));
+    }
+    state->internal_id = state->record.internal_id();
+    state->embedding = ToAgentInfo(state->record).embedding;
+    state->index =
+        std::make_unique<EventIndex>(state->embedding.text_dim, state->embedding.image_dim);
+    state->semantic = std::make_unique<SemanticGraph>(state->embedding.text_dim);
+    state->spatial = std::make_unique<SpatialMap>(spatial_.objects);
+    if (state->internal_id >= next_internal_id_) {
+      return absl::DataLossError("agent internal id beyond the allocation counter");
+    }
+    agents_.emplace(state->record.agent_id(), std::move(state));
+  }
+  return FromRocks(it->status(), "loading agents");
+}
+
+absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicros now) {
+  RETURN_IF_ERROR(ValidateAgentId(spec.agent_id, *limits_));
+  RETURN_IF_ERROR(ValidateString(spec.display_name, limits_->max_text_bytes, "display_name"));
+  RETURN_IF_ERROR(ValidateStringMap(spec.profile, *limits_, "profile"));
+  absl::StatusOr<EmbeddingSpec> embedding = ResolveEmbeddingSpec(spec.embedding, *limits_);
+  if (!embedding.ok()) return embedding.status();
+
+  std::unique_lock lock(mu_);
+  if (agents_.contains(spec.agent_id)) {
+    return absl::AlreadyExistsError(absl::StrCat("agent \"", spec.agent_id, "\" already exists"));
+  }
+  if (next_internal_id_ > kMaxInternalId) {
+    return absl::ResourceExhaustedError("agent internal ids exhausted");
+  }
+  auto state = std::make_shared<AgentState>();
+  state->internal_id = next_internal_id_;
+  state->embedding = *embedding;
+  state->index = std::make_unique<EventIndex>(embedding->text_dim, embedding->image_dim);
+  state->semantic = std::make_unique<SemanticGraph>(embedding->text_dim);
+  state->spatial = std::make_unique<SpatialMap>(spatial_.objects);
+  ella::memory::storage::AgentRecord& r = state->record;
+  r.set_internal_id(state->internal_id);
+  r.set_agent_id(spec.agent_id);
+  r.set_display_name(spec.display_name);
+  r.mutable_profile()->insert(spec.profile.begin(), spec.profile.end());
+  r.set_text_model(embedding->text_model);
+  r.set_text_dim(embedding->text_dim);
+  r.set_image_model(embedding->image_model);
+  r.set_image_dim(embedding->image_dim);
+  r.set_created_at_us(now);
+  r.set_next_event_id(1);  // 0 means "no event"
+
+  std::string counter;
+  keys::AppendBigEndian32(next_internal_id_ + 1, counter);
+  rocksdb::WriteBatch batch;
+  batch.Put(storage_->handle(Family::kMeta), kNextAgentIdKey, counter);
+  batch.Put(storage_->handle(Family::kAgents), spec.agent_id, r.SerializeAsString());
+  RETURN_IF_ERROR(storage_->Write(batch));
+  ++next_internal_id_;
+  AgentInfo info = ToAgentInfo(r);
+  agents_.emplace(spec.agent_id, std::move(state));
+  return info;
+}
+
+absl::StatusOr<std::shared_ptr<AgentState>> AgentRegistry::Find(absl::string_view agent_id) const {
+  RETURN_IF_ERROR(ValidateAgentId(agent_id, *limits_));
+  std::shared_lock lock(mu_);
+  auto it = agents_.find(agent_id);
+  if (it == agents_.end()) return AgentNotFound(agent_id);
+  return it->second;
+}
+
+absl::StatusOr<AgentInfo> AgentRegistry::Get(absl::string_view agent_id) const {
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> state, Find(agent_id));
+  std::lock_guard agent_lock((state)->mu);
+  if ((state)->deleted) return AgentNotFound(agent_id);
+  return ToAgentInfo((state)->record);
+}
+
+std::vector<std::shared_ptr<AgentState>> AgentRegistry::States() const {
+  std::vector<std::shared_ptr<AgentState>> states;
+  std::shared_lock lock(mu_);
+  for (const auto& [id, state] : agents_) states.push_back(state);
+  return states;
+}
+
+std::vector<AgentInfo> AgentRegistry::List() const {
+  const std::vector<std::shared_ptr<AgentState>> states = States();
+  std::vector<AgentInfo> infos;
+  infos.reserve(states.size());
+  for (const auto& state : states) {
+    std::lock_guard agent_lock(state->mu);
+    if (!state->deleted) infos.push_back(ToAgentInfo(state->record));
+  }
+  return infos;
+}
+
+absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
+  RETURN_IF_ERROR(ValidateAgentId(agent_id, *limits_));
+  std::unique_lock lock(mu_);
+  auto it = agents_.find(agent_id);
+  if (it == agents_.end()) return AgentNotFound(agent_id);
+  AgentState& state = *it->second;
+  std::lock_guard agent_lock(state.mu);
+
+  const std::string begin = keys::AgentPrefix(state.internal_id);
+  const std::string end = keys::AgentPrefixEnd(state.internal_id);
+  rocksdb::WriteBatch batch;
+  batch.Delete(storage_->handle(Family::kAgents), std::string(agent_id));
+  for (Family family : {Family::kEvents, Family::kAccess, Family::kVectors, Family::kBlobs,
+                        Family::kSemantic, Family::kSpatial}) {
+    batch.DeleteRange(storage_->handle(family), begin, end);
+  }
+  std::unique_lock semantic_lock(state.semantic->mutex());  // waits for running queries
+  std::unique_lock spatial_lock(state.spatial->mutex());
+  RETURN_IF_ERROR(storage_->Write(batch));
+  state.semantic->MarkDropped();
+  state.spatial->MarkDropped();
+  state.deleted = true;
+  agents_.erase(it);
+  return absl::OkStatus();
+}
+
+}  // namespace ella::engine

@@ -1,0 +1,434 @@
+#include "episodic/exact_search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <queue>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "ella/base/status_macros.h"
+#include "episodic/criteria.h"
+#include "index/interruption.h"
+
+namespace ella::engine {
+namespace {
+
+/// Margin on score bounds for the rounding of their own arithmetic (scores are in [0, 1]).
+constexpr double kScoreSlack = 1e-12;
+
+/// The k-th largest of the values pushed.
+class KthLargest {
+ public:
+  explicit KthLargest(size_t k) : k_(k) {}
+  void Push(double v) {
+    if (heap_.size() < k_) {
+      heap_.push(v);
+    } else if (v > heap_.top()) {
+      heap_.pop();
+      heap_.push(v);
+    }
+  }
+  /// -infinity while fewer than k values were pushed.
+  double Value() const { return heap_.size() < k_ ? -INFINITY : heap_.top(); }
+
+ private:
+  size_t k_;
+  std::priority_queue<double, std::vector<double>, std::greater<>> heap_;
+};
+
+/// The candidates found in one chunk: exact proximity and recency, relevance brackets and, once
+/// the extremes are known, score brackets. Kept per thread between queries (no page faults).
+struct Part {
+  uint32_t n = 0;
+  std::vector<uint32_t> slot;
+  std::vector<double> proximity, recency;
+  std::vector<double> lo, hi;              ///< relevance brackets (lo == hi when exact)
+  std::vector<double> score_lo, score_hi;  ///< score brackets
+  criteria::Extremes proximity_range, recency_range;
+  double max_lo = -INFINITY, min_hi = INFINITY;
+  // Level-1 scratch.
+  std::vector<uint32_t> rows, owners;
+  std::vector<int32_t> dots;
+  std::vector<uint8_t> shared;
+
+  void Reset(uint32_t capacity) {
+    n = 0;
+    for (auto* v : {&proximity, &recency, &lo, &hi, &score_lo, &score_hi}) {
+      if (v->size() < capacity) v->resize(capacity);
+    }
+    if (slot.size() < capacity) slot.resize(capacity);
+    if (shared.size() < capacity) shared.resize(capacity);
+    proximity_range = {};
+    recency_range = {};
+    max_lo = -INFINITY;
+    min_hi = INFINITY;
+  }
+};
+
+std::vector<Part>& ThreadParts() {
+  thread_local std::vector<Part> parts;
+  return parts;
+}
+
+/// A candidate: its chunk (= part) and position within the part.
+struct Ref {
+  uint32_t part = 0;
+  uint32_t pos = 0;
+  uint64_t Key() const { return (uint64_t{part} << 32) | pos; }
+};
+
+/// Normalisation as multiply-adds, for bounds only: (v - min) / (max - min), or 0.5.
+struct Linear {
+  double offset = 0.0, scale = 0.0, constant = 0.5;
+  explicit Linear(const criteria::Extremes& e) {
+    if (e.max != e.min) {
+      scale = 1.0 / (e.max - e.min);
+      offset = -e.min * scale;
+      constant = 0.0;
+    }
+  }
+  double operator()(double v) const { return constant + offset + v * scale; }
+};
+
+class Search {
+ public:
+  Search(const EventIndex& index, const IndexQuery& query, const FullVectorReader& read,
+         SearchPool* pool)
+      : index_(index),
+        q_(query),
+        read_(read),
+        pool_(pool),
+        parts_(ThreadParts()),
+        num_parts_(static_cast<uint32_t>(index.chunk_count())),
+        combination_(criteria::Combination::Of(
+            query.params, query.location.has_value(),
+            !query.text_embedding.empty() || !query.image_embedding.empty())),
+        interruption_(query.interrupted) {
+    if (!q_.text_embedding.empty()) text_.emplace(index.text_layout(), q_.text_embedding);
+    if (!q_.image_embedding.empty()) image_.emplace(index.image_layout(), q_.image_embedding);
+  }
+
+  absl::StatusOr<Ranking> Run(SearchStats* stats);
+
+ private:
+  void ScanChunk(size_t c);
+  void Level1(Part& part, const EventIndex::Codes& codes, const std::vector<uint32_t>& rows_of,
+              const CodeQuery& query, const CodeLayout& layout);
+  /// Narrows a candidate's relevance bracket with level 2 (once).
+  void RefineLevel2(Ref ref);
+  /// The exact relevances from the full vectors, read in one batch (once per candidate).
+  absl::Status RefineExact(const std::vector<Ref>& refs);
+  void SetExact(Ref ref, double value);
+  absl::Status FindRelevanceExtremes();
+  void ScoreBounds(Part& part, uint32_t j) const;
+  void ParallelFor(size_t count, const std::function<void(size_t)>& task) {
+    if (num_parts_ < kMinChunksForHelpers) {
+      for (size_t i = 0; i < count; ++i) task(i);
+    } else {
+      pool_->ParallelFor(count, task);
+    }
+  }
+  /// The candidates that satisfy `keep`, in part order, collected in parallel.
+  template <typename Keep>
+  std::vector<Ref> Collect(const Keep& keep) {
+    std::vector<std::vector<Ref>> found(num_parts_);
+    ForEachPart([&](Part& part, uint32_t pi) {
+      for (uint32_t j = 0; j < part.n; ++j) {
+        if (keep(part, j)) found[pi].push_back({pi, j});
+      }
+    });
+    std::vector<Ref> all;
+    for (const std::vector<Ref>& f : found) all.insert(all.end(), f.begin(), f.end());
+    return all;
+  }
+  template <typename Fn>
+  void ForEachPart(Fn&& fn) {
+    ParallelFor(num_parts_, [&](size_t i) { fn(parts_[i], static_cast<uint32_t>(i)); });
+  }
+
+  const EventIndex& index_;
+  const IndexQuery& q_;
+  const FullVectorReader& read_;
+  SearchPool* pool_;
+  std::vector<Part>& parts_;
+  uint32_t num_parts_;
+  criteria::Combination combination_;
+  std::optional<CodeQuery> text_, image_;
+  criteria::Ranges ranges_;
+  std::optional<Linear> proximity_linear_, relevance_linear_, recency_linear_;
+  Interruption interruption_;
+  std::unordered_set<uint64_t> narrowed_;  ///< candidates whose level-2 codes were read
+  std::unordered_map<uint64_t, double> exact_;
+};
+
+void Search::Level1(Part& part, const EventIndex::Codes& codes,
+                    const std::vector<uint32_t>& rows_of, const CodeQuery& query,
+                    const CodeLayout& layout) {
+  part.rows.clear();
+  part.owners.clear();
+  for (uint32_t j = 0; j < part.n; ++j) {
+    const uint32_t row = rows_of[part.slot[j]];
+    if (row == EventIndex::kNoRow) continue;
+    part.rows.push_back(row);
+    part.owners.push_back(j);
+  }
+  part.dots.resize(part.rows.size());
+  kernels::Int8DotBatch()(codes.codes.data(), layout.code_bytes(), part.rows.data(),
+                          part.rows.size(), query.quantized.data(), layout.padded_dim,
+                          part.dots.data());
+  for (size_t r = 0; r < part.rows.size(); ++r) {
+    const Bounds b = Level1Bounds(query, codes.params[part.rows[r]], part.dots[r]);
+    const uint32_t j = part.owners[r];
+    part.lo[j] += b.lo;
+    part.hi[j] += b.hi;
+    ++part.shared[j];
+  }
+}
+
+void Search::ScanChunk(size_t c) {
+  const EventIndex::Chunk& chunk = index_.chunk(c);
+  Part& part = parts_[c];
+  part.Reset(chunk.size());
+  const RetrievalParams& p = q_.params;
+  const bool filtered = q_.filter.created.created_after || q_.filter.created.created_before ||
+                        q_.filter.filter_places || q_.filter.filter_kinds || q_.filter.filter_names;
+  for (uint32_t s = 0; s < chunk.size(); ++s) {
+    if (!(chunk.flags[s] & EventIndex::kLive)) continue;
+    if (filtered && !EventIndex::Matches(q_.filter, chunk, s)) continue;
+    part.slot[part.n++] = s;
+  }
+  const uint32_t n = part.n;
+  if (combination_.proximity_used) {
+    const Vec3& at = *q_.location;
+    for (uint32_t j = 0; j < n; ++j) {
+      const uint32_t s = part.slot[j];
+      const double prox =
+          (chunk.flags[s] & EventIndex::kHasLocation)
+              ? criteria::Proximity(at, Vec3{chunk.x[s], chunk.y[s], chunk.z[s]}, p.epsilon_m)
+              : 0.0;
+      part.proximity[j] = prox;
+      part.proximity_range.Add(prox);
+    }
+  }
+  for (uint32_t j = 0; j < n; ++j) {
+    const double rec =
+        criteria::Recency(q_.time, chunk.last_accessed_at[part.slot[j]], p.recency_decay_per_hour);
+    part.recency[j] = rec;
+    part.recency_range.Add(rec);
+  }
+  std::fill_n(part.lo.begin(), n, 0.0);
+  std::fill_n(part.hi.begin(), n, 0.0);
+  if (!combination_.relevance_used || n == 0) return;
+  std::fill_n(part.shared.begin(), n, 0);
+  if (text_) Level1(part, chunk.text, chunk.text_row, *text_, index_.text_layout());
+  if (image_) Level1(part, chunk.image, chunk.image_row, *image_, index_.image_layout());
+  for (uint32_t j = 0; j < n; ++j) {
+    // No modality in common: relevance is exactly 0. Two: the mean, as the reference takes it.
+    if (part.shared[j] == 2) {
+      part.lo[j] *= 0.5;
+      part.hi[j] *= 0.5;
+    }
+    part.max_lo = std::max(part.max_lo, part.lo[j]);
+    part.min_hi = std::min(part.min_hi, part.hi[j]);
+  }
+}
+
+void Search::RefineLevel2(Ref ref) {
+  // Once exact, or once narrowed, there is nothing left to narrow.
+  if (exact_.contains(ref.Key()) || !narrowed_.insert(ref.Key()).second) return;
+  Part& part = parts_[ref.part];
+  const std::optional<Bounds> level2 = Level2Relevance(
+      index_, ref.part, part.slot[ref.pos], text_ ? &*text_ : nullptr, image_ ? &*image_ : nullptr);
+  if (!level2) return;
+  // Both brackets hold, so their intersection does.
+  part.lo[ref.pos] = std::max(part.lo[ref.pos], level2->lo);
+  part.hi[ref.pos] = std::min(part.hi[ref.pos], level2->hi);
+}
+
+absl::Status Search::RefineExact(const std::vector<Ref>& refs) {
+  std::vector<Ref> pending;
+  std::vector<VectorRequest> requests;
+  for (Ref ref : refs) {
+    if (exact_.contains(ref.Key())) continue;
+    const EventIndex::Chunk& chunk = index_.chunk(ref.part);
+    const uint32_t s = parts_[ref.part].slot[ref.pos];
+    const bool text = text_ && chunk.text_row[s] != EventIndex::kNoRow;
+    const bool image = image_ && chunk.image_row[s] != EventIndex::kNoRow;
+    if (!text && !image) {
+      SetExact(ref, 0.0);  // no modality in common
+      continue;
+    }
+    pending.push_back(ref);
+    requests.push_back(VectorRequest{chunk.ids[s], text, image});
+  }
+  if (requests.empty()) return absl::OkStatus();
+  std::vector<FullVectors> vectors;
+  RETURN_IF_ERROR(read_(requests, vectors));
+  for (size_t i = 0; i < pending.size(); ++i) {
+    SetExact(pending[i], criteria::Relevance(q_.text_embedding, vectors[i].text, q_.image_embedding,
+                                             vectors[i].image));
+  }
+  return absl::OkStatus();
+}
+
+void Search::SetExact(Ref ref, double value) {
+  exact_.emplace(ref.Key(), value);
+  parts_[ref.part].lo[ref.pos] = parts_[ref.part].hi[ref.pos] = value;
+}
+
+absl::Status Search::FindRelevanceExtremes() {
+  // For each extreme: everything whose bracket reaches past the best bound so far may hold it;
+  // narrow those with level 2, then compute those still reaching exactly.
+  for (const bool want_max : {true, false}) {
+    double bound = want_max ? -INFINITY : INFINITY;
+    for (uint32_t pi = 0; pi < num_parts_; ++pi) {
+      bound = want_max ? std::max(bound, parts_[pi].max_lo) : std::min(bound, parts_[pi].min_hi);
+    }
+    const std::vector<Ref> reach = Collect([&](const Part& part, uint32_t j) {
+      return want_max ? part.hi[j] >= bound : part.lo[j] <= bound;
+    });
+    for (Ref ref : reach) {
+      RefineLevel2(ref);
+      const Part& part = parts_[ref.part];
+      bound = want_max ? std::max(bound, part.lo[ref.pos]) : std::min(bound, part.hi[ref.pos]);
+    }
+    std::vector<Ref> still;
+    for (Ref ref : reach) {
+      const Part& part = parts_[ref.part];
+      if (want_max ? part.hi[ref.pos] >= bound : part.lo[ref.pos] <= bound) still.push_back(ref);
+    }
+    RETURN_IF_ERROR(RefineExact(still));
+    double extreme = want_max ? -INFINITY : INFINITY;
+    for (Ref ref : still) {
+      const double exact = exact_.at(ref.Key());
+      extreme = want_max ? std::max(extreme, exact) : std::min(extreme, exact);
+    }
+    (want_max ? ranges_.relevance.max : ranges_.relevance.min) = extreme;
+  }
+  return absl::OkStatus();
+}
+
+void Search::ScoreBounds(Part& part, uint32_t j) const {
+  const RetrievalParams& p = q_.params;
+  double base = p.recency_weight * (*recency_linear_)(part.recency[j]);
+  if (combination_.proximity_used) {
+    base += p.proximity_weight * (*proximity_linear_)(part.proximity[j]);
+  }
+  double lo = base, hi = base;
+  if (combination_.relevance_used) {
+    const Linear& rel = *relevance_linear_;
+    lo += p.relevance_weight * std::clamp(rel(part.lo[j]), 0.0, 1.0);
+    hi += p.relevance_weight * std::clamp(rel(part.hi[j]), 0.0, 1.0);
+  }
+  part.score_lo[j] = lo / combination_.weight_sum - kScoreSlack;
+  part.score_hi[j] = hi / combination_.weight_sum + kScoreSlack;
+}
+
+absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
+  const RetrievalParams& p = q_.params;
+  RETURN_IF_ERROR(combination_.Check());
+  Ranking ranking;
+  ranking.proximity_used = combination_.proximity_used;
+  ranking.relevance_used = combination_.relevance_used;
+  if (q_.filter.matches_nothing) return ranking;
+
+  // Steps 1 and 2: one parallel pass over the chunks gives the candidates, their exact
+  // proximity and recency, and level-1 relevance brackets. The thread's scratch may hold more
+  // parts, left from a larger agent: only the first num_parts_ belong to this search.
+  if (parts_.size() < num_parts_) parts_.resize(num_parts_);
+  // The scan is the bulk of the work: a cancelled or late call stops between chunks.
+  ParallelFor(num_parts_, [&](size_t c) {
+    if (!interruption_.Stop()) ScanChunk(c);
+  });
+  if (interruption_.Stop()) return interruption_.status();
+  uint64_t candidates = 0;
+  for (uint32_t i = 0; i < num_parts_; ++i) {
+    candidates += parts_[i].n;
+    ranges_.proximity.Merge(parts_[i].proximity_range);
+    ranges_.recency.Merge(parts_[i].recency_range);
+  }
+  if (stats) stats->candidates = candidates;
+  if (candidates == 0) return ranking;
+
+  // Step 3: the exact extremes of relevance.
+  if (combination_.relevance_used) {
+    RETURN_IF_ERROR(FindRelevanceExtremes());
+  }
+  if (combination_.proximity_used) proximity_linear_.emplace(ranges_.proximity);
+  if (combination_.relevance_used) relevance_linear_.emplace(ranges_.relevance);
+  recency_linear_.emplace(ranges_.recency);
+
+  // Steps 4 and 5: score brackets for everyone and each part's k-th best lower bound; the
+  // largest of those is at most the overall k-th best, so everything whose upper bound falls
+  // below it is out. Narrow the rest, take the k-th best lower bound again, and score what
+  // still reaches it exactly.
+  const size_t k = q_.top_k;
+  std::vector<double> part_threshold(num_parts_);
+  ForEachPart([&](Part& part, uint32_t pi) {
+    KthLargest kth(k);
+    for (uint32_t j = 0; j < part.n; ++j) {
+      ScoreBounds(part, j);
+      kth.Push(part.score_lo[j]);
+    }
+    part_threshold[pi] = kth.Value();
+  });
+  const double threshold = *std::max_element(part_threshold.begin(), part_threshold.end());
+  const std::vector<Ref> survivors =
+      Collect([&](const Part& part, uint32_t j) { return part.score_hi[j] >= threshold; });
+  KthLargest narrowed(k);
+  for (Ref ref : survivors) {
+    if (combination_.relevance_used) RefineLevel2(ref);
+    ScoreBounds(parts_[ref.part], ref.pos);
+    narrowed.Push(parts_[ref.part].score_lo[ref.pos]);
+  }
+  const double threshold2 = std::max(threshold, narrowed.Value());
+  struct Finalist {
+    uint64_t id = 0;
+    criteria::Raw raw;
+    double score = 0.0;
+  };
+  std::vector<Ref> reaching;
+  for (Ref ref : survivors) {
+    if (parts_[ref.part].score_hi[ref.pos] >= threshold2) reaching.push_back(ref);
+  }
+  if (combination_.relevance_used) {
+    RETURN_IF_ERROR(RefineExact(reaching));
+  }
+  std::vector<Finalist> finalists;
+  for (Ref ref : reaching) {
+    const Part& part = parts_[ref.part];
+    Finalist f;
+    f.id = index_.chunk(ref.part).ids[part.slot[ref.pos]];
+    if (combination_.proximity_used) f.raw.proximity = part.proximity[ref.pos];
+    f.raw.recency = part.recency[ref.pos];
+    if (combination_.relevance_used) f.raw.relevance = exact_.at(ref.Key());
+    f.score = criteria::ScoreOf(p, combination_, ranges_, f.raw);
+    finalists.push_back(f);
+  }
+  const size_t top = std::min<size_t>(k, finalists.size());
+  std::partial_sort(finalists.begin(), finalists.begin() + static_cast<ptrdiff_t>(top),
+                    finalists.end(), [](const Finalist& a, const Finalist& b) {
+                      return criteria::Better(a.score, a.id, b.score, b.id);
+                    });
+  for (size_t r = 0; r < top; ++r) {
+    ranking.top.push_back(RankedCandidate{
+        0, criteria::MakeScored(finalists[r].id, p, combination_, ranges_, finalists[r].raw)});
+  }
+  if (stats) {
+    stats->level2 = narrowed_.size();
+    stats->exact = exact_.size();
+  }
+  return ranking;
+}
+
+}  // namespace
+
+absl::StatusOr<Ranking> SearchExact(const EventIndex& index, const IndexQuery& query,
+                                    const FullVectorReader& read_vectors, SearchPool* pool,
+                                    SearchStats* stats) {
+  Search search(index, query, read_vectors, pool);
+  return search.Run(stats);
+}
+
+}  // namespace ella::engine

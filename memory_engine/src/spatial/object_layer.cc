@@ -1,0 +1,216 @@
+#include "spatial/object_layer.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace ella::engine {
+namespace {
+
+uint64_t PackVoxel(int64_t x, int64_t y, int64_t z) {
+  constexpr int64_t kOffset = int64_t{1} << 20;
+  constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
+  return ((static_cast<uint64_t>(x + kOffset) & kMask) << 42) |
+         ((static_cast<uint64_t>(y + kOffset) & kMask) << 21) |
+         (static_cast<uint64_t>(z + kOffset) & kMask);
+}
+
+std::array<int64_t, 3> VoxelOf(const Vec3& p, double voxel) {
+  return {static_cast<int64_t>(std::floor(p.x / voxel)),
+          static_cast<int64_t>(std::floor(p.y / voxel)),
+          static_cast<int64_t>(std::floor(p.z / voxel))};
+}
+
+bool BoxesTouch(const SpatialObject& o, const std::vector<Vec3>& points, double slack) {
+  Vec3 lo = points.front(), hi = points.front();
+  for (const Vec3& p : points) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  return lo.x <= o.bbox_max.x + slack && hi.x >= o.bbox_min.x - slack &&
+         lo.y <= o.bbox_max.y + slack && hi.y >= o.bbox_min.y - slack &&
+         lo.z <= o.bbox_max.z + slack && hi.z >= o.bbox_min.z - slack;
+}
+
+std::vector<float> Normalized(std::vector<float> v) {
+  double norm = 0;
+  for (float x : v) norm += static_cast<double>(x) * x;
+  if (norm > 0) {
+    const float inv = static_cast<float>(1.0 / std::sqrt(norm));
+    for (float& x : v) x *= inv;
+  }
+  return v;
+}
+
+}  // namespace
+
+double FeatureCosine(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size() || a.empty()) return 0.0;
+  double dot = 0, na = 0, nb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    dot += static_cast<double>(a[i]) * b[i];
+    na += static_cast<double>(a[i]) * a[i];
+    nb += static_cast<double>(b[i]) * b[i];
+  }
+  return na > 0 && nb > 0 ? dot / std::sqrt(na * nb) : 0.0;
+}
+
+void SummarizePoints(SpatialObject& o) {
+  if (o.points.empty()) return;
+  Vec3 sum, lo = o.points.front(), hi = o.points.front();
+  for (const Vec3& p : o.points) {
+    sum = {sum.x + p.x, sum.y + p.y, sum.z + p.z};
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const double n = static_cast<double>(o.points.size());
+  o.centroid = {sum.x / n, sum.y / n, sum.z / n};
+  o.bbox_min = lo;
+  o.bbox_max = hi;
+}
+
+std::unordered_set<uint64_t> ObjectLayer::VoxelSet(const std::vector<Vec3>& points) const {
+  std::unordered_set<uint64_t> voxels;
+  voxels.reserve(points.size());
+  for (const Vec3& p : points) {
+    const auto v = VoxelOf(p, config_.voxel_size_m);
+    voxels.insert(PackVoxel(v[0], v[1], v[2]));
+  }
+  return voxels;
+}
+
+double ObjectLayer::Overlap(const ObjectObservation& observation,
+                            const std::unordered_set<uint64_t>& voxels) const {
+  size_t near = 0;
+  for (const Vec3& p : observation.points) {
+    const auto v = VoxelOf(p, config_.voxel_size_m);
+    bool found = false;
+    for (int64_t dz = -1; dz <= 1 && !found; ++dz) {
+      for (int64_t dy = -1; dy <= 1 && !found; ++dy) {
+        for (int64_t dx = -1; dx <= 1 && !found; ++dx) {
+          found = voxels.contains(PackVoxel(v[0] + dx, v[1] + dy, v[2] + dz));
+        }
+      }
+    }
+    near += found;
+  }
+  return observation.points.empty() ? 0.0 : static_cast<double>(near) / observation.points.size();
+}
+
+std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
+                                           const ObjectObservation& observation,
+                                           const std::map<uint64_t, SpatialObject>& staged) const {
+  const bool dynamic = IsDynamic(observation);
+  std::optional<uint64_t> best;
+  double best_score = -1.0;
+  const auto consider = [&](const SpatialObject& o, const std::unordered_set<uint64_t>* voxels) {
+    if (o.place != place || o.tag != observation.tag || o.dynamic != dynamic) return;
+    const double visual = FeatureCosine(o.feature, observation.feature);
+    double score = visual;
+    if (dynamic) {
+      if (visual < config_.min_dynamic_visual) return;
+    } else {
+      if (visual < config_.min_static_visual) return;
+      if (!BoxesTouch(o, observation.points, config_.voxel_size_m)) return;
+      std::unordered_set<uint64_t> own;
+      if (voxels == nullptr) own = VoxelSet(o.points), voxels = &own;
+      const double overlap = Overlap(observation, *voxels);
+      if (overlap < config_.min_overlap) return;
+      score = overlap + visual;  // ConceptGraphs: geometric plus semantic similarity
+    }
+    if (score > best_score) best_score = score, best = o.object_id;
+  };
+  for (const auto& [id, o] : staged) consider(o, nullptr);
+  for (const auto& [id, entry] : objects_) {
+    if (!staged.contains(id)) consider(entry.object, &entry.voxels);
+  }
+  return best;
+}
+
+SpatialObject ObjectLayer::Merge(const SpatialObject* existing, uint64_t object_id,
+                                 const std::string& place, const ObjectObservation& observation,
+                                 TimeMicros time) const {
+  SpatialObject o;
+  if (existing == nullptr) {
+    o.object_id = object_id;
+    o.place = place;
+    o.tag = observation.tag;
+    o.dynamic = IsDynamic(observation);
+    o.feature = Normalized(observation.feature);
+    o.first_seen = o.last_seen = time;
+    o.observations = 1;
+    o.points = observation.points;
+  } else {
+    o = *existing;
+    // Features average over observations (ConceptGraphs), points union for static objects; a
+    // dynamic object is where it was seen last.
+    std::vector<float> mean(o.feature.size());
+    for (size_t i = 0; i < mean.size(); ++i) {
+      mean[i] = o.feature[i] * static_cast<float>(o.observations) + observation.feature[i];
+    }
+    o.feature = Normalized(std::move(mean));
+    ++o.observations;
+    o.first_seen = std::min(o.first_seen, time);
+    o.last_seen = std::max(o.last_seen, time);
+    if (o.dynamic) {
+      o.points = observation.points;
+    } else {
+      const std::unordered_set<uint64_t> have = VoxelSet(o.points);
+      for (const Vec3& p : observation.points) {
+        const auto v = VoxelOf(p, config_.voxel_size_m);
+        if (!have.contains(PackVoxel(v[0], v[1], v[2]))) o.points.push_back(p);
+      }
+    }
+  }
+  if (o.points.size() > config_.max_points) {
+    const size_t stride = (o.points.size() + config_.max_points - 1) / config_.max_points;
+    std::vector<Vec3> thinned;
+    for (size_t i = 0; i < o.points.size(); i += stride) thinned.push_back(o.points[i]);
+    o.points = std::move(thinned);
+  }
+  SummarizePoints(o);
+  return o;
+}
+
+void ObjectLayer::Put(SpatialObject object) {
+  SummarizePoints(object);
+  Entry& e = objects_[object.object_id];
+  e.voxels = VoxelSet(object.points);
+  e.object = std::move(object);
+}
+
+const SpatialObject* ObjectLayer::Find(uint64_t object_id) const {
+  auto it = objects_.find(object_id);
+  return it == objects_.end() ? nullptr : &it->second.object;
+}
+
+std::vector<const SpatialObject*> ObjectLayer::Query(const ObjectQuery& query) const {
+  std::vector<std::pair<double, const SpatialObject*>> hits;
+  for (const auto& [id, entry] : objects_) {
+    const SpatialObject& o = entry.object;
+    if (query.place && o.place != *query.place) continue;
+    if (!query.tags.empty() &&
+        std::find(query.tags.begin(), query.tags.end(), o.tag) == query.tags.end()) {
+      continue;
+    }
+    double distance = 0.0;
+    if (query.near) {
+      distance = std::sqrt(std::pow(o.centroid.x - query.near->x, 2) +
+                           std::pow(o.centroid.y - query.near->y, 2) +
+                           std::pow(o.centroid.z - query.near->z, 2));
+      if (query.radius_m > 0 && distance > query.radius_m) continue;
+    }
+    hits.push_back({distance, &o});
+  }
+  // Nearest first with a point, else by id (map order); stable keeps ids ascending on ties.
+  if (query.near) {
+    std::stable_sort(hits.begin(), hits.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+  }
+  std::vector<const SpatialObject*> out;
+  for (size_t i = 0; i < hits.size() && out.size() < query.limit; ++i)
+    out.push_back(hits[i].second);
+  return out;
+}
+
+}  // namespace ella::engine
