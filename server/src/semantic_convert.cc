@@ -1,4 +1,4 @@
-#include "semantic_convert.h"
+#include "ella/server/semantic_convert.h"
 
 #include "absl/strings/str_cat.h"
 #include "ella/server/proto_convert.h"

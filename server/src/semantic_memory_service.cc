@@ -4,7 +4,7 @@
 #include "ella/base/status_macros.h"
 #include "ella/server/proto_convert.h"
 #include "reactor_util.h"
-#include "semantic_convert.h"
+#include "ella/server/semantic_convert.h"
 
 namespace ella::server {
 

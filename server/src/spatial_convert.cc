@@ -1,4 +1,4 @@
-#include "spatial_convert.h"
+#include "ella/server/spatial_convert.h"
 
 #include "absl/strings/str_cat.h"
 #include "ella/server/proto_convert.h"

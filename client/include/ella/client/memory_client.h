@@ -52,7 +52,8 @@ class MemoryClient {
                           const std::function<bool(const v1::Event&)>& on_event);
   /// All matching events in memory; prefer the streaming form for large memories.
   absl::StatusOr<std::vector<v1::Event>> ListEvents(const v1::ListEventsRequest& request);
-  /// Returns how many of the ids existed.
+  /// All or nothing: NOT_FOUND, deleting none, if any id does not exist; returns how many
+  /// distinct ids were deleted.
   absl::StatusOr<uint64_t> DeleteEvents(const std::string& agent_id,
                                         const std::vector<uint64_t>& event_ids);
   absl::StatusOr<v1::RetrieveResponse> Retrieve(const v1::RetrieveRequest& request);
