@@ -99,10 +99,9 @@ absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
     }
     c.centroid = (sum / static_cast<double>(c.points.size())).cast<float>();
     try {
-      absl::StatusOr<std::vector<float>> feature =
-          describe(CropBgr(frame, extents.at(label), config.crop_margin_px));
-      if (!feature.ok()) return feature.status();
-      c.feature = *std::move(feature);
+      ASSIGN_OR_RETURN(std::vector<float> feature,
+                       describe(CropBgr(frame, extents.at(label), config.crop_margin_px)));
+      c.feature = std::move(feature);
     } catch (const cv::Exception& e) {
       return absl::InternalError(
           absl::StrCat("describing the crop of label ", label, ": ", e.what()));

@@ -141,9 +141,8 @@ absl::StatusOr<engine::TimeRange> FromProto(const v1::ListEventsRequest& request
 absl::StatusOr<engine::RetrievalQuery> FromProto(const v1::RetrieveRequest& request) {
   if (!request.has_time()) return absl::InvalidArgumentError("time: required");
   engine::RetrievalQuery query;
-  absl::StatusOr<engine::TimeMicros> time = FromTimestamp(request.time(), "time");
-  if (!time.ok()) return time.status();
-  query.time = *time;
+  ASSIGN_OR_RETURN(engine::TimeMicros time, FromTimestamp(request.time(), "time"));
+  query.time = time;
   query.location = FromProto(request.has_location(), request.location());
   query.text = request.text();
   query.image = request.image();
@@ -180,11 +179,10 @@ absl::StatusOr<engine::RetrievalQuery> FromProto(const v1::RetrieveRequest& requ
   query.filter.places = ToVector(f.places());
   query.filter.kinds = ToVector(f.kinds());
   query.filter.names = ToVector(f.names());
-  absl::StatusOr<engine::TimeRange> created =
-      ToTimeRange(f.has_created_after(), f.created_after(), f.has_created_before(),
-                  f.created_before(), "filter.");
-  if (!created.ok()) return created.status();
-  query.filter.created = *created;
+  ASSIGN_OR_RETURN(engine::TimeRange created,
+                   ToTimeRange(f.has_created_after(), f.created_after(), f.has_created_before(),
+                               f.created_before(), "filter."));
+  query.filter.created = created;
   query.read_only = request.read_only();
   return query;
 }

@@ -1,6 +1,7 @@
 #include "ella/server/semantic_convert.h"
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 #include "ella/server/proto_convert.h"
 
 namespace ella::server {
@@ -111,9 +112,8 @@ absl::StatusOr<engine::KnowledgeQuery> FromProto(const v1::QueryKnowledgeRequest
   out.text = request.text();
   out.text_embedding.assign(request.text_embedding().begin(), request.text_embedding().end());
   out.top_k = request.top_k();
-  absl::StatusOr<engine::KnowledgeFilter> filter = FromProto(request.filter());
-  if (!filter.ok()) return filter.status();
-  out.filter = *std::move(filter);
+  ASSIGN_OR_RETURN(engine::KnowledgeFilter filter, FromProto(request.filter()));
+  out.filter = std::move(filter);
   return out;
 }
 
@@ -122,9 +122,8 @@ absl::StatusOr<engine::NeighborsQuery> FromProto(const v1::NeighborsRequest& req
   out.name = request.name();
   out.hops = request.hops() == 0 ? 1 : request.hops();
   out.max_nodes = request.max_nodes();
-  absl::StatusOr<engine::KnowledgeFilter> filter = FromProto(request.filter());
-  if (!filter.ok()) return filter.status();
-  out.filter = *std::move(filter);
+  ASSIGN_OR_RETURN(engine::KnowledgeFilter filter, FromProto(request.filter()));
+  out.filter = std::move(filter);
   return out;
 }
 
@@ -134,9 +133,8 @@ absl::StatusOr<engine::MultiHopQuery> FromProto(const v1::MultiHopRequest& reque
   out.text_embedding.assign(request.text_embedding().begin(), request.text_embedding().end());
   out.seeds.assign(request.seeds().begin(), request.seeds().end());
   out.top_k = request.top_k();
-  absl::StatusOr<engine::KnowledgeFilter> filter = FromProto(request.filter());
-  if (!filter.ok()) return filter.status();
-  out.filter = *std::move(filter);
+  ASSIGN_OR_RETURN(engine::KnowledgeFilter filter, FromProto(request.filter()));
+  out.filter = std::move(filter);
   const v1::MultiHopWeights& w = request.weights();
   if (w.similarity() != 0.0 || w.graph() != 0.0 || w.keywords() != 0.0) {
     out.similarity_weight = w.similarity();
@@ -150,9 +148,8 @@ absl::StatusOr<engine::MultiHopQuery> FromProto(const v1::MultiHopRequest& reque
 absl::StatusOr<engine::ContextQuery> FromProto(const v1::ContextRequest& request) {
   engine::ContextQuery out;
   if (!request.has_time()) return absl::InvalidArgumentError("time: required");
-  absl::StatusOr<engine::TimeMicros> time = FromTimestamp(request.time(), "time");
-  if (!time.ok()) return time.status();
-  out.time = *time;
+  ASSIGN_OR_RETURN(engine::TimeMicros time, FromTimestamp(request.time(), "time"));
+  out.time = time;
   out.location = FromProto(request.has_location(), request.location());
   out.text = request.text();
   out.top_events = request.top_events() == 0 ? 10 : request.top_events();

@@ -149,10 +149,10 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
   ASSIGN_OR_RETURN(std::unique_ptr<server::MemoryServer> server,
                    server::MemoryServer::Start(server_config));
   client::ClientConfig cc;
-  cc.target = (server)->address();
+  cc.target = server->address();
   cc.deadline = std::chrono::seconds(600);
   client::MemoryClient client(cc);
-  engine::Engine& engine = (server)->engine();
+  engine::Engine& engine = server->engine();
   engine::AgentSpec spec;
   spec.agent_id = kKnowledgeAgent;
   if (auto created = engine.agents().Create(spec, 0); !created.ok()) return created.status();

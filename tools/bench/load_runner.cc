@@ -100,7 +100,7 @@ absl::StatusOr<LoadResult> RunLoad(const LoadConfig& config) {
                    server::MemoryServer::Start(server_config));
   {
     client::ClientConfig cc;
-    cc.target = (server)->address();
+    cc.target = server->address();
     client::MemoryClient admin(cc);
     for (size_t a = 0; a < config.agents; ++a) {
       v1::CreateAgentRequest create;
@@ -115,7 +115,7 @@ absl::StatusOr<LoadResult> RunLoad(const LoadConfig& config) {
   const Clock::time_point start = Clock::now() + std::chrono::milliseconds(200);
   std::vector<std::thread> threads;
   for (size_t t = 0; t < config.client_threads; ++t) {
-    threads.emplace_back(Drive, (server)->address(), std::cref(config), t, start, seconds,
+    threads.emplace_back(Drive, server->address(), std::cref(config), t, start, seconds,
                          std::ref(records[t]));
   }
   for (size_t s = 0; s < seconds; ++s) {

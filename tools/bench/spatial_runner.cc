@@ -171,10 +171,9 @@ absl::StatusOr<SpatialBenchResult> RunSpatialBench(const SpatialBenchConfig& con
     ASSIGN_OR_RETURN(engine::OccupancyWindow window,
                      engine->spatial().Occupancy(kSpatialAgent, "", std::nullopt, 2048));
     std::vector<engine::Building> buildings;
-    absl::StatusOr<std::string> png =
-        engine->spatial().RenderOccupancy(window, path->waypoints, buildings);
-    if (!png.ok()) return png.status();
-    std::ofstream(config.out_dir + "/map.png", std::ios::binary) << *png;
+    ASSIGN_OR_RETURN(std::string png,
+                     engine->spatial().RenderOccupancy(window, path->waypoints, buildings));
+    std::ofstream(config.out_dir + "/map.png", std::ios::binary) << png;
   }
 
   RETURN_IF_ERROR(engine->Flush());

@@ -40,16 +40,15 @@ absl::Status CreateToken(const Args& args, CommandContext& ctx) {
   }
   request.set_name(args.Get("name").value_or(""));
   for (const std::string& agent : args.GetAll("agent")) request.add_agent_ids(agent);
-  absl::StatusOr<v1::CreateTokenResponse> created = ctx.client->CreateToken(request);
-  if (!created.ok()) return created.status();
+  ASSIGN_OR_RETURN(v1::CreateTokenResponse created, ctx.client->CreateToken(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*created) << '\n';
+    *ctx.out << ToJsonLine(created) << '\n';
     return absl::OkStatus();
   }
-  *ctx.out << "created " << RoleName(created->token().role()) << " token "
-           << created->token().token_id() << "\nsecret (shown once; pass it as --token or "
+  *ctx.out << "created " << RoleName(created.token().role()) << " token "
+           << created.token().token_id() << "\nsecret (shown once; pass it as --token or "
            << "ELLA_TOKEN):\n"
-           << created->secret() << '\n';
+           << created.secret() << '\n';
   return absl::OkStatus();
 }
 

@@ -134,14 +134,13 @@ absl::Status DeleteEvents(const Args& args, CommandContext& ctx) {
     if (!id.ok()) return UsageError(id.status().message());
     ids.push_back(*id);
   }
-  absl::StatusOr<uint64_t> deleted = ctx.client->DeleteEvents(args.positional()[0], ids);
-  if (!deleted.ok()) return deleted.status();
+  ASSIGN_OR_RETURN(uint64_t deleted, ctx.client->DeleteEvents(args.positional()[0], ids));
   if (ctx.json) {
     v1::DeleteEventsResponse response;
-    response.set_deleted(*deleted);
+    response.set_deleted(deleted);
     *ctx.out << ToJsonLine(response) << '\n';
   } else {
-    *ctx.out << "deleted " << *deleted << (*deleted == 1 ? " event\n" : " events\n");
+    *ctx.out << "deleted " << deleted << (deleted == 1 ? " event\n" : " events\n");
   }
   return absl::OkStatus();
 }

@@ -98,10 +98,10 @@ absl::StatusOr<FrameFile> ReadFrameFile(const std::string& json_path) {
   if (!meta.contains("depth") || !meta["depth"].is_string()) {
     return bad("depth", "the depth image's file name is required");
   }
-  absl::StatusOr<std::vector<float>> depth =
-      ReadPfm((base / meta["depth"].get<std::string>()).string(), frame.width, frame.height);
-  if (!depth.ok()) return depth.status();
-  frame.depth = *std::move(depth);
+  ASSIGN_OR_RETURN(
+      std::vector<float> depth,
+      ReadPfm((base / meta["depth"].get<std::string>()).string(), frame.width, frame.height));
+  frame.depth = std::move(depth);
   if (meta.contains("rgb") && meta["rgb"].is_string()) {
     const std::string path = (base / meta["rgb"].get<std::string>()).string();
     const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);

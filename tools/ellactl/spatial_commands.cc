@@ -61,14 +61,13 @@ absl::Status Places(const Args& args, CommandContext& ctx) {
   ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   v1::ListPlacesRequest request;
   request.set_agent_id(agent);
-  absl::StatusOr<v1::ListPlacesResponse> places = ctx.client->ListPlaces(request);
-  if (!places.ok()) return places.status();
+  ASSIGN_OR_RETURN(v1::ListPlacesResponse places, ctx.client->ListPlaces(request));
   if (ctx.json) {
-    for (const v1::Place& p : places->places()) *ctx.out << ToJsonLine(p) << '\n';
+    for (const v1::Place& p : places.places()) *ctx.out << ToJsonLine(p) << '\n';
     return absl::OkStatus();
   }
   Table table({"PLACE", "VOXEL_M", "BLOCKS", "VOXELS", "FREE", "OBSTACLE", "BOUNDS"});
-  for (const v1::Place& p : places->places()) {
+  for (const v1::Place& p : places.places()) {
     const v1::Rect& b = p.bounds();
     table.AddRow(
         {p.place().empty() ? "(open space)" : p.place(), absl::StrFormat("%.3f", p.voxel_size_m()),
@@ -123,20 +122,19 @@ absl::Status Map(const Args& args, CommandContext& ctx) {
 
 absl::Status Path(const Args& args, CommandContext& ctx) {
   ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
-  absl::StatusOr<v1::PlanPathResponse> path = Plan(args, ctx, agent);
-  if (!path.ok()) return path.status();
+  ASSIGN_OR_RETURN(v1::PlanPathResponse path, Plan(args, ctx, agent));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*path) << '\n';
+    *ctx.out << ToJsonLine(path) << '\n';
     return absl::OkStatus();
   }
-  if (!path->found()) {
-    *ctx.out << "no path (" << path->expanded() << " cells expanded)\n";
+  if (!path.found()) {
+    *ctx.out << "no path (" << path.expanded() << " cells expanded)\n";
     return absl::NotFoundError("no path between --from and --to on the known map");
   }
-  *ctx.out << absl::StrFormat("%.1f m, cost %.1f, %u cells expanded%s\n", path->length_m(),
-                              path->cost(), path->expanded(),
-                              path->reused_previous() ? " (previous path kept)" : "");
-  for (const v1::Vec3& w : path->waypoints()) *ctx.out << FormatLocation(w) << '\n';
+  *ctx.out << absl::StrFormat("%.1f m, cost %.1f, %u cells expanded%s\n", path.length_m(),
+                              path.cost(), path.expanded(),
+                              path.reused_previous() ? " (previous path kept)" : "");
+  for (const v1::Vec3& w : path.waypoints()) *ctx.out << FormatLocation(w) << '\n';
   return absl::OkStatus();
 }
 
@@ -161,17 +159,16 @@ absl::Status Objects(const Args& args, CommandContext& ctx) {
     if (!n.ok() || *n > UINT32_MAX) return UsageError("--limit: bad value");
     request.set_limit(static_cast<uint32_t>(*n));
   }
-  absl::StatusOr<v1::ListObjectsResponse> objects = ctx.client->ListObjects(request);
-  if (!objects.ok()) return objects.status();
+  ASSIGN_OR_RETURN(v1::ListObjectsResponse objects, ctx.client->ListObjects(request));
   if (ctx.json) {
-    for (v1::SpatialObject o : objects->objects()) {
+    for (v1::SpatialObject o : objects.objects()) {
       o.clear_feature();
       *ctx.out << ToJsonLine(o) << '\n';
     }
     return absl::OkStatus();
   }
   Table table({"ID", "TAG", "PLACE", "CENTROID", "SEEN", "LAST_SEEN"});
-  for (const v1::SpatialObject& o : objects->objects()) {
+  for (const v1::SpatialObject& o : objects.objects()) {
     table.AddRow({absl::StrCat(o.object_id()), o.tag() + (o.dynamic() ? " (dynamic)" : ""),
                   o.place(), FormatLocation(o.centroid()), absl::StrCat(o.observations()),
                   FormatTime(o.last_seen())});
@@ -185,14 +182,13 @@ absl::Status Regions(const Args& args, CommandContext& ctx) {
   v1::GetRegionsRequest request;
   request.set_agent_id(agent);
   request.set_place(args.Get("place").value_or(""));
-  absl::StatusOr<v1::GetRegionsResponse> regions = ctx.client->GetRegions(request);
-  if (!regions.ok()) return regions.status();
+  ASSIGN_OR_RETURN(v1::GetRegionsResponse regions, ctx.client->GetRegions(request));
   if (ctx.json) {
-    *ctx.out << ToJsonLine(*regions) << '\n';
+    *ctx.out << ToJsonLine(regions) << '\n';
     return absl::OkStatus();
   }
   Table table({"REGION", "CENTER", "BUILDINGS"});
-  for (const v1::Region& r : regions->regions()) {
+  for (const v1::Region& r : regions.regions()) {
     table.AddRow({absl::StrCat(r.region_id()),
                   absl::StrFormat("%.1f,%.1f", r.center_x(), r.center_y()),
                   absl::StrJoin(r.buildings(), ", ")});

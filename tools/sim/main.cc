@@ -181,15 +181,14 @@ absl::Status CameraOf(Args& args, CameraConfig& camera) {
 }
 
 absl::Status Generate(Args& args) {
-  absl::StatusOr<Town> town = TownOf(args);
-  if (!town.ok()) return town.status();
+  ASSIGN_OR_RETURN(Town town, TownOf(args));
   const std::string out = args.Get("out");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the town");
   RETURN_IF_ERROR(args.CheckAllUsed());
-  RETURN_IF_ERROR(SaveTown(*town, out));
+  RETURN_IF_ERROR(SaveTown(town, out));
   std::printf("wrote %s: %zu streets, %zu buildings, %zu places, %zu groups, %zu characters\n",
-              out.c_str(), town->streets.size(), town->buildings.size(), town->places.size(),
-              town->groups.size(), town->characters.size());
+              out.c_str(), town.streets.size(), town.buildings.size(), town.places.size(),
+              town.groups.size(), town.characters.size());
   return absl::OkStatus();
 }
 
@@ -199,33 +198,30 @@ absl::Status Serve(Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   Simulation::Config config;
   RETURN_IF_ERROR(CameraOf(args, config.camera));
-  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, town);
-  if (!scenario.ok()) return scenario.status();
-  config.scenario = *scenario;
+  ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town));
+  config.scenario = scenario;
   config.report_path = args.Get("report", config.scenario ? "report.json" : "");
-  absl::StatusOr<double> deadline = args.Number("step-deadline-s", 10);
-  if (!deadline.ok()) return deadline.status();
-  if (*deadline < 0) return absl::InvalidArgumentError("--step-deadline-s: must be >= 0");
-  config.lockstep.step_deadline = absl::Seconds(*deadline);
+  ASSIGN_OR_RETURN(double deadline, args.Number("step-deadline-s", 10));
+  if (deadline < 0) return absl::InvalidArgumentError("--step-deadline-s: must be >= 0");
+  config.lockstep.step_deadline = absl::Seconds(deadline);
   const std::string listen = args.Get("listen", "127.0.0.1:50061");
   RETURN_IF_ERROR(args.CheckAllUsed());
   Simulation simulation(town, config);
   ASSIGN_OR_RETURN(std::unique_ptr<SimServer> server, SimServer::Start(&simulation, listen));
   std::printf("ella-sim serving %s (%zu characters) on port %d\n", town.name.c_str(),
-              town.characters.size(), (server)->port());
+              town.characters.size(), server->port());
   std::fflush(stdout);
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
   std::thread watcher([&] {
     while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    (server)->Shutdown();
+    server->Shutdown();
   });
-  (server)->Wait();
+  server->Wait();
   g_stop = true;
   watcher.join();
-  absl::StatusOr<bool> partial = simulation.WritePartialReport();
-  if (!partial.ok()) return partial.status();
-  if (*partial) {
+  ASSIGN_OR_RETURN(bool partial, simulation.WritePartialReport());
+  if (partial) {
     std::printf("stopped before the evaluation ended: wrote the report so far to %s (partial)\n",
                 config.report_path.c_str());
   }
@@ -251,9 +247,8 @@ absl::Status Run(Args& args) {
   config.render = !args.Has("no-render");
   config.trajectories_csv = args.Get("trajectories");
   config.frames_dir = args.Get("frames");
-  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, town);
-  if (!scenario.ok()) return scenario.status();
-  config.scenario = *scenario;
+  ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town));
+  config.scenario = scenario;
   config.report_path = args.Get("report");
   RETURN_IF_ERROR(args.CheckAllUsed());
   config.stop = &g_stop;
@@ -272,14 +267,13 @@ absl::Status Run(Args& args) {
 absl::Status WriteScenario(Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   args.values["evaluation"] = args.Get("kind");
-  absl::StatusOr<std::optional<Scenario>> scenario = ScenarioOf(args, town);
-  if (!scenario.ok()) return scenario.status();
-  if (!*scenario) return absl::InvalidArgumentError("--kind: influence_battle or leadership_quest");
+  ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town));
+  if (!scenario) return absl::InvalidArgumentError("--kind: influence_battle or leadership_quest");
   const std::string out = args.Get("out");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the scenario");
   RETURN_IF_ERROR(args.CheckAllUsed());
   std::ofstream file(out);
-  file << ScenarioToJson(**scenario) << "\n";
+  file << ScenarioToJson(*scenario) << "\n";
   if (!file) return absl::UnavailableError("cannot write " + out);
   std::printf("wrote %s\n", out.c_str());
   return absl::OkStatus();
@@ -304,8 +298,7 @@ absl::Status Map(Args& args) {
 }
 
 absl::Status Bench(Args& args) {
-  absl::StatusOr<Town> town = TownOf(args);
-  if (!town.ok()) return town.status();
+  ASSIGN_OR_RETURN(Town town, TownOf(args));
   absl::StatusOr<double> steps = args.Number("steps", 60),
                          grpc_steps = args.Number("grpc-steps", 60);
   if (!steps.ok()) return steps.status();
@@ -318,21 +311,21 @@ absl::Status Bench(Args& args) {
     sizes.push_back(v);
   }
   RETURN_IF_ERROR(args.CheckAllUsed());
-  std::printf("town %s: %zu agents, %zu buildings; %u hardware threads\n", town->name.c_str(),
-              town->characters.size(), town->buildings.size(), std::thread::hardware_concurrency());
+  std::printf("town %s: %zu agents, %zu buildings; %u hardware threads\n", town.name.c_str(),
+              town.characters.size(), town.buildings.size(), std::thread::hardware_concurrency());
   RunConfig base;
   base.render = false;
   base.steps = static_cast<int64_t>(*steps) * 20;  // stepping alone is fast: more steps
-  ASSIGN_OR_RETURN(RunResult world_only, RunInProcess(*town, base));
+  ASSIGN_OR_RETURN(RunResult world_only, RunInProcess(town, base));
   std::printf("%-34s %10.1f steps/s\n", "world only (no rendering)", world_only.steps_per_second);
   for (int size : sizes) {
     RunConfig config = base;
     config.steps = static_cast<int64_t>(*steps);
     config.render = true;
     config.camera.width = config.camera.height = size;
-    ASSIGN_OR_RETURN(RunResult alone, RunInProcess(*town, config));
+    ASSIGN_OR_RETURN(RunResult alone, RunInProcess(town, config));
     config.steps = static_cast<int64_t>(*grpc_steps);
-    ASSIGN_OR_RETURN(RunResult remote, RunOverGrpc(*town, config));
+    ASSIGN_OR_RETURN(RunResult remote, RunOverGrpc(town, config));
     const double day_s = 34200 / alone.steps_per_second,
                  day_grpc_s = 34200 / remote.steps_per_second;
     std::printf("%dx%d rgb+depth+seg, in process    %10.1f steps/s  (9 h day: %.0f s)\n", size,

@@ -107,7 +107,7 @@ absl::StatusOr<RunResult> RunOverGrpc(const Town& town, const RunConfig& config)
   sim_config.lockstep.step_deadline = absl::Seconds(30);
   Simulation simulation(town, sim_config);
   ASSIGN_OR_RETURN(std::unique_ptr<SimServer> server, SimServer::Start(&simulation, "127.0.0.1:0"));
-  const std::string target = absl::StrCat("127.0.0.1:", (server)->port());
+  const std::string target = absl::StrCat("127.0.0.1:", server->port());
   const int n = static_cast<int>(town.characters.size());
   std::atomic<int> failures{0};
   std::string first_error;
@@ -155,7 +155,7 @@ absl::StatusOr<RunResult> RunOverGrpc(const Town& town, const RunConfig& config)
   for (std::thread& t : clients) t.join();
   RunResult result;
   result.seconds = absl::ToDoubleSeconds(absl::Now() - start);
-  (server)->Shutdown();
+  server->Shutdown();
   if (failures > 0)
     return absl::InternalError(absl::StrCat(failures.load(), " clients failed: ", first_error));
   result.steps = config.steps;

@@ -57,7 +57,7 @@ absl::Status AgentRegistry::Load() {
   std::unique_lock lock(mu_);
   ASSIGN_OR_RETURN(std::optional<std::string> next, storage_->Get(Family::kMeta, kNextAgentIdKey));
   if (next.has_value()) {
-    if ((next)->size() != 4) return absl::DataLossError("malformed agent id counter");
+    if (next->size() != 4) return absl::DataLossError("malformed agent id counter");
     next_internal_id_ = keys::ReadBigEndian32(*next);
   }
   std::unique_ptr<rocksdb::Iterator> it =
@@ -85,8 +85,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
   RETURN_IF_ERROR(ValidateAgentId(spec.agent_id, *limits_));
   RETURN_IF_ERROR(ValidateString(spec.display_name, limits_->max_text_bytes, "display_name"));
   RETURN_IF_ERROR(ValidateStringMap(spec.profile, *limits_, "profile"));
-  absl::StatusOr<EmbeddingSpec> embedding = ResolveEmbeddingSpec(spec.embedding, *limits_);
-  if (!embedding.ok()) return embedding.status();
+  ASSIGN_OR_RETURN(EmbeddingSpec embedding, ResolveEmbeddingSpec(spec.embedding, *limits_));
 
   std::unique_lock lock(mu_);
   if (agents_.contains(spec.agent_id)) {
@@ -97,19 +96,19 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
   }
   auto state = std::make_shared<AgentState>();
   state->internal_id = next_internal_id_;
-  state->embedding = *embedding;
-  state->index = std::make_unique<EventIndex>(embedding->text_dim, embedding->image_dim);
-  state->semantic = std::make_unique<SemanticGraph>(embedding->text_dim);
+  state->embedding = embedding;
+  state->index = std::make_unique<EventIndex>(embedding.text_dim, embedding.image_dim);
+  state->semantic = std::make_unique<SemanticGraph>(embedding.text_dim);
   state->spatial = std::make_unique<SpatialMap>(spatial_.objects);
   ella::memory::storage::AgentRecord& r = state->record;
   r.set_internal_id(state->internal_id);
   r.set_agent_id(spec.agent_id);
   r.set_display_name(spec.display_name);
   r.mutable_profile()->insert(spec.profile.begin(), spec.profile.end());
-  r.set_text_model(embedding->text_model);
-  r.set_text_dim(embedding->text_dim);
-  r.set_image_model(embedding->image_model);
-  r.set_image_dim(embedding->image_dim);
+  r.set_text_model(embedding.text_model);
+  r.set_text_dim(embedding.text_dim);
+  r.set_image_model(embedding.image_model);
+  r.set_image_dim(embedding.image_dim);
   r.set_created_at_us(now);
   r.set_next_event_id(1);  // 0 means "no event"
 
@@ -135,9 +134,9 @@ absl::StatusOr<std::shared_ptr<AgentState>> AgentRegistry::Find(absl::string_vie
 
 absl::StatusOr<AgentInfo> AgentRegistry::Get(absl::string_view agent_id) const {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> state, Find(agent_id));
-  std::lock_guard agent_lock((state)->mu);
-  if ((state)->deleted) return AgentNotFound(agent_id);
-  return ToAgentInfo((state)->record);
+  std::lock_guard agent_lock(state->mu);
+  if (state->deleted) return AgentNotFound(agent_id);
+  return ToAgentInfo(state->record);
 }
 
 std::vector<std::shared_ptr<AgentState>> AgentRegistry::States() const {

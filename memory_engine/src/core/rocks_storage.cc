@@ -89,10 +89,9 @@ absl::StatusOr<std::unique_ptr<RocksStorage>> RocksStorage::Open(const Config& c
 }
 
 absl::Status RocksStorage::CheckSchema() {
-  absl::StatusOr<std::optional<std::string>> version = Get(Family::kMeta, kSchemaVersionKey);
-  if (!version.ok()) return version.status();
+  ASSIGN_OR_RETURN(std::optional<std::string> version, Get(Family::kMeta, kSchemaVersionKey));
   const std::string expected = std::to_string(kSchemaVersion);
-  if (!version->has_value()) {
+  if (!version.has_value()) {
     // A new database: nothing but the schema record can be in it yet.
     std::unique_ptr<rocksdb::Iterator> it = NewIterator(Family::kAgents, rocksdb::ReadOptions());
     it->SeekToFirst();
@@ -103,9 +102,9 @@ absl::Status RocksStorage::CheckSchema() {
     batch.Put(handle(Family::kMeta), kSchemaVersionKey, expected);
     return Write(batch);
   }
-  if (**version != expected) {
+  if (*version != expected) {
     return absl::FailedPreconditionError(absl::StrCat(
-        "data directory has schema version ", **version, "; this server reads version ", expected));
+        "data directory has schema version ", *version, "; this server reads version ", expected));
   }
   return absl::OkStatus();
 }

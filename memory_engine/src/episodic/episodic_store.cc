@@ -341,17 +341,15 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
 }
 
 absl::StatusOr<Event> EpisodicStore::GetEvent(absl::string_view agent_id, uint64_t event_id) const {
-  absl::StatusOr<std::shared_ptr<AgentState>> found = registry_->Find(agent_id);
-  if (!found.ok()) return found.status();
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
   if (event_id == 0) return absl::InvalidArgumentError("event_id: must be at least 1");
-  EventReader reader(storage_, (*found)->internal_id);
-  absl::StatusOr<std::optional<Event>> event = reader.Load(event_id);
-  if (!event.ok()) return event.status();
-  if (!event->has_value()) {
+  EventReader reader(storage_, found->internal_id);
+  ASSIGN_OR_RETURN(std::optional<Event> event, reader.Load(event_id));
+  if (!event.has_value()) {
     return absl::NotFoundError(
         absl::StrCat("event ", event_id, " of agent \"", agent_id, "\" not found"));
   }
-  return **std::move(event);
+  return *std::move(event);
 }
 
 absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_view agent_id,
@@ -362,7 +360,7 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
   RETURN_IF_ERROR(ValidateTimeRange(range, ""));
   ListPage page;
   if (max_events == 0) return page;
-  EventReader reader(storage_, (found)->internal_id);
+  EventReader reader(storage_, found->internal_id);
   bool more = false;
   absl::Status complete_status;
   absl::Status scan = reader.Scan(after_event_id, [&](const EventReader::ScanItem& item) {
@@ -474,10 +472,9 @@ absl::Status FillResults(const EventReader& reader, Ranking& ranking, RetrievalR
   result.relevance_used = ranking.relevance_used;
   result.results.reserve(ranking.top.size());
   for (RankedCandidate& ranked : ranking.top) {
-    absl::StatusOr<std::optional<Event>> event = reader.Load(ranked.scored.event.event_id);
-    if (!event.ok()) return event.status();
-    if (!event->has_value()) return absl::InternalError("ranked event vanished from snapshot");
-    ranked.scored.event = **std::move(event);
+    ASSIGN_OR_RETURN(std::optional<Event> event, reader.Load(ranked.scored.event.event_id));
+    if (!event.has_value()) return absl::InternalError("ranked event vanished from snapshot");
+    ranked.scored.event = *std::move(event);
     result.results.push_back(std::move(ranked.scored));
   }
   return absl::OkStatus();

@@ -45,11 +45,10 @@ absl::StatusOr<std::optional<Event>> EventReader::Load(uint64_t event_id) const 
   if (!record.ParseFromString(*value)) {
     return absl::DataLossError(absl::StrCat("malformed record of event ", event_id));
   }
-  absl::StatusOr<std::optional<std::string>> access =
-      storage_->Get(Family::kAccess, key, snapshot_);
-  if (!access.ok()) return access.status();
+  ASSIGN_OR_RETURN(std::optional<std::string> access,
+                   storage_->Get(Family::kAccess, key, snapshot_));
   TimeMicros last_accessed_at = record.created_at_us();
-  if (access->has_value() && !DecodeTime(**access, last_accessed_at)) {
+  if (access.has_value() && !DecodeTime(*access, last_accessed_at)) {
     return absl::DataLossError(absl::StrCat("malformed access time of event ", event_id));
   }
   ASSIGN_OR_RETURN(Event event, Complete(event_id, record, last_accessed_at));
@@ -65,13 +64,12 @@ absl::StatusOr<Event> EventReader::Complete(uint64_t event_id,
   RETURN_IF_ERROR(ReadVectors(event_id, record.has_text_embedding(), record.has_image_embedding(),
                               event.text_embedding, event.image_embedding));
   if (record.has_image()) {
-    absl::StatusOr<std::optional<std::string>> image =
-        storage_->Get(Family::kBlobs, key, snapshot_);
-    if (!image.ok()) return image.status();
-    if (!image->has_value()) {
+    ASSIGN_OR_RETURN(std::optional<std::string> image,
+                     storage_->Get(Family::kBlobs, key, snapshot_));
+    if (!image.has_value()) {
       return absl::DataLossError(absl::StrCat("missing image of event ", event_id));
     }
-    event.image = std::move(**image);
+    event.image = std::move(*image);
   }
   return event;
 }

@@ -103,7 +103,7 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
   plan.Node(self, "agent", self_description, "json");
 
   ASSIGN_OR_RETURN(const Json* places, ArrayField(doc, "known_places", "json"));
-  for (size_t i = 0; i < (places)->size(); ++i) {
+  for (size_t i = 0; i < places->size(); ++i) {
     const Json& p = (*places)[i];
     const std::string path = absl::StrCat("json.known_places[", i, "]");
     if (!p.is_object()) return Invalid(path, "expected an object");
@@ -137,7 +137,7 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
   }
 
   ASSIGN_OR_RETURN(const Json* agents, ArrayField(doc, "familiar_agents", "json"));
-  for (size_t i = 0; i < (agents)->size(); ++i) {
+  for (size_t i = 0; i < agents->size(); ++i) {
     const Json& a = (*agents)[i];
     const std::string path = absl::StrCat("json.familiar_agents[", i, "]");
     if (!a.is_object()) return Invalid(path, "expected an object");
@@ -154,10 +154,9 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
               path);
   }
 
-  absl::StatusOr<const Json*> groups = ArrayField(doc, "groups", "json");
-  if (!groups.ok()) return groups.status();
-  for (size_t i = 0; i < (*groups)->size(); ++i) {
-    const Json& g = (**groups)[i];
+  ASSIGN_OR_RETURN(const Json* groups, ArrayField(doc, "groups", "json"));
+  for (size_t i = 0; i < groups->size(); ++i) {
+    const Json& g = (*groups)[i];
     const std::string path = absl::StrCat("json.groups[", i, "]");
     if (!g.is_object()) return Invalid(path, "expected an object");
     absl::StatusOr<std::string> name = StringField(g, "name", path);
@@ -186,10 +185,9 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
     }
   }
 
-  absl::StatusOr<const Json*> knowledge = ArrayField(doc, "knowledge", "json");
-  if (!knowledge.ok()) return knowledge.status();
-  for (size_t i = 0; i < (*knowledge)->size(); ++i) {
-    const Json& k = (**knowledge)[i];
+  ASSIGN_OR_RETURN(const Json* knowledge, ArrayField(doc, "knowledge", "json"));
+  for (size_t i = 0; i < knowledge->size(); ++i) {
+    const Json& k = (*knowledge)[i];
     const std::string path = absl::StrCat("json.knowledge[", i, "]");
     if (!k.is_object()) return Invalid(path, "expected an object");
     absl::StatusOr<std::string> subject = StringField(k, "subject", path);

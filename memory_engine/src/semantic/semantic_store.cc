@@ -55,9 +55,8 @@ absl::StatusOr<PreparedItem> PrepareItem(KnowledgeItem item, const EmbeddingSpec
     return absl::InvalidArgumentError(
         absl::StrCat(sub("item_id"), ": assigned by the server; leave it unset"));
   }
-  absl::StatusOr<std::string> subject = KeyOf(item.subject, limits, sub("subject"));
-  if (!subject.ok()) return subject.status();
-  prepared.subject_key = *std::move(subject);
+  ASSIGN_OR_RETURN(std::string subject, KeyOf(item.subject, limits, sub("subject")));
+  prepared.subject_key = std::move(subject);
   if (item.predicate.empty()) return absl::InvalidArgumentError(sub("predicate") + ": required");
   RETURN_IF_ERROR(ValidateString(item.predicate, limits.max_short_string_bytes, sub("predicate")));
   if (item.object.empty() == item.object_literal.empty()) {

@@ -157,13 +157,12 @@ struct GraphView {
 };
 
 absl::StatusOr<GraphView> ReadGraph(const AgentRegistry* registry, absl::string_view agent_id) {
-  absl::StatusOr<std::shared_ptr<AgentState>> agent = registry->Find(agent_id);
-  if (!agent.ok()) return agent.status();
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> agent, registry->Find(agent_id));
   GraphView view;
-  view.graph = (*agent)->semantic.get();
+  view.graph = agent->semantic.get();
   view.lock = std::shared_lock(view.graph->mutex());
   if (view.graph->dropped()) return AgentNotFound(agent_id);
-  view.agent = *std::move(agent);
+  view.agent = std::move(agent);
   return view;
 }
 
@@ -214,7 +213,7 @@ absl::StatusOr<std::vector<uint64_t>> SemanticStore::EventsNaming(absl::string_v
                                                                   size_t max_events) const {
   ASSIGN_OR_RETURN(std::string key, KeyOf(name, *limits_, "name"));
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> agent, registry_->Find(agent_id));
-  const EventIndex& index = *(agent)->index;
+  const EventIndex& index = *agent->index;
   std::shared_lock lock(index.mutex());
   return index.EventsNaming([&](const std::string& s) { return NameKey(s) == key; }, max_events);
 }
@@ -347,11 +346,10 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
   }
   SemanticReader reader(storage_, agent->internal_id);
   for (uint32_t u : order) {
-    absl::StatusOr<SemanticNode> node = reader.Node(graph.node(u).key);
-    if (!node.ok()) return node.status();
-    node->text_embedding.clear();
-    node->item_count = graph.node(u).live_items;
-    result.nodes.emplace_back(*std::move(node), distance[u]);
+    ASSIGN_OR_RETURN(SemanticNode node, reader.Node(graph.node(u).key));
+    node.text_embedding.clear();
+    node.item_count = graph.node(u).live_items;
+    result.nodes.emplace_back(std::move(node), distance[u]);
   }
   std::sort(result.nodes.begin(), result.nodes.end(), [](const auto& a, const auto& b) {
     return a.second != b.second ? a.second < b.second : a.first.key < b.first.key;
@@ -365,9 +363,8 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
   }
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-  absl::StatusOr<std::vector<KnowledgeItem>> items = ItemsById(graph, reader, ids);
-  if (!items.ok()) return items.status();
-  result.items = *std::move(items);
+  ASSIGN_OR_RETURN(std::vector<KnowledgeItem> items, ItemsById(graph, reader, ids));
+  result.items = std::move(items);
   return result;
 }
 

@@ -201,9 +201,8 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
                                                              const perception::VoxelDelta& delta) {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
   RETURN_IF_ERROR(ValidateString(place, limits_->max_short_string_bytes, "place"));
-  absl::StatusOr<std::vector<BlockDelta>> blocks =
-      ValidateDelta(delta, *limits_, config_->occupancy);
-  if (!blocks.ok()) return blocks.status();
+  ASSIGN_OR_RETURN(std::vector<BlockDelta> blocks,
+                   ValidateDelta(delta, *limits_, config_->occupancy));
 
   AgentState& agent = *found;
   std::lock_guard agent_lock(agent.mu);
@@ -235,7 +234,7 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
   }
 
   IntegrateStats stats;
-  for (const BlockDelta& b : *blocks) {
+  for (const BlockDelta& b : blocks) {
     const std::string key = spatial_keys::VoxelBlock(agent.internal_id, target->place_id, b.block);
     std::vector<VoxelSample> stored;
     if (target->volume.HasBlock(b.block)) {
@@ -243,7 +242,7 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
       if (!old) return absl::DataLossError("voxel block indexed in memory but not stored");
       ASSIGN_OR_RETURN(std::vector<VoxelSample> decoded, DecodeVoxelBlock(*old));
       stored = std::move(decoded);
-      bytes -= static_cast<int64_t>((old)->size());
+      bytes -= static_cast<int64_t>(old->size());
     } else {
       bytes += static_cast<int64_t>(key.size());
     }
@@ -262,8 +261,8 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
     map.places[std::string(place)] = std::move(created);
   }
   std::vector<ColumnIndex> columns;
-  for (const BlockDelta& b : *blocks) target->volume.Mark(b.block, b.voxels, &columns);
-  stats.blocks_written = static_cast<uint32_t>(blocks->size());
+  for (const BlockDelta& b : blocks) target->volume.Mark(b.block, b.voxels, &columns);
+  stats.blocks_written = static_cast<uint32_t>(blocks.size());
   stats.cells_changed = target->occupancy.Update(target->volume, columns);
   return stats;
 }

@@ -70,8 +70,8 @@ absl::StatusOr<std::vector<PlaceInfo>> SpatialStore::Places(absl::string_view ag
 
 absl::StatusOr<uint64_t> SpatialStore::StoredBytes(absl::string_view agent_id) const {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
-  std::lock_guard lock((found)->mu);
-  return (found)->spatial_bytes;
+  std::lock_guard lock(found->mu);
+  return found->spatial_bytes;
 }
 
 absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_id,
@@ -88,7 +88,7 @@ absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_
   return ReadSpatial(
       *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<OccupancyWindow> {
         ASSIGN_OR_RETURN(const PlaceMap* found, FindPlace(map, place));
-        const OccupancyGrid& grid = (found)->occupancy;
+        const OccupancyGrid& grid = found->occupancy;
         OccupancyWindow window;
         window.cell_size_m = grid.cell_size_m();
         CellIndex min, max;
@@ -167,7 +167,7 @@ absl::StatusOr<PathResult> SpatialStore::PlanPath(absl::string_view agent_id,
   return ReadSpatial(*registry_, agent_id,
                      [&](const SpatialMap& map) -> absl::StatusOr<PathResult> {
                        ASSIGN_OR_RETURN(const PlaceMap* found, FindPlace(map, query.place));
-                       return engine::PlanPath((found)->occupancy, config_->planner, query);
+                       return engine::PlanPath(found->occupancy, config_->planner, query);
                      });
 }
 

@@ -30,7 +30,7 @@ template <typename Fn>
 auto ReadSpatial(const AgentRegistry& registry, absl::string_view agent_id, Fn fn)
     -> decltype(fn(std::declval<const SpatialMap&>())) {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry.Find(agent_id));
-  const SpatialMap& map = *(found)->spatial;
+  const SpatialMap& map = *found->spatial;
   std::shared_lock lock(map.mutex());
   if (map.dropped()) return AgentNotFound(agent_id);
   return fn(map);
