@@ -1,6 +1,7 @@
 // The Simulator protocol over loopback gRPC: lockstep with several clients, deadlines, errors.
 #include "sim_service.h"
 
+#include <latch>
 #include <map>
 #include <thread>
 
@@ -71,11 +72,16 @@ TEST_F(SimServiceTest, SeveralClientsAdvanceInLockstep) {
   std::vector<std::vector<int64_t>> seen(town.characters.size());
   std::vector<std::thread> clients;
   std::atomic<int> errors{0};
+  std::latch all_joined(static_cast<std::ptrdiff_t>(town.characters.size()));
   for (size_t a = 0; a < town.characters.size(); ++a)
     clients.emplace_back([&, a] {
       auto stub = Stub();
       v1::JoinResponse joined;
-      if (!Join(*stub, town.characters[a].name, &joined).ok()) return void(++errors);
+      const bool in = Join(*stub, town.characters[a].name, &joined).ok();
+      // Nobody steps before everyone has joined: a client that finished its steps early would
+      // stay joined and hold the others forever (no deadline).
+      all_joined.arrive_and_wait();
+      if (!in) return void(++errors);
       if (joined.observation().rgb().size() != 32u * 32 * 3 ||
           joined.observation().depth().size() != 32u * 32 * 4 ||
           joined.character().name() != town.characters[a].name)
