@@ -16,6 +16,10 @@ endif()
 
 # Warnings apply to our own code only; generated protobuf code is compiled without -Werror noise.
 set(ELLA_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+# Clang checks the lock annotations (ABSL_GUARDED_BY and friends); a violation fails the build.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  list(APPEND ELLA_WARNINGS -Wthread-safety -Werror=thread-safety)
+endif()
 
 if(ELLA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all

@@ -2,4 +2,4 @@
 add_library(ella_base INTERFACE)
 add_library(ella::base ALIAS ella_base)
 target_include_directories(ella_base INTERFACE include)
-target_link_libraries(ella_base INTERFACE absl::status absl::statusor)
+target_link_libraries(ella_base INTERFACE absl::status absl::statusor absl::synchronization)

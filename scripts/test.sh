@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite: install what is missing, build, run every test, then build a second tree
 # with AddressSanitizer + UndefinedBehaviorSanitizer and run every test again, then build the
-# libFuzzer targets and run each for a bounded number of inputs. Any failure or sanitizer report
-# fails the script.
+# libFuzzer targets with clang (which also checks the lock annotations) and run each for a
+# bounded number of inputs. Any failure, sanitizer report or lock-analysis error fails the
+# script.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$ROOT/scripts/common.sh"
@@ -31,7 +32,9 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 echo "== sanitizer tests: $(( $(date +%s) - t )) s"
 
 # Fuzz smoke runs: the libFuzzer targets (clang-14, ASan + UBSan) for a bounded number of
-# inputs each; a crash or sanitizer report fails the script.
+# inputs each; a crash or sanitizer report fails the script. The same clang build compiles the
+# engine and the server with -Wthread-safety -Werror=thread-safety: a read of data guarded by
+# an absl::Mutex without holding it fails here (memory_engine/README.md, "Locks").
 t=$(date +%s)
 mkdir -p "$ROOT/build-fuzz"
 cmake -S "$ROOT" -B "$ROOT/build-fuzz" -DCMAKE_CXX_COMPILER=clang++-14 -DELLA_FUZZ=ON -DCMAKE_UNITY_BUILD=ON \

@@ -30,6 +30,11 @@ target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella
   OpenCVLite::OpenCVLite GTest::gtest_main)
 gtest_discover_tests(ella_engine_tests DISCOVERY_TIMEOUT 60)
 
+# No engine layer includes another family's internals (memory_engine/README.md).
+add_test(NAME engine_include_rules
+  COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/memory_engine
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/engine/include_rules.cmake)
+
 add_executable(ella_perception_tests
   perception/camera_test.cc
   perception/image_descriptor_test.cc

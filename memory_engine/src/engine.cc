@@ -7,8 +7,10 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/agent_state.h"
 #include "core/rocks_storage.h"
 #include "ella/base/status_macros.h"
+#include "index/search_pool.h"
 
 namespace ella::engine {
 
@@ -19,6 +21,7 @@ Engine::~Engine() {
   spatial_.reset();
   semantic_.reset();
   episodic_.reset();
+  search_pool_.reset();
   agents_.reset();
   storage_.reset();  // flushes and syncs
 }
@@ -31,20 +34,27 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   storage_config.block_cache_bytes = config.block_cache_bytes;
   ASSIGN_OR_RETURN(std::unique_ptr<RocksStorage> storage, RocksStorage::Open(storage_config));
   engine->storage_ = std::move(storage);
+  const SpatialConfig* spatial = &engine->config_.spatial;
+  FamilyFactories families{
+      .episodic = &EpisodicStore::NewAgentState,
+      .semantic = &SemanticStore::NewAgentState,
+      .spatial = [spatial](const EmbeddingSpec&) { return SpatialStore::NewAgentState(*spatial); }};
   engine->agents_ = std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits,
-                                                    &engine->config_.spatial);
+                                                    std::move(families));
   RETURN_IF_ERROR(engine->agents_->Load());
   engine->tokens_ = std::make_unique<AccessTokens>(engine->storage_.get());
   RETURN_IF_ERROR(engine->tokens_->Load());
   const size_t threads = config.search_threads != 0
                              ? config.search_threads
                              : std::max(1u, std::thread::hardware_concurrency());
-  engine->episodic_ = std::make_unique<EpisodicStore>(engine->storage_.get(), engine->agents_.get(),
-                                                      &engine->config_.limits, threads);
+  engine->search_pool_ = std::make_unique<SearchPool>(threads);
+  engine->episodic_ =
+      std::make_unique<EpisodicStore>(engine->storage_.get(), engine->agents_.get(),
+                                      &engine->config_.limits, engine->search_pool_.get());
   RETURN_IF_ERROR(engine->episodic_->LoadIndexes());
-  engine->semantic_ =
-      std::make_unique<SemanticStore>(engine->storage_.get(), engine->agents_.get(),
-                                      &engine->config_.limits, engine->episodic_->search_pool());
+  engine->semantic_ = std::make_unique<SemanticStore>(
+      engine->storage_.get(), engine->agents_.get(), &engine->config_.limits,
+      engine->search_pool_.get(), engine->episodic_.get());
   RETURN_IF_ERROR(engine->semantic_->LoadGraphs());
   engine->spatial_ = std::make_unique<SpatialStore>(
       engine->storage_.get(), engine->agents_.get(), &engine->config_.limits,

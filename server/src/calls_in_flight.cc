@@ -36,18 +36,19 @@ CallsInFlight::InterceptorFactory() {
 }
 
 void CallsInFlight::Started() {
-  std::lock_guard lock(mu_);
+  absl::MutexLock lock(&mu_);
   ++running_;
 }
 
 void CallsInFlight::Ended() {
-  std::lock_guard lock(mu_);
-  if (--running_ == 0) idle_.notify_all();
+  absl::MutexLock lock(&mu_);
+  --running_;
 }
 
 uint64_t CallsInFlight::WaitUntilIdle(std::chrono::milliseconds timeout) {
-  std::unique_lock lock(mu_);
-  idle_.wait_for(lock, timeout, [&] { return running_ == 0; });
+  absl::MutexLock lock(&mu_);
+  const auto idle = [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return running_ == 0; };
+  mu_.AwaitWithTimeout(absl::Condition(&idle), absl::FromChrono(timeout));
   return running_;
 }
 

@@ -3,9 +3,10 @@
 #include <grpcpp/support/server_interceptor.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
-#include <mutex>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 
 namespace ella::server {
 
@@ -25,9 +26,8 @@ class CallsInFlight {
   void Ended();
 
  private:
-  std::mutex mu_;
-  std::condition_variable idle_;
-  uint64_t running_ = 0;  ///< guarded by mu_
+  absl::Mutex mu_;
+  uint64_t running_ ABSL_GUARDED_BY(mu_) = 0;
 };
 
 }  // namespace ella::server

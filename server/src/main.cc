@@ -15,6 +15,7 @@
 #include "absl/flags/usage.h"
 #include "absl/flags/usage_config.h"
 #include "absl/strings/match.h"
+#include "ella/base/lock_order_checks.h"
 #include "ella/server/memory_server.h"
 
 namespace {
@@ -59,6 +60,7 @@ ABSL_FLAG(std::string, tls_client_ca, "",
           "PEM CA certificates: clients must present a certificate signed by one");
 
 int main(int argc, char** argv) {
+  ella::DisableLockOrderChecks();
   absl::SetProgramUsageMessage(
       "Ella Memory server: episodic memory for embodied agents over gRPC.\n"
       "Usage: ella-memory-server [--listen=127.0.0.1:50051] [--data_dir=./ella-data] ...\n"

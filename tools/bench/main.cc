@@ -10,6 +10,7 @@
 #include "absl/strings/str_split.h"
 #include "args.h"
 #include "bench_runner.h"
+#include "ella/base/lock_order_checks.h"
 #include "knowledge_runner.h"
 #include "load_runner.h"
 #include "report.h"
@@ -292,4 +293,7 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace ella::tools::bench
 
-int main(int argc, char** argv) { return ella::tools::bench::Main(argc, argv); }
+int main(int argc, char** argv) {
+  ella::DisableLockOrderChecks();
+  return ella::tools::bench::Main(argc, argv);
+}

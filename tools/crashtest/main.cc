@@ -15,6 +15,7 @@
 #include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
 #include "crash_model.h"
+#include "ella/base/lock_order_checks.h"
 #include "ella/client/memory_client.h"
 #include "nearest_word.h"
 #include "server_process.h"
@@ -288,4 +289,7 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace ella::tools::crashtest
 
-int main(int argc, char** argv) { return ella::tools::crashtest::Main(argc, argv); }
+int main(int argc, char** argv) {
+  ella::DisableLockOrderChecks();
+  return ella::tools::crashtest::Main(argc, argv);
+}

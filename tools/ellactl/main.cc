@@ -6,6 +6,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "commands.h"
+#include "ella/base/lock_order_checks.h"
 #include "nearest_word.h"
 #include "values.h"
 
@@ -176,4 +177,7 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace ella::tools
 
-int main(int argc, char** argv) { return ella::tools::Main(argc, argv); }
+int main(int argc, char** argv) {
+  ella::DisableLockOrderChecks();
+  return ella::tools::Main(argc, argv);
+}

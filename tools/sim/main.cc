@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "ella/base/lock_order_checks.h"
 #include "ella/base/status_macros.h"
 #include "nearest_word.h"
 #include "runner.h"
@@ -397,4 +398,7 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace ella::sim
 
-int main(int argc, char** argv) { return ella::sim::Main(argc, argv); }
+int main(int argc, char** argv) {
+  ella::DisableLockOrderChecks();
+  return ella::sim::Main(argc, argv);
+}

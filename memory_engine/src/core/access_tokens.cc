@@ -98,7 +98,7 @@ absl::Status CheckAdmin(const AccessToken& token) {
 AccessTokens::AccessTokens(RocksStorage* storage) : storage_(storage) {}
 
 absl::Status AccessTokens::Load() {
-  std::unique_lock lock(mu_);
+  absl::MutexLock lock(&mu_);
   by_hash_.clear();
   std::unique_ptr<rocksdb::Iterator> it =
       storage_->NewIterator(Family::kMeta, rocksdb::ReadOptions());
@@ -152,7 +152,7 @@ absl::StatusOr<std::pair<AccessToken, std::string>> AccessTokens::Create(
   record.set_role(static_cast<int>(role));
   for (const std::string& a : token.agent_ids) record.add_agent_ids(a);
   record.set_created_at_us(now);
-  std::unique_lock lock(mu_);
+  absl::MutexLock lock(&mu_);
   rocksdb::WriteBatch batch;
   batch.Put(storage_->handle(Family::kMeta), absl::StrCat(kTokenKeyPrefix, hash),
             record.SerializeAsString());
@@ -166,7 +166,7 @@ absl::StatusOr<AccessToken> AccessTokens::Authenticate(absl::string_view secret)
     return absl::UnauthenticatedError("the bearer token is not an Ella Memory token");
   }
   const std::string hash = Sha256Hex(secret);
-  std::shared_lock lock(mu_);
+  absl::ReaderMutexLock lock(&mu_);
   const auto it = by_hash_.find(hash);
   if (it == by_hash_.end()) {
     return absl::UnauthenticatedError("the bearer token is unknown or revoked");
@@ -175,7 +175,7 @@ absl::StatusOr<AccessToken> AccessTokens::Authenticate(absl::string_view secret)
 }
 
 std::vector<AccessToken> AccessTokens::List() const {
-  std::shared_lock lock(mu_);
+  absl::ReaderMutexLock lock(&mu_);
   std::map<std::string, AccessToken> by_id;
   for (const auto& [hash, token] : by_hash_) by_id.emplace(token.token_id, token);
   std::vector<AccessToken> out;
@@ -185,7 +185,7 @@ std::vector<AccessToken> AccessTokens::List() const {
 }
 
 absl::Status AccessTokens::Revoke(absl::string_view token_id) {
-  std::unique_lock lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (auto it = by_hash_.begin(); it != by_hash_.end(); ++it) {
     if (it->second.token_id != token_id) continue;
     rocksdb::WriteBatch batch;
@@ -198,7 +198,7 @@ absl::Status AccessTokens::Revoke(absl::string_view token_id) {
 }
 
 bool AccessTokens::HasAdmin() const {
-  std::shared_lock lock(mu_);
+  absl::ReaderMutexLock lock(&mu_);
   for (const auto& [hash, token] : by_hash_) {
     if (token.role == Role::kAdmin) return true;
   }

@@ -1,6 +1,6 @@
 #include "ella/engine/core/agent_registry.h"
 
-#include <mutex>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/agent_state.h"
@@ -48,13 +48,24 @@ AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record) {
 }
 
 AgentRegistry::AgentRegistry(RocksStorage* storage, const EngineLimits* limits,
-                             const SpatialConfig* spatial)
-    : storage_(storage), limits_(limits), spatial_(spatial ? *spatial : SpatialConfig{}) {}
+                             FamilyFactories families)
+    : storage_(storage), limits_(limits), families_(std::move(families)) {}
 
 AgentRegistry::~AgentRegistry() = default;
 
+std::shared_ptr<AgentState> AgentRegistry::NewState(uint32_t internal_id,
+                                                    const EmbeddingSpec& embedding) const {
+  auto state = std::make_shared<AgentState>();
+  state->internal_id = internal_id;
+  state->embedding = embedding;
+  state->episodic = families_.episodic(embedding);
+  state->semantic = families_.semantic(embedding);
+  state->spatial = families_.spatial(embedding);
+  return state;
+}
+
 absl::Status AgentRegistry::Load() {
-  std::unique_lock lock(mu_);
+  absl::MutexLock lock(&mu_);
   ASSIGN_OR_RETURN(std::optional<std::string> next, storage_->Get(Family::kMeta, kNextAgentIdKey));
   if (next.has_value()) {
     if (next->size() != 4) return absl::DataLossError("malformed agent id counter");
@@ -63,20 +74,21 @@ absl::Status AgentRegistry::Load() {
   std::unique_ptr<rocksdb::Iterator> it =
       storage_->NewIterator(Family::kAgents, rocksdb::ReadOptions());
   for (it->SeekToFirst(); it->Valid(); it->Next()) {
-    auto state = std::make_shared<AgentState>();
-    if (!state->record.ParseFromArray(it->value().data(), static_cast<int>(it->value().size()))) {
+    ella::memory::storage::AgentRecord record;
+    if (!record.ParseFromArray(it->value().data(), static_cast<int>(it->value().size()))) {
       return absl::DataLossError(absl::StrCat("malformed record of agent ", it->key().ToString()));
     }
-    state->internal_id = state->record.internal_id();
-    state->embedding = ToAgentInfo(state->record).embedding;
-    state->index =
-        std::make_unique<EventIndex>(state->embedding.text_dim, state->embedding.image_dim);
-    state->semantic = std::make_unique<SemanticGraph>(state->embedding.text_dim);
-    state->spatial = std::make_unique<SpatialMap>(spatial_.objects);
-    if (state->internal_id >= next_internal_id_) {
+    if (record.internal_id() >= next_internal_id_) {
       return absl::DataLossError("agent internal id beyond the allocation counter");
     }
-    agents_.emplace(state->record.agent_id(), std::move(state));
+    std::shared_ptr<AgentState> state =
+        NewState(record.internal_id(), ToAgentInfo(record).embedding);
+    const std::string agent_id = record.agent_id();
+    {
+      absl::MutexLock agent_lock(&state->mu);
+      state->record = std::move(record);
+    }
+    agents_.emplace(agent_id, std::move(state));
   }
   return FromRocks(it->status(), "loading agents");
 }
@@ -87,19 +99,15 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
   RETURN_IF_ERROR(ValidateStringMap(spec.profile, *limits_, "profile"));
   ASSIGN_OR_RETURN(EmbeddingSpec embedding, ResolveEmbeddingSpec(spec.embedding, *limits_));
 
-  std::unique_lock lock(mu_);
+  absl::MutexLock lock(&mu_);
   if (agents_.contains(spec.agent_id)) {
     return absl::AlreadyExistsError(absl::StrCat("agent \"", spec.agent_id, "\" already exists"));
   }
   if (next_internal_id_ > kMaxInternalId) {
     return absl::ResourceExhaustedError("agent internal ids exhausted");
   }
-  auto state = std::make_shared<AgentState>();
-  state->internal_id = next_internal_id_;
-  state->embedding = embedding;
-  state->index = std::make_unique<EventIndex>(embedding.text_dim, embedding.image_dim);
-  state->semantic = std::make_unique<SemanticGraph>(embedding.text_dim);
-  state->spatial = std::make_unique<SpatialMap>(spatial_.objects);
+  std::shared_ptr<AgentState> state = NewState(next_internal_id_, embedding);
+  absl::MutexLock agent_lock(&state->mu);
   ella::memory::storage::AgentRecord& r = state->record;
   r.set_internal_id(state->internal_id);
   r.set_agent_id(spec.agent_id);
@@ -126,7 +134,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicro
 
 absl::StatusOr<std::shared_ptr<AgentState>> AgentRegistry::Find(absl::string_view agent_id) const {
   RETURN_IF_ERROR(ValidateAgentId(agent_id, *limits_));
-  std::shared_lock lock(mu_);
+  absl::ReaderMutexLock lock(&mu_);
   auto it = agents_.find(agent_id);
   if (it == agents_.end()) return AgentNotFound(agent_id);
   return it->second;
@@ -134,14 +142,14 @@ absl::StatusOr<std::shared_ptr<AgentState>> AgentRegistry::Find(absl::string_vie
 
 absl::StatusOr<AgentInfo> AgentRegistry::Get(absl::string_view agent_id) const {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> state, Find(agent_id));
-  std::lock_guard agent_lock(state->mu);
+  absl::MutexLock agent_lock(&state->mu);
   if (state->deleted) return AgentNotFound(agent_id);
   return ToAgentInfo(state->record);
 }
 
 std::vector<std::shared_ptr<AgentState>> AgentRegistry::States() const {
   std::vector<std::shared_ptr<AgentState>> states;
-  std::shared_lock lock(mu_);
+  absl::ReaderMutexLock lock(&mu_);
   for (const auto& [id, state] : agents_) states.push_back(state);
   return states;
 }
@@ -151,7 +159,7 @@ std::vector<AgentInfo> AgentRegistry::List() const {
   std::vector<AgentInfo> infos;
   infos.reserve(states.size());
   for (const auto& state : states) {
-    std::lock_guard agent_lock(state->mu);
+    absl::MutexLock agent_lock(&state->mu);
     if (!state->deleted) infos.push_back(ToAgentInfo(state->record));
   }
   return infos;
@@ -159,11 +167,14 @@ std::vector<AgentInfo> AgentRegistry::List() const {
 
 absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
   RETURN_IF_ERROR(ValidateAgentId(agent_id, *limits_));
-  std::unique_lock lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = agents_.find(agent_id);
   if (it == agents_.end()) return AgentNotFound(agent_id);
-  AgentState& state = *it->second;
-  std::lock_guard agent_lock(state.mu);
+  // Keeps the state alive until its locks below are released: erasing it from the map may drop
+  // the last reference.
+  const std::shared_ptr<AgentState> keep = it->second;
+  AgentState& state = *keep;
+  absl::MutexLock agent_lock(&state.mu);
 
   const std::string begin = keys::AgentPrefix(state.internal_id);
   const std::string end = keys::AgentPrefixEnd(state.internal_id);
@@ -173,8 +184,10 @@ absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
                         Family::kSemantic, Family::kSpatial}) {
     batch.DeleteRange(storage_->handle(family), begin, end);
   }
-  std::unique_lock semantic_lock(state.semantic->mutex());  // waits for running queries
-  std::unique_lock spatial_lock(state.spatial->mutex());
+  // Waits for running queries. Episodic searches need no mark: their access-time updates check
+  // `deleted` under the agent's mutex.
+  absl::WriterMutexLock semantic_lock(&state.semantic->mutex());
+  absl::WriterMutexLock spatial_lock(&state.spatial->mutex());
   RETURN_IF_ERROR(storage_->Write(batch));
   state.semantic->MarkDropped();
   state.spatial->MarkDropped();

@@ -52,7 +52,8 @@ struct ChunkResult {
 /// and for relevance the middle of the level-1 bracket (within a few thousandths).
 void ScoreChunk(const EventIndex& index, size_t c, const Shortlist& list, const IndexQuery& q,
                 const criteria::Combination& combination, const CodeQuery* text,
-                const CodeQuery* image, ChunkResult& out) {
+                const CodeQuery* image, ChunkResult& out)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
   const EventIndex::Chunk& chunk = index.chunk(c);
   const uint64_t* bits = list.chunk_bits(c);
   std::vector<uint32_t> slots;
@@ -114,7 +115,8 @@ void ScoreChunk(const EventIndex& index, size_t c, const Shortlist& list, const 
 
 /// Events in grid rings around the query until at least kNearest are found or the rings cover
 /// every location.
-void AddNearest(const EventIndex& index, const Vec3& at, Shortlist& list) {
+void AddNearest(const EventIndex& index, const Vec3& at, Shortlist& list)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
   const int64_t cx = EventIndex::CellCoordinate(at.x), cy = EventIndex::CellCoordinate(at.y);
   const int64_t reach = std::max({std::abs(EventIndex::CellCoordinate(index.box_min().x) - cx),
                                   std::abs(EventIndex::CellCoordinate(index.box_max().x) - cx),
@@ -136,7 +138,8 @@ void AddNearest(const EventIndex& index, const Vec3& at, Shortlist& list) {
 
 /// The smallest proximity of any live event: the farthest one's, found cell by cell in
 /// decreasing order of the cells' farthest corners (0 when an event has no location).
-double MinimumProximity(const EventIndex& index, const Vec3& at, double epsilon_m) {
+double MinimumProximity(const EventIndex& index, const Vec3& at, double epsilon_m)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
   if (index.live_without_location() > 0) return 0.0;
   const auto farthest_corner = [&](const EventIndex::GridCell& cell) {
     const double dx = std::max(std::abs(cell.min.x - at.x), std::abs(cell.max.x - at.x));
@@ -180,7 +183,8 @@ void AddClusters(const RelevanceClusters& clusters, const CodeQuery& query, Shor
 
 absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQuery& q,
                                           const FullVectorReader& read_vectors, SearchPool* pool,
-                                          SearchStats* stats) {
+                                          SearchStats* stats)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
   if (!q.location || !index.has_locations() || q.filter.matches_nothing) {
     return SearchExact(index, q, read_vectors, pool, stats);
   }
@@ -223,6 +227,7 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
   std::vector<ChunkResult> parts(index.chunk_count());
   Interruption interruption(q.interrupted);
   const auto score_chunk = [&](size_t c) {
+    index.mutex().AssertReaderHeld();  // by the search's caller
     if (interruption.Stop()) return;
     ScoreChunk(index, c, list, q, combination, text ? &*text : nullptr, image ? &*image : nullptr,
                parts[c]);

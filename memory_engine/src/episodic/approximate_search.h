@@ -17,6 +17,7 @@ namespace ella::engine {
 /// ella-bench measures the recall against exact mode.
 absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQuery& query,
                                           const FullVectorReader& read_vectors, SearchPool* pool,
-                                          SearchStats* stats);
+                                          SearchStats* stats)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex());
 
 }  // namespace ella::engine

@@ -4,9 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <mutex>
 #include <set>
-#include <shared_mutex>
 
 #include "absl/strings/str_cat.h"
 #include "core/agent_state.h"
@@ -123,9 +121,9 @@ absl::Status ValidateParams(const RetrievalParams& p) {
 }
 
 /// RESOURCE_EXHAUSTED when adding `events` events of `bytes` bytes would take the agent past its
-/// quotas (the caller holds agent.mu).
+/// quotas.
 absl::Status CheckQuotas(const AgentState& agent, const EngineLimits& limits, uint64_t events,
-                         uint64_t bytes) {
+                         uint64_t bytes) ABSL_EXCLUSIVE_LOCKS_REQUIRED(agent.mu) {
   const uint64_t count = agent.record.event_count();
   if (limits.max_events_per_agent != 0 && count + events > limits.max_events_per_agent) {
     return absl::ResourceExhaustedError(
@@ -162,13 +160,23 @@ absl::Status ValidateQuery(const RetrievalQuery& query, const EmbeddingSpec& spe
 }  // namespace
 
 EpisodicStore::EpisodicStore(RocksStorage* storage, const AgentRegistry* registry,
-                             const EngineLimits* limits, size_t search_threads)
-    : storage_(storage),
-      registry_(registry),
-      limits_(limits),
-      pool_(std::make_unique<SearchPool>(std::max<size_t>(1, search_threads))) {}
+                             const EngineLimits* limits, SearchPool* pool)
+    : storage_(storage), registry_(registry), limits_(limits), pool_(pool) {}
 
 EpisodicStore::~EpisodicStore() = default;
+
+std::unique_ptr<FamilyState> EpisodicStore::NewAgentState(const EmbeddingSpec& embedding) {
+  return std::make_unique<EventIndex>(embedding.text_dim, embedding.image_dim);
+}
+
+absl::StatusOr<std::vector<uint64_t>> EpisodicStore::EventsNamed(
+    absl::string_view agent_id, const std::function<bool(const std::string&)>& matches,
+    size_t max_events) const {
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> agent, registry_->Find(agent_id));
+  const EventIndex& index = IndexOf(*agent);
+  absl::ReaderMutexLock lock(&index.mutex());
+  return index.EventsNaming(matches, max_events);
+}
 
 absl::Status EpisodicStore::LoadIndexes() {
   for (const std::shared_ptr<AgentState>& agent : registry_->States()) {
@@ -178,8 +186,10 @@ absl::Status EpisodicStore::LoadIndexes() {
 }
 
 absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
-  EventIndex& index = *agent.index;
-  std::unique_lock lock(index.mutex());
+  EventIndex& index = IndexOf(agent);
+  // The writers' lock order: the agent's mutex, then the index's.
+  absl::MutexLock agent_lock(&agent.mu);
+  absl::WriterMutexLock lock(&index.mutex());
   EventReader reader(storage_, agent.internal_id);
   // Events are read in id order, encoded in parallel a batch at a time, appended in order.
   struct Pending {
@@ -192,8 +202,10 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
   std::vector<Pending> batch;
   std::vector<EventIndex::Entry> entries;
   const auto flush = [&] {
+    index.mutex().AssertHeld();  // by this function, for the helpers too
     entries.resize(batch.size());
     pool_->ParallelFor(batch.size(), [&](size_t i) {
+      index.mutex().AssertHeld();
       Pending& p = batch[i];
       const EventRecord& r = p.record;
       std::optional<Vec3> location;
@@ -239,7 +251,6 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
   if (!scan.ok()) return scan;
   if (!read_status.ok()) return read_status;
   flush();
-  std::lock_guard agent_lock(agent.mu);
   agent.stored_bytes = stored_bytes;
   return absl::OkStatus();
 }
@@ -288,12 +299,12 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   std::vector<EventIndex::Entry> entries;
   entries.reserve(events.size());
   for (const Event& e : events) {
-    entries.push_back(agent.index->MakeEntry(0, e.created_at, e.last_accessed_at, e.location,
-                                             e.place, e.kind, e.names, e.text_embedding,
-                                             e.image_embedding));
+    entries.push_back(IndexOf(agent).MakeEntry(0, e.created_at, e.last_accessed_at, e.location,
+                                               e.place, e.kind, e.names, e.text_embedding,
+                                               e.image_embedding));
   }
 
-  std::lock_guard lock(agent.mu);
+  absl::MutexLock lock(&agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
   ella::memory::storage::AgentRecord record = agent.record;
   std::vector<uint64_t> ids;
@@ -329,11 +340,11 @@ absl::StatusOr<std::vector<uint64_t>> EpisodicStore::AddEvents(absl::string_view
   }
   record.set_event_count(record.event_count() + events.size());
   batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());
-  std::unique_lock index_lock(agent.index->mutex());
+  absl::WriterMutexLock index_lock(&IndexOf(agent).mutex());
   RETURN_IF_ERROR(storage_->Write(batch));
   for (size_t i = 0; i < entries.size(); ++i) {
     entries[i].event_id = ids[i];
-    agent.index->Append(std::move(entries[i]));
+    IndexOf(agent).Append(std::move(entries[i]));
   }
   agent.record = std::move(record);
   agent.stored_bytes += added_bytes;
@@ -395,7 +406,7 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
   }
   const std::set<uint64_t> unique(event_ids.begin(), event_ids.end());
 
-  std::lock_guard lock(agent.mu);
+  absl::MutexLock lock(&agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
   rocksdb::WriteBatch batch;
   uint64_t deleted = 0, freed_bytes = 0;
@@ -426,10 +437,10 @@ absl::StatusOr<uint64_t> EpisodicStore::DeleteEvents(absl::string_view agent_id,
   ella::memory::storage::AgentRecord record = agent.record;
   record.set_event_count(record.event_count() - deleted);
   batch.Put(storage_->handle(Family::kAgents), record.agent_id(), record.SerializeAsString());
-  std::unique_lock index_lock(agent.index->mutex());
+  absl::WriterMutexLock index_lock(&IndexOf(agent).mutex());
   RETURN_IF_ERROR(storage_->Write(batch));
-  for (uint64_t id : unique) agent.index->Remove(id);
-  agent.index->MaybeCompact();
+  for (uint64_t id : unique) IndexOf(agent).Remove(id);
+  IndexOf(agent).MaybeCompact();
   agent.record = std::move(record);
   agent.stored_bytes -= std::min(agent.stored_bytes, freed_bytes);
   return deleted;
@@ -488,7 +499,7 @@ absl::Status EpisodicStore::RankReference(AgentState& agent, const RetrievalQuer
   // Step 1: candidates that pass the filter, read from one snapshot.
   EventReader reader(storage_, agent.internal_id);
   const uint64_t event_count = [&] {
-    std::lock_guard lock(agent.mu);
+    absl::MutexLock lock(&agent.mu);
     return agent.record.event_count();
   }();
   CandidateSet candidates(!text.empty(), agent.embedding.text_dim, !image.empty(),
@@ -507,35 +518,37 @@ absl::Status EpisodicStore::RankReference(AgentState& agent, const RetrievalQuer
 absl::Status EpisodicStore::RankIndexed(const AgentState& agent, const RetrievalQuery& query,
                                         std::span<const float> text, std::span<const float> image,
                                         RetrievalResult& result) {
-  const EventIndex& index = *agent.index;
-  // The snapshot is taken under the index's shared lock: both show the same writes.
-  std::shared_lock lock(index.mutex());
-  EventReader reader(storage_, agent.internal_id);
-  IndexQuery indexed;
-  static_cast<ScoringQuery&>(indexed) =
-      ScoringQuery{query.time, query.location, text, image, query.top_k, query.params};
-  indexed.filter = index.Compile(query.filter);
-  indexed.interrupted = query.interrupted;
-  const FullVectorReader read = [&](std::span<const VectorRequest> requests,
-                                    std::vector<FullVectors>& out) {
-    return reader.ReadVectors(requests, out);
-  };
+  const EventIndex& index = IndexOf(agent);
+  std::optional<EventReader> reader;
   SearchStats stats;
-  absl::StatusOr<Ranking> ranking =
-      query.mode == RetrievalMode::kApproximate
-          ? SearchApproximate(index, indexed, read, pool_.get(), &stats)
-          : SearchExact(index, indexed, read, pool_.get(), &stats);
-  lock.unlock();
+  absl::StatusOr<Ranking> ranking;
+  {
+    // The snapshot is taken under the index's shared lock: both show the same writes.
+    absl::ReaderMutexLock lock(&index.mutex());
+    reader.emplace(storage_, agent.internal_id);
+    IndexQuery indexed;
+    static_cast<ScoringQuery&>(indexed) =
+        ScoringQuery{query.time, query.location, text, image, query.top_k, query.params};
+    indexed.filter = index.Compile(query.filter);
+    indexed.interrupted = query.interrupted;
+    const FullVectorReader read = [&](std::span<const VectorRequest> requests,
+                                      std::vector<FullVectors>& out) {
+      return reader->ReadVectors(requests, out);
+    };
+    ranking = query.mode == RetrievalMode::kApproximate
+                  ? SearchApproximate(index, indexed, read, pool_, &stats)
+                  : SearchExact(index, indexed, read, pool_, &stats);
+  }
   if (!ranking.ok()) return ranking.status();
   result.candidates = stats.candidates;
   result.rescored = stats.exact;
-  return FillResults(reader, *ranking, result);
+  return FillResults(*reader, *ranking, result);
 }
 
 absl::Status EpisodicStore::TouchResults(AgentState& agent, TimeMicros time,
                                          RetrievalResult& result) {
   if (result.results.empty()) return absl::OkStatus();
-  std::lock_guard lock(agent.mu);
+  absl::MutexLock lock(&agent.mu);
   if (agent.deleted) return AgentNotFound(agent.record.agent_id());
   rocksdb::WriteBatch batch;
   const std::string encoded = EncodeTime(time);
@@ -549,11 +562,11 @@ absl::Status EpisodicStore::TouchResults(AgentState& agent, TimeMicros time,
     touched.push_back(&scored);
   }
   if (touched.empty()) return absl::OkStatus();
-  std::unique_lock index_lock(agent.index->mutex());
+  absl::WriterMutexLock index_lock(&IndexOf(agent).mutex());
   RETURN_IF_ERROR(storage_->Write(batch));
   for (ScoredEvent* scored : touched) {
     scored->event.last_accessed_at = time;
-    agent.index->Touch(scored->event.event_id, time);
+    IndexOf(agent).Touch(scored->event.event_id, time);
   }
   return absl::OkStatus();
 }

@@ -316,6 +316,7 @@ EventIndex::CompiledFilter EventIndex::Compile(const EventFilter& filter) const 
   c.created = filter.created;
   const auto translate = [&](const std::vector<std::string>& in, std::vector<uint32_t>& out,
                              bool& active) {
+    mu_.AssertReaderHeld();  // by Compile's caller
     active = !in.empty();
     for (const std::string& s : in) {
       const uint32_t id = Lookup(s);
@@ -345,7 +346,8 @@ bool EventIndex::Matches(const CompiledFilter& f, const Chunk& chunk, uint32_t s
 }
 
 std::optional<Bounds> Level2Relevance(const EventIndex& index, size_t chunk, uint32_t slot,
-                                      const CodeQuery* text, const CodeQuery* image) {
+                                      const CodeQuery* text, const CodeQuery* image)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
   const EventIndex::Chunk& c = index.chunk(chunk);
   Bounds sum;
   int shared = 0;

@@ -94,7 +94,7 @@ struct Linear {
 class Search {
  public:
   Search(const EventIndex& index, const IndexQuery& query, const FullVectorReader& read,
-         SearchPool* pool)
+         SearchPool* pool) ABSL_SHARED_LOCKS_REQUIRED(index.mutex())
       : index_(index),
         q_(query),
         read_(read),
@@ -109,18 +109,19 @@ class Search {
     if (!q_.image_embedding.empty()) image_.emplace(index.image_layout(), q_.image_embedding);
   }
 
+  /// The caller holds the index shared (SearchExact).
   absl::StatusOr<Ranking> Run(SearchStats* stats);
 
  private:
-  void ScanChunk(size_t c);
+  void ScanChunk(size_t c) ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
   void Level1(Part& part, const EventIndex::Codes& codes, const std::vector<uint32_t>& rows_of,
               const CodeQuery& query, const CodeLayout& layout);
   /// Narrows a candidate's relevance bracket with level 2 (once).
-  void RefineLevel2(Ref ref);
+  void RefineLevel2(Ref ref) ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
   /// The exact relevances from the full vectors, read in one batch (once per candidate).
-  absl::Status RefineExact(const std::vector<Ref>& refs);
+  absl::Status RefineExact(const std::vector<Ref>& refs) ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
   void SetExact(Ref ref, double value);
-  absl::Status FindRelevanceExtremes();
+  absl::Status FindRelevanceExtremes() ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
   void ScoreBounds(Part& part, uint32_t j) const;
   void ParallelFor(size_t count, const std::function<void(size_t)>& task) {
     if (num_parts_ < kMinChunksForHelpers) {
@@ -326,6 +327,7 @@ void Search::ScoreBounds(Part& part, uint32_t j) const {
 }
 
 absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
+  index_.mutex().AssertReaderHeld();
   const RetrievalParams& p = q_.params;
   RETURN_IF_ERROR(combination_.Check());
   Ranking ranking;
@@ -339,6 +341,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   if (parts_.size() < num_parts_) parts_.resize(num_parts_);
   // The scan is the bulk of the work: a cancelled or late call stops between chunks.
   ParallelFor(num_parts_, [&](size_t c) {
+    index_.mutex().AssertReaderHeld();  // by the search's caller
     if (!interruption_.Stop()) ScanChunk(c);
   });
   if (interruption_.Stop()) return interruption_.status();
@@ -426,7 +429,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
 
 absl::StatusOr<Ranking> SearchExact(const EventIndex& index, const IndexQuery& query,
                                     const FullVectorReader& read_vectors, SearchPool* pool,
-                                    SearchStats* stats) {
+                                    SearchStats* stats) ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
   Search search(index, query, read_vectors, pool);
   return search.Run(stats);
 }

@@ -38,6 +38,6 @@ struct SearchStats {
 /// re-scored from full vectors.
 absl::StatusOr<Ranking> SearchExact(const EventIndex& index, const IndexQuery& query,
                                     const FullVectorReader& read_vectors, SearchPool* pool,
-                                    SearchStats* stats);
+                                    SearchStats* stats) ABSL_SHARED_LOCKS_REQUIRED(index.mutex());
 
 }  // namespace ella::engine

@@ -2,9 +2,10 @@
 
 #include <atomic>
 #include <functional>
-#include <mutex>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
+#include "absl/synchronization/mutex.h"
 
 namespace ella::engine {
 
@@ -20,7 +21,7 @@ class Interruption {
     if (!ask_) return false;
     absl::Status s = ask_();
     if (s.ok()) return false;
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (!stopped_.load()) {
       status_ = std::move(s);
       stopped_.store(true);
@@ -29,15 +30,15 @@ class Interruption {
   }
   /// OK, or why the search stopped.
   absl::Status status() {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     return status_;
   }
 
  private:
   const std::function<absl::Status()>& ask_;
   std::atomic<bool> stopped_{false};
-  std::mutex mu_;
-  absl::Status status_;
+  absl::Mutex mu_;
+  absl::Status status_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace ella::engine

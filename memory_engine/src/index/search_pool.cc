@@ -8,50 +8,54 @@ SearchPool::SearchPool(size_t threads) {
 
 SearchPool::~SearchPool() {
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     stop_ = true;
   }
-  wake_.notify_all();
+  wake_.SignalAll();
   for (std::thread& t : helpers_) t.join();
 }
 
-void SearchPool::RunTasks() {
-  for (size_t i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) (*task_)(i);
+void SearchPool::RunTasks(const std::function<void(size_t)>& task) {
+  for (size_t i = next_.fetch_add(1); i < count_; i = next_.fetch_add(1)) task(i);
 }
 
 void SearchPool::HelperLoop() {
   uint64_t seen = 0;
-  std::unique_lock lock(mu_);
+  absl::MutexLock lock(&mu_);
   while (true) {
-    wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
+    while (!stop_ && generation_ == seen) wake_.Wait(&mu_);
     if (stop_) return;
     seen = generation_;
-    lock.unlock();
-    RunTasks();
-    lock.lock();
-    if (--running_ == 0) done_.notify_one();
+    // Stays valid until every helper is done: the search waits for that before clearing it.
+    const std::function<void(size_t)>* task = task_;
+    mu_.Unlock();
+    RunTasks(*task);
+    mu_.Lock();
+    if (--running_ == 0) done_.Signal();
   }
 }
 
 void SearchPool::ParallelFor(size_t count, const std::function<void(size_t)>& task) {
-  std::unique_lock busy(busy_, std::try_to_lock);
-  if (helpers_.empty() || count < 2 || !busy.owns_lock()) {
+  if (helpers_.empty() || count < 2 || !busy_.TryLock()) {
     for (size_t i = 0; i < count; ++i) task(i);
     return;
   }
   {
-    std::lock_guard lock(mu_);
+    absl::MutexLock lock(&mu_);
     task_ = &task;
     count_ = count;
     next_.store(0);
     running_ = helpers_.size();
     ++generation_;
   }
-  wake_.notify_all();
-  RunTasks();
-  std::unique_lock lock(mu_);
-  done_.wait(lock, [&] { return running_ == 0; });
-  task_ = nullptr;
+  wake_.SignalAll();
+  RunTasks(task);
+  {
+    absl::MutexLock lock(&mu_);
+    while (running_ != 0) done_.Wait(&mu_);
+    task_ = nullptr;
+  }
+  busy_.Unlock();
 }
 
 }  // namespace ella::engine

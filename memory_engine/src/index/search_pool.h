@@ -1,12 +1,13 @@
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
 #include <cstddef>
 #include <functional>
-#include <mutex>
 #include <thread>
 #include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 
 namespace ella::engine {
 
@@ -32,18 +33,21 @@ class SearchPool {
 
  private:
   void HelperLoop();
-  void RunTasks();
+  void RunTasks(const std::function<void(size_t)>& task);
 
   std::vector<std::thread> helpers_;
-  std::mutex busy_;  ///< held by the search that owns the helpers
+  absl::Mutex busy_;  ///< held by the search that owns the helpers
 
-  std::mutex mu_;
-  std::condition_variable wake_, done_;
-  const std::function<void(size_t)>* task_ = nullptr;  ///< guarded by mu_
+  absl::Mutex mu_ ABSL_ACQUIRED_AFTER(busy_);
+  absl::CondVar wake_, done_;
+  const std::function<void(size_t)>* task_ ABSL_GUARDED_BY(mu_) = nullptr;
+  /// Tasks of the current generation; written under mu_ before the helpers wake, read by them
+  /// after (the wake-up orders it).
   size_t count_ = 0;
-  uint64_t generation_ = 0;  ///< guarded by mu_
-  size_t running_ = 0;       ///< helpers still inside the current generation; guarded by mu_
-  bool stop_ = false;        ///< guarded by mu_
+  uint64_t generation_ ABSL_GUARDED_BY(mu_) = 0;
+  /// Helpers still inside the current generation.
+  size_t running_ ABSL_GUARDED_BY(mu_) = 0;
+  bool stop_ ABSL_GUARDED_BY(mu_) = false;
   std::atomic<size_t> next_{0};
 };
 

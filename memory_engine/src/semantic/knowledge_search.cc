@@ -24,13 +24,15 @@ double KthLargest(std::vector<double> values, uint32_t k) {
 
 std::vector<uint32_t> TopKContenders(const SemanticGraph& graph,
                                      std::span<const uint32_t> candidates, const CodeQuery& query,
-                                     uint32_t k, SearchPool* pool) {
+                                     uint32_t k, SearchPool* pool)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
   if (candidates.size() <= k) return {candidates.begin(), candidates.end()};
   const CodeLayout& layout = graph.layout();
   std::vector<int32_t> dots(candidates.size());
   std::vector<Bounds> level1(candidates.size());
   std::vector<double> lows(candidates.size());
   const auto scan = [&](size_t block) {
+    graph.mutex().AssertReaderHeld();  // by the caller, for the helpers too
     const size_t begin = block * kScanBlock;
     const size_t end = std::min(candidates.size(), begin + kScanBlock);
     kernels::Int8DotBatch()(graph.all_codes().data(), layout.code_bytes(),
@@ -76,7 +78,8 @@ bool WordsMatch(const std::string& a, const std::string& b) {
 
 std::unordered_map<uint32_t, double> ArrivedWalkMass(
     const SemanticGraph& graph, const std::vector<std::pair<uint32_t, double>>& seeds,
-    const CompiledKnowledgeFilter& filter, const WalkParams& params) {
+    const CompiledKnowledgeFilter& filter, const WalkParams& params)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
   // Dense per-node state (the graph's node count, a few dozen bytes each) and each touched
   // node's edges listed once, so a push costs its edges and not a filter check per item.
   struct NodeState {
@@ -88,6 +91,7 @@ std::unordered_map<uint32_t, double> ArrivedWalkMass(
   std::vector<std::pair<uint32_t, float>> edges;
   std::vector<uint32_t> touched;
   const auto list_edges = [&](uint32_t node) -> NodeState& {
+    graph.mutex().AssertReaderHeld();
     NodeState& n = state[node];
     if (n.degree >= 0.0) return n;
     touched.push_back(node);

@@ -20,7 +20,8 @@ namespace ella::engine {
 /// `pool` (may be null) shares the level-1 scan of many candidates among its threads.
 std::vector<uint32_t> TopKContenders(const SemanticGraph& graph,
                                      std::span<const uint32_t> candidates, const CodeQuery& query,
-                                     uint32_t k, SearchPool* pool = nullptr);
+                                     uint32_t k, SearchPool* pool = nullptr)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex());
 
 /// Whether two lower-cased words are forms of one another: equal, or the shorter (of at least
 /// four letters) begins the longer ("meet", "meets", "meeting"; "live", "lived").
@@ -41,6 +42,7 @@ struct WalkParams {
 /// Mass per node slot that arrived over edges, i.e. PageRank minus the restart share.
 std::unordered_map<uint32_t, double> ArrivedWalkMass(
     const SemanticGraph& graph, const std::vector<std::pair<uint32_t, double>>& seeds,
-    const CompiledKnowledgeFilter& filter, const WalkParams& params);
+    const CompiledKnowledgeFilter& filter, const WalkParams& params)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex());
 
 }  // namespace ella::engine

@@ -144,6 +144,7 @@ bool CompiledKnowledgeFilter::Matches(const SemanticGraph& graph,
   }
   if (!node_types.empty()) {
     const auto has_type = [&](uint32_t slot) {
+      graph.mutex().AssertReaderHeld();
       return slot != SemanticGraph::kNone && std::find(node_types.begin(), node_types.end(),
                                                        graph.node(slot).type) != node_types.end();
     };

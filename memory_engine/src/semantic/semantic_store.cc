@@ -2,9 +2,7 @@
 #include "ella/engine/semantic/semantic_store.h"
 
 #include <cmath>
-#include <mutex>
 #include <set>
-#include <shared_mutex>
 
 #include "absl/strings/str_cat.h"
 #include "core/agent_state.h"
@@ -122,9 +120,9 @@ absl::Status CheckBatch(size_t count, const EngineLimits& limits, absl::string_v
   return absl::OkStatus();
 }
 
-/// Checks the quota, commits and accounts for the bytes (the caller holds agent.mu).
+/// Checks the quota, commits and accounts for the bytes.
 absl::Status CommitWithin(SemanticWriter& writer, AgentState& agent, const EngineLimits& limits,
-                          absl::string_view field) {
+                          absl::string_view field) ABSL_EXCLUSIVE_LOCKS_REQUIRED(agent.mu) {
   const int64_t delta = writer.BytesDelta();
   RETURN_IF_ERROR(CheckByteQuota(agent, limits.max_bytes_per_agent, delta, field));
   RETURN_IF_ERROR(writer.Commit());
@@ -139,10 +137,10 @@ template <typename Stage, typename Done>
 absl::Status WriteLocked(RocksStorage* storage, AgentState& agent, absl::string_view agent_id,
                          const EngineLimits& limits, absl::string_view field, Stage stage,
                          Done done) {
-  std::lock_guard agent_lock(agent.mu);
+  absl::MutexLock agent_lock(&agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
-  SemanticGraph& graph = *agent.semantic;
-  std::unique_lock lock(graph.mutex());
+  SemanticGraph& graph = GraphOf(agent);
+  absl::WriterMutexLock lock(&graph.mutex());
   SemanticWriter writer(storage, &graph, agent.internal_id, &agent.embedding);
   RETURN_IF_ERROR(stage(writer));
   RETURN_IF_ERROR(CommitWithin(writer, agent, limits, field));
@@ -160,21 +158,27 @@ absl::Status ForEachRecord(RocksStorage* storage, uint32_t agent, char tag, Fn f
 }  // namespace
 
 SemanticStore::SemanticStore(RocksStorage* storage, const AgentRegistry* registry,
-                             const EngineLimits* limits, SearchPool* pool)
-    : storage_(storage), registry_(registry), limits_(limits), pool_(pool) {}
+                             const EngineLimits* limits, SearchPool* pool,
+                             const EpisodicStore* episodic)
+    : storage_(storage), registry_(registry), limits_(limits), pool_(pool), episodic_(episodic) {}
 
 SemanticStore::~SemanticStore() = default;
 
+std::unique_ptr<FamilyState> SemanticStore::NewAgentState(const EmbeddingSpec& embedding) {
+  return std::make_unique<SemanticGraph>(embedding.text_dim);
+}
+
 absl::Status SemanticStore::LoadGraphs() {
   for (const std::shared_ptr<AgentState>& state : registry_->States()) {
-    SemanticGraph& graph = *state->semantic;
-    std::lock_guard agent_lock(state->mu);
-    std::unique_lock lock(graph.mutex());
+    SemanticGraph& graph = GraphOf(*state);
+    absl::MutexLock agent_lock(&state->mu);
+    absl::WriterMutexLock lock(&graph.mutex());
     const uint32_t agent = state->internal_id;
     uint64_t bytes = 0;
     absl::Status s = ForEachRecord(
         storage_, agent, semantic_keys::kNode,
         [&](std::string_view key, const rocksdb::Slice& value) {
+          graph.mutex().AssertHeld();  // this loop runs under the lock taken above
           NodeRecord r;
           if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
             return absl::DataLossError("malformed node record");
@@ -186,6 +190,7 @@ absl::Status SemanticStore::LoadGraphs() {
     if (!s.ok()) return s;
     s = ForEachRecord(storage_, agent, semantic_keys::kPredicate,
                       [&](std::string_view name, const rocksdb::Slice& value) {
+                        graph.mutex().AssertHeld();
                         ella::memory::storage::PredicateRecord r;
                         if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
                           return absl::DataLossError("malformed predicate record");
@@ -199,6 +204,7 @@ absl::Status SemanticStore::LoadGraphs() {
     s = ForEachRecord(
         storage_, agent, semantic_keys::kItem,
         [&](std::string_view id_bytes, const rocksdb::Slice& value) {
+          graph.mutex().AssertHeld();
           KnowledgeItemRecord r;
           if (id_bytes.size() != 8 ||
               !r.ParseFromArray(value.data(), static_cast<int>(value.size())) ||
@@ -255,6 +261,7 @@ absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::Up
         return absl::OkStatus();
       },
       [&](const SemanticWriter& writer, const SemanticGraph& graph) {
+        graph.mutex().AssertReaderHeld();  // WriteLocked holds it
         for (const std::string& key : keys) {
           stored.push_back(writer.staged_node(key));
           stored.back().item_count = graph.node(graph.FindNode(key)).live_items;
@@ -270,10 +277,10 @@ absl::StatusOr<uint64_t> SemanticStore::DeleteNode(absl::string_view agent_id,
   ASSIGN_OR_RETURN(std::string key, KeyOf(name, *limits_, "name"));
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
   AgentState& agent = *found;
-  std::lock_guard agent_lock(agent.mu);
+  absl::MutexLock agent_lock(&agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
-  SemanticGraph& graph = *agent.semantic;
-  std::unique_lock lock(graph.mutex());
+  SemanticGraph& graph = GraphOf(agent);
+  absl::WriterMutexLock lock(&graph.mutex());
   const uint32_t slot = graph.FindNode(key);
   if (slot == SemanticGraph::kNone) {
     return absl::NotFoundError(absl::StrCat("name: no node named \"", name, "\""));
@@ -339,7 +346,7 @@ absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view
   prepared.reserve(items.size());
   for (size_t i = 0; i < items.size(); ++i) {
     ASSIGN_OR_RETURN(PreparedItem p,
-                     PrepareItem(std::move(items[i]), agent.embedding, agent.semantic->layout(),
+                     PrepareItem(std::move(items[i]), agent.embedding, GraphOf(agent).layout(),
                                  *limits_, absl::StrCat("items[", i, "]")));
     prepared.push_back(std::move(p));
   }
@@ -377,7 +384,7 @@ absl::StatusOr<SeedImportResult> SemanticStore::ImportSeed(absl::string_view age
   std::vector<PreparedItem> prepared;
   for (auto& [item, path] : plan.items) {
     ASSIGN_OR_RETURN(PreparedItem p, PrepareItem(std::move(item), agent.embedding,
-                                                 agent.semantic->layout(), *limits_, path));
+                                                 GraphOf(agent).layout(), *limits_, path));
     prepared.push_back(std::move(p));
   }
   std::set<std::string> node_keys;

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <shared_mutex>
+#include <memory>
 #include <unordered_set>
 
 #include "absl/strings/str_cat.h"
@@ -14,6 +14,7 @@
 #include "ella/base/wall_clock.h"
 #include "ella/engine/core/agent_registry.h"
 #include "ella/engine/core/text_embedder.h"
+#include "ella/engine/episodic/episodic_store.h"
 #include "ella/engine/episodic/retrieval.h"
 #include "ella/engine/semantic/semantic_store.h"
 #include "semantic/knowledge_search.h"
@@ -68,7 +69,8 @@ absl::StatusOr<std::vector<Scored>> ExactSimilarities(const SemanticGraph& graph
                                                       const SemanticReader& reader,
                                                       std::span<const uint32_t> slots,
                                                       std::span<const float> query,
-                                                      std::vector<KnowledgeItemRecord>* records) {
+                                                      std::vector<KnowledgeItemRecord>* records)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
   std::vector<uint64_t> ids;
   ids.reserve(slots.size());
   for (uint32_t slot : slots) ids.push_back(graph.item(slot).id);
@@ -94,7 +96,8 @@ absl::StatusOr<std::vector<Scored>> ExactSimilarities(const SemanticGraph& graph
 /// The top k of `scored` as public results (records read again from the snapshot).
 absl::StatusOr<std::vector<ScoredKnowledge>> Publish(const SemanticGraph& graph,
                                                      const SemanticReader& reader,
-                                                     std::vector<Scored> scored, uint32_t k) {
+                                                     std::vector<Scored> scored, uint32_t k)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
   std::sort(scored.begin(), scored.end(), Better);
   if (scored.size() > k) scored.resize(k);
   std::vector<uint64_t> ids;
@@ -116,8 +119,8 @@ absl::StatusOr<std::vector<ScoredKnowledge>> Publish(const SemanticGraph& graph,
   return out;
 }
 
-std::vector<uint32_t> Candidates(const SemanticGraph& graph,
-                                 const CompiledKnowledgeFilter& filter) {
+std::vector<uint32_t> Candidates(const SemanticGraph& graph, const CompiledKnowledgeFilter& filter)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
   std::vector<uint32_t> slots;
   if (filter.matches_nothing) return slots;
   const auto& items = graph.items();
@@ -140,7 +143,8 @@ void Normalise(std::vector<Scored>& scored, Get get, Set set) {
 }
 
 absl::StatusOr<uint32_t> FindNodeSlot(const SemanticGraph& graph, absl::string_view name,
-                                      const EngineLimits& limits, absl::string_view field) {
+                                      const EngineLimits& limits, absl::string_view field)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
   ASSIGN_OR_RETURN(std::string key, KeyOf(name, limits, field));
   const uint32_t slot = graph.FindNode(key);
   if (slot == SemanticGraph::kNone) {
@@ -149,18 +153,21 @@ absl::StatusOr<uint32_t> FindNodeSlot(const SemanticGraph& graph, absl::string_v
   return slot;
 }
 
-/// An agent's graph held for reading: the shared lock is taken and the agent still exists.
+/// An agent's graph held for reading: the shared lock is taken and the agent still exists. The
+/// lock lives as long as the view; a function reading the graph through it asserts so, because
+/// the compiler's lock analysis does not follow a lock that moves.
 struct GraphView {
   std::shared_ptr<AgentState> agent;
-  std::shared_lock<std::shared_mutex> lock;
+  std::unique_ptr<absl::ReaderMutexLock> lock;
   const SemanticGraph* graph = nullptr;
 };
 
 absl::StatusOr<GraphView> ReadGraph(const AgentRegistry* registry, absl::string_view agent_id) {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> agent, registry->Find(agent_id));
   GraphView view;
-  view.graph = agent->semantic.get();
-  view.lock = std::shared_lock(view.graph->mutex());
+  view.graph = &GraphOf(*agent);
+  view.lock = std::make_unique<absl::ReaderMutexLock>(&view.graph->mutex());
+  view.graph->mutex().AssertReaderHeld();
   if (view.graph->dropped()) return AgentNotFound(agent_id);
   view.agent = std::move(agent);
   return view;
@@ -169,7 +176,8 @@ absl::StatusOr<GraphView> ReadGraph(const AgentRegistry* registry, absl::string_
 /// The items with these ids, in public form, in the order given.
 absl::StatusOr<std::vector<KnowledgeItem>> ItemsById(const SemanticGraph& graph,
                                                      const SemanticReader& reader,
-                                                     const std::vector<uint64_t>& ids) {
+                                                     const std::vector<uint64_t>& ids)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
   ASSIGN_OR_RETURN(std::vector<KnowledgeItemRecord> records, reader.Items(ids));
   std::vector<KnowledgeItem> items;
   items.reserve(ids.size());
@@ -185,6 +193,7 @@ absl::StatusOr<SemanticNode> SemanticStore::GetNode(absl::string_view agent_id,
                                                     absl::string_view name) const {
   ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
   const SemanticGraph& graph = *view.graph;
+  graph.mutex().AssertReaderHeld();  // the view holds it
   const std::shared_ptr<AgentState>& agent = view.agent;
   ASSIGN_OR_RETURN(uint32_t slot, FindNodeSlot(graph, name, *limits_, "name"));
   SemanticReader reader(storage_, agent->internal_id);
@@ -197,6 +206,7 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::NodeItems(absl::string
                                                                     absl::string_view name) const {
   ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
   const SemanticGraph& graph = *view.graph;
+  graph.mutex().AssertReaderHeld();  // the view holds it
   const std::shared_ptr<AgentState>& agent = view.agent;
   ASSIGN_OR_RETURN(uint32_t slot, FindNodeSlot(graph, name, *limits_, "name"));
   std::vector<uint64_t> ids;
@@ -212,10 +222,8 @@ absl::StatusOr<std::vector<uint64_t>> SemanticStore::EventsNaming(absl::string_v
                                                                   absl::string_view name,
                                                                   size_t max_events) const {
   ASSIGN_OR_RETURN(std::string key, KeyOf(name, *limits_, "name"));
-  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> agent, registry_->Find(agent_id));
-  const EventIndex& index = *agent->index;
-  std::shared_lock lock(index.mutex());
-  return index.EventsNaming([&](const std::string& s) { return NameKey(s) == key; }, max_events);
+  return episodic_->EventsNamed(
+      agent_id, [&](const std::string& s) { return NameKey(s) == key; }, max_events);
 }
 
 absl::StatusOr<NodePage> SemanticStore::ListNodes(absl::string_view agent_id,
@@ -231,6 +239,7 @@ absl::StatusOr<NodePage> SemanticStore::ListNodes(absl::string_view agent_id,
   RETURN_IF_ERROR(ValidateString(page_token, limits_->max_short_string_bytes, "page_token"));
   ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
   const SemanticGraph& graph = *view.graph;
+  graph.mutex().AssertReaderHeld();  // the view holds it
   const uint32_t internal = view.agent->internal_id;
   const std::string begin = semantic_keys::TagBegin(internal, semantic_keys::kNode);
   const std::string end = semantic_keys::TagEnd(internal, semantic_keys::kNode);
@@ -281,6 +290,7 @@ absl::StatusOr<KnowledgeResult> SemanticStore::RankByCosine(absl::string_view ag
   RETURN_IF_ERROR(ValidateFilter(query.filter, *limits_, "filter"));
   ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
   const SemanticGraph& graph = *view.graph;
+  graph.mutex().AssertReaderHeld();  // the view holds it
   ASSIGN_OR_RETURN(std::vector<float> embedding, QueryEmbedding(view.agent->embedding, query.text,
                                                                 query.text_embedding, *limits_));
   if (embedding.empty()) return absl::InvalidArgumentError("text: has no words to compare");
@@ -315,6 +325,7 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
   RETURN_IF_ERROR(ValidateFilter(query.filter, *limits_, "filter"));
   ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
   const SemanticGraph& graph = *view.graph;
+  graph.mutex().AssertReaderHeld();  // the view holds it
   const std::shared_ptr<AgentState>& agent = view.agent;
   ASSIGN_OR_RETURN(uint32_t start, FindNodeSlot(graph, query.name, *limits_, "name"));
   const CompiledKnowledgeFilter filter(graph, query.filter, ella::WallClockMicros());
@@ -391,6 +402,7 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   RETURN_IF_ERROR(ValidateString(query.text, limits_->max_text_bytes, "text"));
   ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
   const SemanticGraph& graph = *view.graph;
+  graph.mutex().AssertReaderHeld();  // the view holds it
   const EmbeddingSpec& spec = view.agent->embedding;
   RETURN_IF_ERROR(ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding"));
   SemanticReader reader(storage_, view.agent->internal_id);
@@ -411,6 +423,7 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   const std::vector<std::string> words = NameWords(query.text);
   std::vector<bool> covered(words.size(), false);
   for (const NameMention& m : FindMentions(words, [&](const std::string& key) {
+         graph.mutex().AssertReaderHeld();
          return graph.FindNode(key) != SemanticGraph::kNone;
        })) {
     add_seed(graph.FindNode(m.key));
@@ -527,11 +540,13 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
     };
     std::unordered_map<uint32_t, uint64_t> predicate_masks, node_masks;
     const auto predicate_mask = [&](uint32_t predicate) {
+      graph.mutex().AssertReaderHeld();
       auto [it, inserted] = predicate_masks.try_emplace(predicate, 0);
       if (inserted) it->second = mask_of(NameWords(graph.predicate_name(predicate)));
       return it->second;
     };
     const auto node_mask = [&](uint32_t node) -> uint64_t {
+      graph.mutex().AssertReaderHeld();
       if (node == SemanticGraph::kNone) return 0;
       auto [it, inserted] = node_masks.try_emplace(node, 0);
       if (inserted) {
@@ -605,6 +620,7 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::History(
   RETURN_IF_ERROR(ValidateString(predicate, limits_->max_short_string_bytes, "predicate"));
   ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
   const SemanticGraph& graph = *view.graph;
+  graph.mutex().AssertReaderHeld();  // the view holds it
   const std::shared_ptr<AgentState>& agent = view.agent;
   ASSIGN_OR_RETURN(uint32_t slot, FindNodeSlot(graph, subject, *limits_, "subject"));
   const uint32_t predicate_id = graph.FindPredicate(predicate);
@@ -614,6 +630,7 @@ absl::StatusOr<std::vector<KnowledgeItem>> SemanticStore::History(
     if (i.live && i.subject == slot && i.predicate == predicate_id) slots.push_back(item);
   }
   std::sort(slots.begin(), slots.end(), [&](uint32_t a, uint32_t b) {
+    graph.mutex().AssertReaderHeld();
     const SemanticGraph::Item &x = graph.item(a), &y = graph.item(b);
     if (x.valid_from != y.valid_from) return x.valid_from < y.valid_from;
     if (x.learned_at != y.learned_at) return x.learned_at < y.learned_at;

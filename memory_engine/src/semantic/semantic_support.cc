@@ -52,9 +52,10 @@ absl::StatusOr<SemanticNode> SemanticReader::Node(const std::string& key) const 
 }
 
 KnowledgeItem PublicItem(const SemanticGraph& graph, const KnowledgeItemRecord& record, uint64_t id,
-                         bool with_embedding) {
+                         bool with_embedding) ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
   KnowledgeItem item = FromItemRecord(record, id);
   const auto display = [&](const std::string& key) {
+    graph.mutex().AssertReaderHeld();
     const uint32_t slot = graph.FindNode(key);
     return slot == SemanticGraph::kNone ? key : graph.node(slot).name;
   };

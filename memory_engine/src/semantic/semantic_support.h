@@ -45,7 +45,7 @@ class SemanticReader {
 /// The item in public form: subject and object as their nodes' display names.
 KnowledgeItem PublicItem(const SemanticGraph& graph,
                          const ella::memory::storage::KnowledgeItemRecord& record, uint64_t id,
-                         bool with_embedding);
+                         bool with_embedding) ABSL_SHARED_LOCKS_REQUIRED(graph.mutex());
 
 absl::Status ValidateFilter(const KnowledgeFilter& filter, const EngineLimits& limits,
                             absl::string_view field);

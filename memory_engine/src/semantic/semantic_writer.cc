@@ -27,6 +27,11 @@ void CloseRecord(KnowledgeItemRecord& record, TimeMicros at, uint64_t by, TimeMi
   record.set_superseded_at_us(learned);
 }
 
+uint64_t ReadNextItemId(const SemanticGraph& graph) {
+  graph.mutex().AssertHeld();
+  return graph.next_item_id();
+}
+
 }  // namespace
 
 SemanticWriter::SemanticWriter(RocksStorage* storage, SemanticGraph* graph, uint32_t agent,
@@ -35,9 +40,10 @@ SemanticWriter::SemanticWriter(RocksStorage* storage, SemanticGraph* graph, uint
       graph_(graph),
       agent_(agent),
       embedding_(embedding),
-      next_item_id_(graph->next_item_id()) {}
+      next_item_id_(ReadNextItemId(*graph)) {}
 
 absl::Status SemanticWriter::UpsertNode(SemanticNode node, bool& created) {
+  graph_->mutex().AssertHeld();
   const std::string key = NameKey(node.name);
   std::optional<SemanticNode> base;
   if (auto it = nodes_.find(key); it != nodes_.end()) {
@@ -87,12 +93,14 @@ void SemanticWriter::DeclarePredicate(const PredicateSpec& predicate) {
 }
 
 bool SemanticWriter::IsFunctional(const std::string& predicate) const {
+  graph_->mutex().AssertHeld();
   if (auto it = predicates_.find(predicate); it != predicates_.end()) return it->second;
   return graph_->IsFunctional(predicate);
 }
 
 absl::Status SemanticWriter::EnsureNode(const std::string& key, const std::string& name,
                                         bool create, absl::string_view field) {
+  graph_->mutex().AssertHeld();
   if (nodes_.count(key) > 0 || graph_->FindNode(key) != SemanticGraph::kNone) {
     return absl::OkStatus();
   }
@@ -108,6 +116,7 @@ absl::Status SemanticWriter::EnsureNode(const std::string& key, const std::strin
 
 std::vector<SemanticWriter::Value> SemanticWriter::ValuesOf(const std::string& subject_key,
                                                             const std::string& predicate) const {
+  graph_->mutex().AssertHeld();
   std::vector<Value> values;
   const uint32_t subject = graph_->FindNode(subject_key);
   const uint32_t predicate_id = graph_->FindPredicate(predicate);
@@ -130,6 +139,7 @@ std::vector<SemanticWriter::Value> SemanticWriter::ValuesOf(const std::string& s
 }
 
 absl::StatusOr<std::optional<uint64_t>> SemanticWriter::SameFact(const PreparedItem& prepared) {
+  graph_->mutex().AssertHeld();
   const KnowledgeItem& item = prepared.item;
   const TimeMicros from = *item.valid_from;
   const TimeMicros to = item.valid_to ? *item.valid_to : kOpenEnd;
@@ -170,6 +180,7 @@ absl::StatusOr<std::optional<uint64_t>> SemanticWriter::SameFact(const PreparedI
 }
 
 absl::StatusOr<KnowledgeItemRecord*> SemanticWriter::ClosableRecord(uint64_t id) {
+  graph_->mutex().AssertHeld();
   for (size_t i = 0; i < staged_ids_.size(); ++i) {
     if (staged_ids_[i] == id) return &item_records_[i];
   }
@@ -190,6 +201,7 @@ absl::StatusOr<KnowledgeItemRecord> SemanticWriter::ReadItemRecord(uint64_t id) 
 
 absl::Status SemanticWriter::AddItem(PreparedItem prepared, bool create_missing_nodes,
                                      absl::string_view field) {
+  graph_->mutex().AssertHeld();
   const KnowledgeItem& item = prepared.item;
   RETURN_IF_ERROR(EnsureNode(prepared.subject_key, item.subject, create_missing_nodes,
                              absl::StrCat(field, ".subject")));
@@ -247,6 +259,7 @@ std::vector<uint64_t> SemanticWriter::closed_item_ids() const {
 }
 
 int64_t SemanticWriter::BytesDelta() const {
+  graph_->mutex().AssertHeld();
   int64_t delta = 0;
   for (const auto& [key, staged] : nodes_) {
     delta += static_cast<int64_t>(ToNodeRecord(staged.node).ByteSizeLong());
@@ -266,6 +279,7 @@ int64_t SemanticWriter::BytesDelta() const {
 }
 
 absl::Status SemanticWriter::Commit() {
+  graph_->mutex().AssertHeld();
   rocksdb::WriteBatch batch;
   rocksdb::ColumnFamilyHandle* family = storage_->handle(Family::kSemantic);
   std::map<std::string, uint64_t> node_bytes;

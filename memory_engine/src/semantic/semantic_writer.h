@@ -30,7 +30,8 @@ struct PreparedItem {
 /// One atomic change to an agent's semantic memory: nodes, predicates and items staged against
 /// the graph as it is plus what the batch staged before, then written as one WriteBatch and
 /// applied to the graph. The caller holds the agent's mutex and the graph's mutex exclusively
-/// from construction to Commit.
+/// from construction to Commit; the methods that read or change the graph assert it (the lock
+/// analysis cannot see that the caller's graph is graph_).
 class SemanticWriter {
  public:
   SemanticWriter(RocksStorage* storage, SemanticGraph* graph, uint32_t agent,

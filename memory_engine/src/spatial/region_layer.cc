@@ -118,13 +118,13 @@ absl::StatusOr<RegionsResult> ComputeRegions(const OccupancyGrid& grid, const Re
       }
     }
   }
-  constexpr int64_t kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
+  constexpr int64_t kStepX[4] = {1, -1, 0, 0}, kStepY[4] = {0, 0, 1, -1};
   while (!queue.empty()) {
     const size_t i = queue.front();
     queue.pop_front();
     const int64_t cx = static_cast<int64_t>(i) % w, cy = static_cast<int64_t>(i) / w;
     for (int d = 0; d < 4; ++d) {
-      const int64_t nx = cx + kDx[d], ny = cy + kDy[d];
+      const int64_t nx = cx + kStepX[d], ny = cy + kStepY[d];
       if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
       const auto j = static_cast<size_t>(ny * w + nx);
       if (label[j] >= 0 || blocked[j]) continue;
@@ -143,7 +143,7 @@ absl::StatusOr<RegionsResult> ComputeRegions(const OccupancyGrid& grid, const Re
       if (label[i] < 0 || distance[i] == 0) continue;
       bool on_gvd = false;
       for (int d = 0; d < 4; ++d) {
-        const int64_t nx = cx + kDx[d], ny = cy + kDy[d];
+        const int64_t nx = cx + kStepX[d], ny = cy + kStepY[d];
         if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
         const auto j = static_cast<size_t>(ny * w + nx);
         if (label[j] < 0 || label[j] == label[i]) continue;

@@ -100,10 +100,11 @@ absl::Status ValidateObservation(const ObjectObservation& o, const EngineLimits&
 }
 
 void PutMeta(rocksdb::WriteBatch& batch, RocksStorage* storage, uint32_t agent,
-             const SpatialMap& map, uint32_t next_place_id, uint64_t next_object_id) {
+             const SpatialMap& map, uint32_t next_place_id, uint64_t next_object_id)
+    ABSL_SHARED_LOCKS_REQUIRED(map.mutex()) {
   storage_pb::SpatialMetaRecord meta;
-  meta.set_next_place_id(std::max(map.next_place_id, next_place_id));
-  meta.set_next_object_id(std::max(map.next_object_id, next_object_id));
+  meta.set_next_place_id(std::max(map.next_place_id(), next_place_id));
+  meta.set_next_object_id(std::max(map.next_object_id(), next_object_id));
   batch.Put(storage->handle(Family::kSpatial), spatial_keys::Meta(agent), meta.SerializeAsString());
 }
 
@@ -120,18 +121,23 @@ SpatialStore::SpatialStore(RocksStorage* storage, const AgentRegistry* registry,
 
 SpatialStore::~SpatialStore() = default;
 
+std::unique_ptr<FamilyState> SpatialStore::NewAgentState(const SpatialConfig& config) {
+  return std::make_unique<SpatialMap>(config.objects);
+}
+
 absl::Status SpatialStore::Load() {
   for (const std::shared_ptr<AgentState>& state : registry_->States()) {
     // The writers' lock order: the agent's mutex, then the map's.
-    std::lock_guard agent_lock(state->mu);
-    SpatialMap& map = *state->spatial;
-    std::unique_lock lock(map.mutex());
+    absl::MutexLock agent_lock(&state->mu);
+    SpatialMap& map = MapOf(*state);
+    absl::WriterMutexLock lock(&map.mutex());
     const uint32_t agent = state->internal_id;
     uint64_t bytes = 0;
     std::map<uint32_t, PlaceMap*> by_id;
     absl::Status s = ForEachSpatialRecord(
         storage_, agent, spatial_keys::kPlace,
         [&](std::string_view name, const rocksdb::Slice& value) {
+          map.mutex().AssertHeld();  // this loop runs under the lock taken above
           storage_pb::SpatialPlaceRecord r;
           if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
             return absl::DataLossError("malformed spatial place record");
@@ -139,7 +145,7 @@ absl::Status SpatialStore::Load() {
           auto place =
               std::make_unique<PlaceMap>(r.place_id(), r.voxel_size_m(), config_->occupancy);
           by_id[r.place_id()] = place.get();
-          map.places[std::string(name)] = std::move(place);
+          map.AddPlace(std::string(name), std::move(place));
           bytes += keys::kAgentPrefixBytes + 1 + name.size() + value.size();
           return absl::OkStatus();
         });
@@ -175,11 +181,12 @@ absl::Status SpatialStore::Load() {
     s = ForEachSpatialRecord(
         storage_, agent, spatial_keys::kObject,
         [&](std::string_view key, const rocksdb::Slice& value) {
+          map.mutex().AssertHeld();
           storage_pb::SpatialObjectRecord r;
           if (key.size() != 8 || !r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
             return absl::DataLossError("malformed spatial object record");
           }
-          map.objects.Put(FromObjectRecord(r, keys::ReadBigEndian64(key)));
+          map.mutable_objects().Put(FromObjectRecord(r, keys::ReadBigEndian64(key)));
           bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
           return absl::OkStatus();
         });
@@ -188,8 +195,8 @@ absl::Status SpatialStore::Load() {
                      storage_->Get(Family::kSpatial, spatial_keys::Meta(agent)));
     storage_pb::SpatialMetaRecord m;
     if (meta && m.ParseFromString(*meta)) {
-      map.next_place_id = std::max(map.next_place_id, m.next_place_id());
-      map.next_object_id = std::max(map.next_object_id, m.next_object_id());
+      map.set_next_place_id(std::max(map.next_place_id(), m.next_place_id()));
+      map.set_next_object_id(std::max(map.next_object_id(), m.next_object_id()));
     }
     state->spatial_bytes = bytes;
   }
@@ -205,18 +212,18 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
                    ValidateDelta(delta, *limits_, config_->occupancy));
 
   AgentState& agent = *found;
-  std::lock_guard agent_lock(agent.mu);
+  absl::MutexLock agent_lock(&agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
-  SpatialMap& map = *agent.spatial;
-  std::unique_lock lock(map.mutex());
+  SpatialMap& map = MapOf(agent);
+  absl::WriterMutexLock lock(&map.mutex());
 
   rocksdb::WriteBatch batch;
   int64_t bytes = 0;
-  auto existing = map.places.find(place);
-  PlaceMap* target = existing == map.places.end() ? nullptr : existing->second.get();
+  PlaceMap* target = map.FindMutablePlace(place);
   std::unique_ptr<PlaceMap> created;
   if (target == nullptr) {
-    created = std::make_unique<PlaceMap>(map.next_place_id, delta.voxel_size_m, config_->occupancy);
+    created =
+        std::make_unique<PlaceMap>(map.next_place_id(), delta.voxel_size_m, config_->occupancy);
     storage_pb::SpatialPlaceRecord r;
     r.set_place_id(created->place_id);
     r.set_voxel_size_m(delta.voxel_size_m);
@@ -257,8 +264,8 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
   agent.spatial_bytes = static_cast<uint64_t>(
       std::max<int64_t>(0, static_cast<int64_t>(agent.spatial_bytes) + bytes));
   if (created) {
-    map.next_place_id = created->place_id + 1;
-    map.places[std::string(place)] = std::move(created);
+    map.set_next_place_id(created->place_id + 1);
+    map.AddPlace(std::string(place), std::move(created));
   }
   std::vector<ColumnIndex> columns;
   for (const BlockDelta& b : blocks) target->volume.Mark(b.block, b.voxels, &columns);
@@ -283,24 +290,24 @@ absl::StatusOr<std::vector<ObjectUpdate>> SpatialStore::ObserveObjects(
   }
 
   AgentState& agent = *found;
-  std::lock_guard agent_lock(agent.mu);
+  absl::MutexLock agent_lock(&agent.mu);
   if (agent.deleted) return AgentNotFound(agent_id);
-  SpatialMap& map = *agent.spatial;
-  std::unique_lock lock(map.mutex());
+  SpatialMap& map = MapOf(agent);
+  absl::WriterMutexLock lock(&map.mutex());
 
   const std::string place_name(place);
   std::map<uint64_t, SpatialObject> staged;
   std::vector<ObjectUpdate> updates;
-  uint64_t next_id = map.next_object_id;
+  uint64_t next_id = map.next_object_id();
   for (const ObjectObservation& o : observations) {
-    const std::optional<uint64_t> match = map.objects.Match(place_name, o, staged);
+    const std::optional<uint64_t> match = map.objects().Match(place_name, o, staged);
     const SpatialObject* existing = nullptr;
     if (match) {
       auto it = staged.find(*match);
-      existing = it != staged.end() ? &it->second : map.objects.Find(*match);
+      existing = it != staged.end() ? &it->second : map.objects().Find(*match);
     }
     const uint64_t id = match ? *match : next_id++;
-    SpatialObject merged = map.objects.Merge(existing, id, place_name, o, time);
+    SpatialObject merged = map.objects().Merge(existing, id, place_name, o, time);
     staged[id] = std::move(merged);
     updates.push_back({id, match.has_value()});
   }
@@ -309,7 +316,7 @@ absl::StatusOr<std::vector<ObjectUpdate>> SpatialStore::ObserveObjects(
   for (const auto& [id, object] : staged) {
     const std::string key = spatial_keys::Object(agent.internal_id, id);
     const std::string value = ToObjectRecord(object).SerializeAsString();
-    if (const SpatialObject* old = map.objects.Find(id)) {
+    if (const SpatialObject* old = map.objects().Find(id)) {
       bytes -= static_cast<int64_t>(key.size() + ToObjectRecord(*old).ByteSizeLong());
     }
     bytes += static_cast<int64_t>(key.size() + value.size());
@@ -320,8 +327,8 @@ absl::StatusOr<std::vector<ObjectUpdate>> SpatialStore::ObserveObjects(
   RETURN_IF_ERROR(storage_->Write(batch));
   agent.spatial_bytes = static_cast<uint64_t>(
       std::max<int64_t>(0, static_cast<int64_t>(agent.spatial_bytes) + bytes));
-  map.next_object_id = next_id;
-  for (auto& [id, object] : staged) map.objects.Put(std::move(object));
+  map.set_next_object_id(next_id);
+  for (auto& [id, object] : staged) map.mutable_objects().Put(std::move(object));
   return updates;
 }
 

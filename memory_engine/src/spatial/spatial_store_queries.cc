@@ -59,8 +59,9 @@ std::optional<Rect2> ParseFootprint(const std::string& text) {
 absl::StatusOr<std::vector<PlaceInfo>> SpatialStore::Places(absl::string_view agent_id) const {
   return ReadSpatial(
       *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<std::vector<PlaceInfo>> {
+        map.mutex().AssertReaderHeld();  // ReadSpatial holds it
         std::vector<PlaceInfo> out;
-        for (const auto& [name, place] : map.places) {
+        for (const auto& [name, place] : map.places()) {
           out.push_back({name, place->volume.voxel_size_m(), place->volume.block_count(),
                          place->volume.voxel_count(), place->occupancy.Stats()});
         }
@@ -70,7 +71,7 @@ absl::StatusOr<std::vector<PlaceInfo>> SpatialStore::Places(absl::string_view ag
 
 absl::StatusOr<uint64_t> SpatialStore::StoredBytes(absl::string_view agent_id) const {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry_->Find(agent_id));
-  std::lock_guard lock(found->mu);
+  absl::MutexLock lock(&found->mu);
   return found->spatial_bytes;
 }
 
@@ -87,6 +88,7 @@ absl::StatusOr<OccupancyWindow> SpatialStore::Occupancy(absl::string_view agent_
   }
   return ReadSpatial(
       *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<OccupancyWindow> {
+        map.mutex().AssertReaderHeld();  // ReadSpatial holds it
         ASSIGN_OR_RETURN(const PlaceMap* found, FindPlace(map, place));
         const OccupancyGrid& grid = found->occupancy;
         OccupancyWindow window;
@@ -166,6 +168,7 @@ absl::StatusOr<PathResult> SpatialStore::PlanPath(absl::string_view agent_id,
   }
   return ReadSpatial(*registry_, agent_id,
                      [&](const SpatialMap& map) -> absl::StatusOr<PathResult> {
+                       map.mutex().AssertReaderHeld();  // ReadSpatial holds it
                        ASSIGN_OR_RETURN(const PlaceMap* found, FindPlace(map, query.place));
                        return engine::PlanPath(found->occupancy, config_->planner, query);
                      });
@@ -175,7 +178,8 @@ absl::StatusOr<SpatialObject> SpatialStore::GetObject(absl::string_view agent_id
                                                       uint64_t object_id) const {
   return ReadSpatial(
       *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<SpatialObject> {
-        const SpatialObject* o = map.objects.Find(object_id);
+        map.mutex().AssertReaderHeld();  // ReadSpatial holds it
+        const SpatialObject* o = map.objects().Find(object_id);
         if (o == nullptr) {
           return absl::NotFoundError(
               absl::StrCat("object ", object_id, " of agent \"", agent_id, "\" does not exist"));
@@ -199,8 +203,9 @@ absl::StatusOr<std::vector<SpatialObject>> SpatialStore::ListObjects(
   RETURN_IF_ERROR(ValidateStringList(query.tags, *limits_, "tags"));
   return ReadSpatial(*registry_, agent_id,
                      [&](const SpatialMap& map) -> absl::StatusOr<std::vector<SpatialObject>> {
+                       map.mutex().AssertReaderHeld();  // ReadSpatial holds it
                        std::vector<SpatialObject> out;
-                       for (const SpatialObject* o : map.objects.Query(query)) {
+                       for (const SpatialObject* o : map.objects().Query(query)) {
                          out.push_back(*o);
                          if (!query.include_points) out.back().points.clear();
                        }
@@ -252,6 +257,7 @@ absl::StatusOr<RegionsResult> SpatialStore::Regions(absl::string_view agent_id,
   }
   return ReadSpatial(
       *registry_, agent_id, [&](const SpatialMap& map) -> absl::StatusOr<RegionsResult> {
+        map.mutex().AssertReaderHeld();  // ReadSpatial holds it
         if (from_memory) {
           // Buildings the agent has seen but knows no name for: observed
           // objects tagged "building", named by their id.
@@ -259,7 +265,7 @@ absl::StatusOr<RegionsResult> SpatialStore::Regions(absl::string_view agent_id,
           seen.place = std::string(place);
           seen.tags = {"building"};
           seen.limit = UINT32_MAX;
-          for (const SpatialObject* o : map.objects.Query(seen)) {
+          for (const SpatialObject* o : map.objects().Query(seen)) {
             buildings.push_back({absl::StrCat("building#", o->object_id),
                                  {o->bbox_min.x, o->bbox_min.y, o->bbox_max.x, o->bbox_max.y}});
           }

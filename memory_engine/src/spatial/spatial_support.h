@@ -2,7 +2,6 @@
 
 // Helpers shared by the spatial store's writes and queries.
 #include <memory>
-#include <shared_mutex>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
@@ -13,6 +12,7 @@
 #include "ella/engine/core/agent_registry.h"
 #include "ella/engine/core/limits.h"
 #include "spatial/spatial_codec.h"
+#include "spatial/spatial_map.h"
 
 namespace ella::engine {
 
@@ -30,20 +30,21 @@ template <typename Fn>
 auto ReadSpatial(const AgentRegistry& registry, absl::string_view agent_id, Fn fn)
     -> decltype(fn(std::declval<const SpatialMap&>())) {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> found, registry.Find(agent_id));
-  const SpatialMap& map = *found->spatial;
-  std::shared_lock lock(map.mutex());
+  const SpatialMap& map = MapOf(*found);
+  absl::ReaderMutexLock lock(&map.mutex());
   if (map.dropped()) return AgentNotFound(agent_id);
   return fn(map);
 }
 
 /// The place's map, or NOT_FOUND naming it.
-inline absl::StatusOr<const PlaceMap*> FindPlace(const SpatialMap& map, absl::string_view place) {
-  auto it = map.places.find(place);
-  if (it == map.places.end()) {
+inline absl::StatusOr<const PlaceMap*> FindPlace(const SpatialMap& map, absl::string_view place)
+    ABSL_SHARED_LOCKS_REQUIRED(map.mutex()) {
+  const PlaceMap* found = map.FindPlace(place);
+  if (found == nullptr) {
     return absl::NotFoundError(
         absl::StrCat("place \"", place, "\": no volume grid yet (integrate voxels first)"));
   }
-  return it->second.get();
+  return found;
 }
 
 }  // namespace ella::engine

@@ -16,6 +16,7 @@
 namespace ella::engine {
 
 class RocksStorage;
+class SearchPool;
 
 /// The memory database as a library: one RocksDB directory holding every agent's memory.
 /// Thread-safe; gRPC knows nothing of it and it knows nothing of gRPC.
@@ -67,6 +68,8 @@ class Engine {
   Config config_;
   std::unique_ptr<RocksStorage> storage_;
   std::unique_ptr<AgentRegistry> agents_;
+  /// Helper threads of large searches, lent to the episodic and semantic stores.
+  std::unique_ptr<SearchPool> search_pool_;
   std::unique_ptr<EpisodicStore> episodic_;
   std::unique_ptr<SemanticStore> semantic_;
   std::unique_ptr<SpatialStore> spatial_;

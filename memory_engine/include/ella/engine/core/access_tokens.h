@@ -2,14 +2,15 @@
 
 #include <map>
 #include <memory>
-#include <shared_mutex>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
 #include "ella/engine/core/types.h"
 
 namespace ella::engine {
@@ -70,8 +71,9 @@ class AccessTokens {
 
  private:
   RocksStorage* storage_;
-  mutable std::shared_mutex mu_;
-  std::map<std::string, AccessToken, std::less<>> by_hash_;  ///< hex SHA-256 -> token
+  mutable absl::Mutex mu_;
+  /// Hex SHA-256 -> token.
+  std::map<std::string, AccessToken, std::less<>> by_hash_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace ella::engine

@@ -1,30 +1,40 @@
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
-#include <shared_mutex>
 #include <string>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
 #include "ella/engine/core/limits.h"
 #include "ella/engine/core/types.h"
-#include "ella/engine/spatial/spatial_types.h"
 
 namespace ella::engine {
 
+class FamilyState;
 class RocksStorage;
 struct AgentState;
+
+/// Builds one memory family's empty in-memory state for a new or loaded agent.
+using FamilyFactory = std::function<std::unique_ptr<FamilyState>(const EmbeddingSpec&)>;
+
+/// One factory per family: the engine passes them in, so the registry knows no family.
+struct FamilyFactories {
+  FamilyFactory episodic;  ///< the event index
+  FamilyFactory semantic;  ///< the semantic graph
+  FamilyFactory spatial;   ///< the spatial map
+};
 
 /// The agents of one server. Each agent is a hard partition: its records live under its own
 /// internal id prefix and no call reaches across agents.
 class AgentRegistry {
  public:
-  /// `spatial` configures each agent's spatial memory (null: the defaults).
-  AgentRegistry(RocksStorage* storage, const EngineLimits* limits,
-                const SpatialConfig* spatial = nullptr);
+  AgentRegistry(RocksStorage* storage, const EngineLimits* limits, FamilyFactories families);
   ~AgentRegistry();
 
   /// Reads every agent record; called once when the engine opens.
@@ -45,12 +55,15 @@ class AgentRegistry {
   absl::StatusOr<std::shared_ptr<AgentState>> Find(absl::string_view agent_id) const;
 
  private:
+  /// A new agent's state with every family's empty state.
+  std::shared_ptr<AgentState> NewState(uint32_t internal_id, const EmbeddingSpec& embedding) const;
+
   RocksStorage* storage_;
   const EngineLimits* limits_;
-  SpatialConfig spatial_;
-  mutable std::shared_mutex mu_;  ///< guards agents_ and next_internal_id_
-  std::map<std::string, std::shared_ptr<AgentState>, std::less<>> agents_;
-  uint32_t next_internal_id_ = 1;
+  FamilyFactories families_;
+  mutable absl::Mutex mu_;
+  std::map<std::string, std::shared_ptr<AgentState>, std::less<>> agents_ ABSL_GUARDED_BY(mu_);
+  uint32_t next_internal_id_ ABSL_GUARDED_BY(mu_) = 1;
 };
 
 }  // namespace ella::engine

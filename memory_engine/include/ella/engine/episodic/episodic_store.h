@@ -1,9 +1,11 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -17,6 +19,7 @@
 namespace ella::engine {
 
 class AgentRegistry;
+class FamilyState;
 class RocksStorage;
 class SearchPool;
 struct AgentState;
@@ -27,10 +30,13 @@ struct Ranking;
 /// request or nothing.
 class EpisodicStore {
  public:
-  /// `search_threads` threads (the caller's included) work on one large query.
+  /// `pool` lends large searches and the start-up encoding helper threads.
   EpisodicStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits,
-                size_t search_threads);
+                SearchPool* pool);
   ~EpisodicStore();
+
+  /// A new agent's empty event index (AgentRegistry's factory for this family).
+  static std::unique_ptr<FamilyState> NewAgentState(const EmbeddingSpec& embedding);
 
   /// Builds every agent's index from RocksDB (at start-up, before serving).
   absl::Status LoadIndexes();
@@ -60,8 +66,10 @@ class EpisodicStore {
   /// read_only, durably sets last_accessed_at = query.time on the results.
   absl::StatusOr<RetrievalResult> Retrieve(absl::string_view agent_id, const RetrievalQuery& query);
 
-  /// The helper threads of large searches, shared with the semantic store (engine internal).
-  SearchPool* search_pool() const { return pool_.get(); }
+  /// Ids of live events with a name that `matches` accepts, newest first, at most max_events.
+  absl::StatusOr<std::vector<uint64_t>> EventsNamed(
+      absl::string_view agent_id, const std::function<bool(const std::string&)>& matches,
+      size_t max_events) const;
 
  private:
   absl::Status PrepareEvent(const AgentState& agent, Event& event, absl::string_view field) const;
@@ -79,7 +87,7 @@ class EpisodicStore {
   RocksStorage* storage_;
   const AgentRegistry* registry_;
   const EngineLimits* limits_;
-  std::unique_ptr<SearchPool> pool_;
+  SearchPool* pool_;
 };
 
 }  // namespace ella::engine

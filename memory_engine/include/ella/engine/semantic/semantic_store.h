@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -12,6 +13,8 @@
 namespace ella::engine {
 
 class AgentRegistry;
+class EpisodicStore;
+class FamilyState;
 class RocksStorage;
 class SearchPool;
 struct AgentState;
@@ -21,10 +24,13 @@ struct AgentState;
 /// and int8 codes of the item embeddings for search. Writes are one WriteBatch each.
 class SemanticStore {
  public:
-  /// `pool` (may be null) lends large scans helper threads.
+  /// `pool` (may be null) lends large scans helper threads; `episodic` answers EventsNaming.
   SemanticStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits,
-                SearchPool* pool);
+                SearchPool* pool, const EpisodicStore* episodic);
   ~SemanticStore();
+
+  /// A new agent's empty semantic graph (AgentRegistry's factory for this family).
+  static std::unique_ptr<FamilyState> NewAgentState(const EmbeddingSpec& embedding);
 
   /// Builds every agent's graph from RocksDB (at start-up, before serving).
   absl::Status LoadGraphs();
@@ -88,6 +94,7 @@ class SemanticStore {
   const AgentRegistry* registry_;
   const EngineLimits* limits_;
   SearchPool* pool_;
+  const EpisodicStore* episodic_;
 };
 
 }  // namespace ella::engine

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +16,7 @@
 namespace ella::engine {
 
 class AgentRegistry;
+class FamilyState;
 class RocksStorage;
 class SemanticStore;
 struct AgentState;
@@ -37,6 +39,9 @@ class SpatialStore {
   SpatialStore(RocksStorage* storage, const AgentRegistry* registry, const EngineLimits* limits,
                const SpatialConfig* config, const SemanticStore* semantic);
   ~SpatialStore();
+
+  /// A new agent's empty spatial map (AgentRegistry's factory for this family).
+  static std::unique_ptr<FamilyState> NewAgentState(const SpatialConfig& config);
 
   /// Builds every agent's grids and objects from RocksDB (at start-up, before serving).
   absl::Status Load();
