@@ -179,6 +179,108 @@ void AddClusters(const RelevanceClusters& clusters, const CodeQuery& query, Shor
   }
 }
 
+/// The modalities' code queries: empty for a modality the query lacks.
+struct CodeQueries {
+  std::optional<CodeQuery> text, image;
+};
+
+/// The shortlist: events around the query location, the most recent ones, those retrievals
+/// touched lately, members of the relevance clusters nearest and farthest from each modality's
+/// query, and an even sample of the whole memory.
+Shortlist BuildShortlist(const EventIndex& index, const IndexQuery& q, const CodeQueries& codes)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
+  Shortlist list(index);
+  AddNearest(index, *q.location, list);
+  size_t recent = 0;
+  for (size_t c = index.chunk_count(); c-- > 0 && recent < kRecent;) {
+    const EventIndex::Chunk& chunk = index.chunk(c);
+    for (uint32_t s = chunk.size(); s-- > 0 && recent < kRecent;) {
+      list.Add(EventIndex::Global(c, s));
+      recent += (chunk.flags[s] & EventIndex::kLive) && EventIndex::Matches(q.filter, chunk, s);
+    }
+  }
+  for (uint32_t g : index.recently_touched()) list.Add(g);
+  if (codes.text) AddClusters(index.text_clusters(), *codes.text, list);
+  if (codes.image) AddClusters(index.image_clusters(), *codes.image, list);
+  const uint64_t stride = std::max<uint64_t>(1, index.slots() / kSample);
+  for (size_t c = 0; c < index.chunk_count(); ++c) {
+    for (uint32_t s = static_cast<uint32_t>((c * EventIndex::kChunkEvents) % stride);
+         s < index.chunk(c).size(); s += static_cast<uint32_t>(stride)) {
+      list.Add(EventIndex::Global(c, s));
+    }
+  }
+  return list;
+}
+
+/// Exact proximity and recency, relevance estimates, and the extremes they show, for every
+/// shortlisted event: chunk by chunk, on every core when the memory is large.
+absl::Status ScoreShortlist(const EventIndex& index, const Shortlist& list, const IndexQuery& q,
+                            const criteria::Combination& combination, const CodeQueries& codes,
+                            SearchPool* pool, criteria::Ranges& ranges, std::vector<Scored>& scored)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
+  std::vector<ChunkResult> parts(index.chunk_count());
+  Interruption interruption(q.interrupted);
+  const auto score_chunk = [&](size_t c) {
+    index.mutex().AssertReaderHeld();  // by the search's caller
+    if (interruption.Stop()) return;
+    ScoreChunk(index, c, list, q, combination, codes.text ? &*codes.text : nullptr,
+               codes.image ? &*codes.image : nullptr, parts[c]);
+  };
+  if (pool != nullptr && parts.size() >= kMinChunksForHelpers) {
+    pool->ParallelFor(parts.size(), score_chunk);
+  } else {
+    for (size_t c = 0; c < parts.size(); ++c) score_chunk(c);
+  }
+  if (interruption.Stop()) return interruption.status();
+  for (ChunkResult& part : parts) {
+    ranges.proximity.Merge(part.ranges.proximity);
+    ranges.recency.Merge(part.ranges.recency);
+    ranges.relevance.Merge(part.ranges.relevance);
+    scored.insert(scored.end(), part.scored.begin(), part.scored.end());
+  }
+  return absl::OkStatus();
+}
+
+/// Scores every event against the ranges and keeps the best `keep`, best first.
+void KeepBest(const RetrievalParams& p, const criteria::Combination& combination,
+              const criteria::Ranges& ranges, size_t keep, std::vector<Scored>& scored) {
+  for (Scored& e : scored) e.score = criteria::ScoreOf(p, combination, ranges, e.raw);
+  keep = std::min(keep, scored.size());
+  std::partial_sort(scored.begin(), scored.begin() + static_cast<ptrdiff_t>(keep), scored.end(),
+                    [](const Scored& a, const Scored& b) {
+                      return criteria::Better(a.score, a.id, b.score, b.id);
+                    });
+  scored.resize(keep);
+}
+
+/// Replaces the estimated relevance of the events with their exact one from the full vectors
+/// (one batch read) and widens the relevance range with it; returns how many were re-scored.
+absl::StatusOr<uint64_t> RescoreRelevance(const EventIndex& index, const IndexQuery& q,
+                                          const CodeQueries& codes,
+                                          const FullVectorReader& read_vectors,
+                                          criteria::Ranges& ranges, std::vector<Scored>& scored)
+    ABSL_SHARED_LOCKS_REQUIRED(index.mutex()) {
+  std::vector<Scored*> pending;
+  std::vector<VectorRequest> requests;
+  for (Scored& e : scored) {
+    const EventIndex::Chunk& chunk = index.chunk(e.global / EventIndex::kChunkEvents);
+    const uint32_t s = e.global % EventIndex::kChunkEvents;
+    const bool t = codes.text && chunk.text_row[s] != EventIndex::kNoRow;
+    const bool i = codes.image && chunk.image_row[s] != EventIndex::kNoRow;
+    if (!t && !i) continue;
+    pending.push_back(&e);
+    requests.push_back(VectorRequest{e.id, t, i});
+  }
+  std::vector<FullVectors> vectors;
+  RETURN_IF_ERROR(read_vectors(requests, vectors));
+  for (size_t i = 0; i < pending.size(); ++i) {
+    pending[i]->raw.relevance =
+        criteria::Relevance(q.text_embedding, vectors[i].text, q.image_embedding, vectors[i].image);
+    ranges.relevance.Add(pending[i]->raw.relevance);
+  }
+  return pending.size();
+}
+
 }  // namespace
 
 absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQuery& q,
@@ -192,98 +294,25 @@ absl::StatusOr<Ranking> SearchApproximate(const EventIndex& index, const IndexQu
   const criteria::Combination combination =
       criteria::Combination::Of(p, true, !q.text_embedding.empty() || !q.image_embedding.empty());
   RETURN_IF_ERROR(combination.Check());
+  CodeQueries codes;
+  if (!q.text_embedding.empty()) codes.text.emplace(index.text_layout(), q.text_embedding);
+  if (!q.image_embedding.empty()) codes.image.emplace(index.image_layout(), q.image_embedding);
 
-  // The shortlist.
-  Shortlist list(index);
-  AddNearest(index, *q.location, list);
-  size_t recent = 0;
-  for (size_t c = index.chunk_count(); c-- > 0 && recent < kRecent;) {
-    const EventIndex::Chunk& chunk = index.chunk(c);
-    for (uint32_t s = chunk.size(); s-- > 0 && recent < kRecent;) {
-      list.Add(EventIndex::Global(c, s));
-      recent += (chunk.flags[s] & EventIndex::kLive) && EventIndex::Matches(q.filter, chunk, s);
-    }
-  }
-  for (uint32_t g : index.recently_touched()) list.Add(g);
-  std::optional<CodeQuery> text, image;
-  if (!q.text_embedding.empty()) {
-    text.emplace(index.text_layout(), q.text_embedding);
-    AddClusters(index.text_clusters(), *text, list);
-  }
-  if (!q.image_embedding.empty()) {
-    image.emplace(index.image_layout(), q.image_embedding);
-    AddClusters(index.image_clusters(), *image, list);
-  }
-  const uint64_t stride = std::max<uint64_t>(1, index.slots() / kSample);
-  for (size_t c = 0; c < index.chunk_count(); ++c) {
-    for (uint32_t s = static_cast<uint32_t>((c * EventIndex::kChunkEvents) % stride);
-         s < index.chunk(c).size(); s += static_cast<uint32_t>(stride)) {
-      list.Add(EventIndex::Global(c, s));
-    }
-  }
-
-  // Exact proximity and recency, relevance estimates, and the extremes they show: chunk by
-  // chunk, on every core when the memory is large.
-  std::vector<ChunkResult> parts(index.chunk_count());
-  Interruption interruption(q.interrupted);
-  const auto score_chunk = [&](size_t c) {
-    index.mutex().AssertReaderHeld();  // by the search's caller
-    if (interruption.Stop()) return;
-    ScoreChunk(index, c, list, q, combination, text ? &*text : nullptr, image ? &*image : nullptr,
-               parts[c]);
-  };
-  if (pool != nullptr && parts.size() >= kMinChunksForHelpers) {
-    pool->ParallelFor(parts.size(), score_chunk);
-  } else {
-    for (size_t c = 0; c < parts.size(); ++c) score_chunk(c);
-  }
-  if (interruption.Stop()) return interruption.status();
+  const Shortlist list = BuildShortlist(index, q, codes);
   criteria::Ranges ranges;
   std::vector<Scored> scored;
-  for (ChunkResult& part : parts) {
-    ranges.proximity.Merge(part.ranges.proximity);
-    ranges.recency.Merge(part.ranges.recency);
-    ranges.relevance.Merge(part.ranges.relevance);
-    scored.insert(scored.end(), part.scored.begin(), part.scored.end());
-  }
+  RETURN_IF_ERROR(ScoreShortlist(index, list, q, combination, codes, pool, ranges, scored));
   const size_t candidates = scored.size();
   if (candidates < q.top_k) return SearchExact(index, q, read_vectors, pool, stats);
   // The nearest events are in the shortlist; the farthest one is found from the grid.
   ranges.proximity.Add(MinimumProximity(index, *q.location, p.epsilon_m));
 
-  const auto rank = [&](size_t keep) {
-    for (Scored& e : scored) e.score = criteria::ScoreOf(p, combination, ranges, e.raw);
-    keep = std::min(keep, scored.size());
-    std::partial_sort(scored.begin(), scored.begin() + static_cast<ptrdiff_t>(keep), scored.end(),
-                      [](const Scored& a, const Scored& b) {
-                        return criteria::Better(a.score, a.id, b.score, b.id);
-                      });
-    scored.resize(keep);
-  };
-  rank(kRescoreFactor * q.top_k);
+  KeepBest(p, combination, ranges, kRescoreFactor * q.top_k, scored);
   uint64_t rescored = 0;
   if (combination.relevance_used) {
-    std::vector<Scored*> pending;
-    std::vector<VectorRequest> requests;
-    for (Scored& e : scored) {
-      const EventIndex::Chunk& chunk = index.chunk(e.global / EventIndex::kChunkEvents);
-      const uint32_t s = e.global % EventIndex::kChunkEvents;
-      const bool t = text && chunk.text_row[s] != EventIndex::kNoRow;
-      const bool i = image && chunk.image_row[s] != EventIndex::kNoRow;
-      if (!t && !i) continue;
-      pending.push_back(&e);
-      requests.push_back(VectorRequest{e.id, t, i});
-    }
-    std::vector<FullVectors> vectors;
-    RETURN_IF_ERROR(read_vectors(requests, vectors));
-    for (size_t i = 0; i < pending.size(); ++i) {
-      pending[i]->raw.relevance = criteria::Relevance(q.text_embedding, vectors[i].text,
-                                                      q.image_embedding, vectors[i].image);
-      ranges.relevance.Add(pending[i]->raw.relevance);
-    }
-    rescored = pending.size();
+    ASSIGN_OR_RETURN(rescored, RescoreRelevance(index, q, codes, read_vectors, ranges, scored));
   }
-  rank(q.top_k);
+  KeepBest(p, combination, ranges, q.top_k, scored);
 
   Ranking ranking;
   ranking.proximity_used = true;

@@ -89,19 +89,9 @@ absl::StatusOr<std::optional<Vec3>> LocationField(const Json& object, const std:
   return std::optional<Vec3>(Vec3{v[0], v[1], v[2]});
 }
 
-}  // namespace
-
-absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time) {
-  Json doc = Json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) return Invalid("json", "not a valid JSON document");
-  if (!doc.is_object()) return Invalid("json", "expected an object");
-  Planner plan(time);
-
-  ASSIGN_OR_RETURN(std::string self, StringField(doc, "name", "json"));
-  if (self.empty()) return Invalid("json.name", "required: the agent's own name");
-  ASSIGN_OR_RETURN(std::string self_description, StringField(doc, "description", "json"));
-  plan.Node(self, "agent", self_description, "json");
-
+/// known_places: a place node each, with its building (a node and a located_in item) and
+/// its type (a place_type item).
+absl::Status PlanPlaces(const Json& doc, Planner& plan) {
   ASSIGN_OR_RETURN(const Json* places, ArrayField(doc, "known_places", "json"));
   for (size_t i = 0; i < places->size(); ++i) {
     const Json& p = (*places)[i];
@@ -129,13 +119,22 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
       plan.Item(*name, "place_type", "", *type, "", path);
     }
   }
+  return absl::OkStatus();
+}
 
+/// living_place: the place node and the agent's lives_at item.
+absl::Status PlanHome(const Json& doc, const std::string& self, Planner& plan) {
   ASSIGN_OR_RETURN(std::string home, StringField(doc, "living_place", "json"));
   if (!home.empty()) {
     plan.Node(home, "place", "", "json.living_place");
     plan.Item(self, "lives_at", home, "", "", "json.living_place");
   }
+  return absl::OkStatus();
+}
 
+/// familiar_agents: an agent node each and the agent's knows item, with the relation in its
+/// text.
+absl::Status PlanFamiliarAgents(const Json& doc, const std::string& self, Planner& plan) {
   ASSIGN_OR_RETURN(const Json* agents, ArrayField(doc, "familiar_agents", "json"));
   for (size_t i = 0; i < agents->size(); ++i) {
     const Json& a = (*agents)[i];
@@ -153,7 +152,11 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
               relation->empty() ? "" : absl::StrCat(self, " knows ", *name, " (", *relation, ")."),
               path);
   }
+  return absl::OkStatus();
+}
 
+/// groups: a group node each, its meets_at place and a member_of item per member.
+absl::Status PlanGroups(const Json& doc, Planner& plan) {
   ASSIGN_OR_RETURN(const Json* groups, ArrayField(doc, "groups", "json"));
   for (size_t i = 0; i < groups->size(); ++i) {
     const Json& g = (*groups)[i];
@@ -184,7 +187,11 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
       plan.Item(who, "member_of", *name, "", "", member_path);
     }
   }
+  return absl::OkStatus();
+}
 
+/// knowledge: free items; an empty subject is the agent.
+absl::Status PlanKnowledge(const Json& doc, const std::string& self, Planner& plan) {
   ASSIGN_OR_RETURN(const Json* knowledge, ArrayField(doc, "knowledge", "json"));
   for (size_t i = 0; i < knowledge->size(); ++i) {
     const Json& k = (*knowledge)[i];
@@ -207,6 +214,26 @@ absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time)
     plan.Item(subject->empty() ? self : *subject, *predicate, *object, *value, *text_field, path,
               confidence);
   }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<SeedPlan> PlanSeedImport(absl::string_view text, TimeMicros time) {
+  Json doc = Json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded()) return Invalid("json", "not a valid JSON document");
+  if (!doc.is_object()) return Invalid("json", "expected an object");
+  Planner plan(time);
+
+  ASSIGN_OR_RETURN(std::string self, StringField(doc, "name", "json"));
+  if (self.empty()) return Invalid("json.name", "required: the agent's own name");
+  ASSIGN_OR_RETURN(std::string self_description, StringField(doc, "description", "json"));
+  plan.Node(self, "agent", self_description, "json");
+  RETURN_IF_ERROR(PlanPlaces(doc, plan));
+  RETURN_IF_ERROR(PlanHome(doc, self, plan));
+  RETURN_IF_ERROR(PlanFamiliarAgents(doc, self, plan));
+  RETURN_IF_ERROR(PlanGroups(doc, plan));
+  RETURN_IF_ERROR(PlanKnowledge(doc, self, plan));
   return plan.Take();
 }
 

@@ -27,6 +27,8 @@ namespace {
 
 using ella::memory::storage::KnowledgeItemRecord;
 using Clock = std::chrono::steady_clock;
+/// A node slot and its weight (restart share, walk mass).
+using WeightedNode = std::pair<uint32_t, double>;
 
 uint64_t MicrosSince(Clock::time_point start) {
   return static_cast<uint64_t>(
@@ -379,12 +381,13 @@ absl::StatusOr<NeighborsResult> SemanticStore::Neighbors(absl::string_view agent
   return result;
 }
 
-absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_id,
-                                                       const MultiHopQuery& query) const {
-  const Clock::time_point start = Clock::now();
-  RETURN_IF_ERROR(ValidateTopK(query.top_k, *limits_));
-  RETURN_IF_ERROR(ValidateFilter(query.filter, *limits_, "filter"));
-  RETURN_IF_ERROR(ValidateStringList(query.seeds, *limits_, "seeds"));
+namespace {
+
+/// MultiHop's inputs that need no graph: checked before any lock is taken.
+absl::Status ValidateMultiHop(const MultiHopQuery& query, const EngineLimits& limits) {
+  RETURN_IF_ERROR(ValidateTopK(query.top_k, limits));
+  RETURN_IF_ERROR(ValidateFilter(query.filter, limits, "filter"));
+  RETURN_IF_ERROR(ValidateStringList(query.seeds, limits, "seeds"));
   for (const auto& [w, field] : {std::pair{query.similarity_weight, "weights.similarity"},
                                  std::pair{query.keyword_weight, "weights.keywords"},
                                  std::pair{query.graph_weight, "weights.graph"}}) {
@@ -399,26 +402,28 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
       query.restart_probability >= 1.0) {
     return absl::InvalidArgumentError("restart_probability: must be in (0, 1)");
   }
-  RETURN_IF_ERROR(ValidateString(query.text, limits_->max_text_bytes, "text"));
-  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
-  const SemanticGraph& graph = *view.graph;
-  graph.mutex().AssertReaderHeld();  // the view holds it
-  const EmbeddingSpec& spec = view.agent->embedding;
-  RETURN_IF_ERROR(ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding"));
-  SemanticReader reader(storage_, view.agent->internal_id);
+  return ValidateString(query.text, limits.max_text_bytes, "text");
+}
 
-  // Seeds: the names given and those the text mentions; the similarity criterion compares the
-  // rest of the text, since the graph term already accounts for the names.
-  std::vector<uint32_t> seed_slots;
-  const auto add_seed = [&](uint32_t slot) {
-    if (std::find(seed_slots.begin(), seed_slots.end(), slot) == seed_slots.end()) {
-      seed_slots.push_back(slot);
-    }
-  };
+/// Where a walk starts, and what the text asks besides the names it mentions.
+struct QuerySeeds {
+  std::vector<uint32_t> slots;       ///< node slots, in order of mention, each once
+  std::vector<std::string> content;  ///< the text's own words: names and function words aside
+
+  void Add(uint32_t slot) {
+    if (std::find(slots.begin(), slots.end(), slot) == slots.end()) slots.push_back(slot);
+  }
+};
+
+/// The names given as seeds and those the text mentions; NOT_FOUND for a seed the graph lacks.
+absl::StatusOr<QuerySeeds> FindSeeds(const SemanticGraph& graph, const MultiHopQuery& query,
+                                     const EngineLimits& limits)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
+  QuerySeeds seeds;
   for (size_t i = 0; i < query.seeds.size(); ++i) {
     ASSIGN_OR_RETURN(uint32_t slot,
-                     FindNodeSlot(graph, query.seeds[i], *limits_, absl::StrCat("seeds[", i, "]")));
-    add_seed(slot);
+                     FindNodeSlot(graph, query.seeds[i], limits, absl::StrCat("seeds[", i, "]")));
+    seeds.Add(slot);
   }
   const std::vector<std::string> words = NameWords(query.text);
   std::vector<bool> covered(words.size(), false);
@@ -426,34 +431,29 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
          graph.mutex().AssertReaderHeld();
          return graph.FindNode(key) != SemanticGraph::kNone;
        })) {
-    add_seed(graph.FindNode(m.key));
+    seeds.Add(graph.FindNode(m.key));
     for (size_t w = m.first_word; w < m.first_word + m.word_count; ++w) covered[w] = true;
   }
-  std::vector<std::string> content;  // the question's own words, names and function words aside
   for (size_t w = 0; w < words.size(); ++w) {
     if (!covered[w] && !IsFunctionWord(words[w]) &&
-        std::find(content.begin(), content.end(), words[w]) == content.end()) {
-      content.push_back(words[w]);
+        std::find(seeds.content.begin(), seeds.content.end(), words[w]) == seeds.content.end()) {
+      seeds.content.push_back(words[w]);
     }
   }
-  std::vector<float> embedding = query.text_embedding;
-  if (embedding.empty() && spec.text_model == kBuiltinTextModel) {
-    embedding = HashedTextEmbedder(spec.text_dim).Embed(absl::StrJoin(content, " "));
-  }
-  const bool use_similarity = !embedding.empty() && query.similarity_weight > 0.0;
+  return seeds;
+}
 
-  const CompiledKnowledgeFilter filter(graph, query.filter, ella::WallClockMicros());
-  const std::vector<uint32_t> candidates = Candidates(graph, filter);
-  std::vector<uint32_t> by_similarity;
-  std::optional<CodeQuery> code_query;
-  if (!embedding.empty()) {
-    code_query.emplace(graph.layout(), embedding);
-    by_similarity = TopKContenders(graph, candidates, *code_query,
-                                   std::max(query.top_k, kSimilaritySeedItems), pool_);
-  }
-  std::vector<std::pair<uint32_t, double>> seeds;
-  if (seed_slots.empty()) {
-    // No name to start from: start from the nodes of the most similar items.
+/// The walk's restart distribution, summing to 1: the seeds evenly or, when the query names no
+/// node, the nodes of the items most similar to the text (which then become the seeds),
+/// weighted by similarity.
+absl::StatusOr<std::vector<WeightedNode>> RestartWeights(const SemanticGraph& graph,
+                                                         const SemanticReader& reader,
+                                                         QuerySeeds& seeds,
+                                                         const std::vector<uint32_t>& by_similarity,
+                                                         const std::vector<float>& embedding)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
+  std::vector<WeightedNode> weights;
+  if (seeds.slots.empty()) {
     if (by_similarity.empty() && embedding.empty()) {
       return absl::InvalidArgumentError(
           "text: names no known node and has nothing to compare; give seeds or text");
@@ -464,19 +464,175 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
     if (top.size() > kSimilaritySeedItems) top.resize(kSimilaritySeedItems);
     for (const Scored& s : top) {
       const double w = std::max(s.similarity, 1e-6);
-      add_seed(graph.item(s.slot).subject);
-      seeds.emplace_back(graph.item(s.slot).subject, w);
-      if (graph.item(s.slot).object != SemanticGraph::kNone) {
-        add_seed(graph.item(s.slot).object);
-        seeds.emplace_back(graph.item(s.slot).object, w);
+      const SemanticGraph::Item& item = graph.item(s.slot);
+      seeds.Add(item.subject);
+      weights.emplace_back(item.subject, w);
+      if (item.object != SemanticGraph::kNone) {
+        seeds.Add(item.object);
+        weights.emplace_back(item.object, w);
       }
     }
   } else {
-    for (uint32_t slot : seed_slots) seeds.emplace_back(slot, 1.0);
+    for (uint32_t slot : seeds.slots) weights.emplace_back(slot, 1.0);
   }
   double total = 0.0;
-  for (const auto& [slot, w] : seeds) total += w;
-  for (auto& [slot, w] : seeds) w /= total > 0.0 ? total : 1.0;
+  for (const auto& [slot, w] : weights) total += w;
+  for (auto& [slot, w] : weights) w /= total > 0.0 ? total : 1.0;
+  return weights;
+}
+
+/// Nodes the walk reached, most reached first (ties by slot).
+std::vector<WeightedNode> MostReached(const std::unordered_map<uint32_t, double>& mass) {
+  std::vector<WeightedNode> reached(mass.begin(), mass.end());
+  std::sort(reached.begin(), reached.end(), [](const auto& a, const auto& b) {
+    return a.second != b.second ? a.second > b.second : a.first < b.first;
+  });
+  return reached;
+}
+
+/// The items to score: those at reached nodes that pass the filter, most reached nodes first
+/// (up to kMaxWalkCandidates), plus the most similar items.
+std::vector<uint32_t> WalkCandidates(const SemanticGraph& graph,
+                                     const std::vector<WeightedNode>& reached,
+                                     const CompiledKnowledgeFilter& filter,
+                                     const std::vector<uint32_t>& by_similarity)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
+  std::unordered_set<uint32_t> chosen;
+  std::vector<uint32_t> slots;
+  for (const auto& [node, m] : reached) {
+    if (slots.size() >= kMaxWalkCandidates) break;
+    for (uint32_t slot : graph.node(node).items) {
+      if (!filter.matches_nothing && filter.Matches(graph, graph.item(slot)) &&
+          chosen.insert(slot).second) {
+        slots.push_back(slot);
+      }
+    }
+  }
+  for (uint32_t slot : by_similarity) {
+    if (chosen.insert(slot).second) slots.push_back(slot);
+  }
+  return slots;
+}
+
+/// The keyword criterion: the share of the content words (at most 64) each item matches. Which
+/// words each part of an item matches is a bit mask computed once per predicate and node: the
+/// item's words are its predicate, its nodes' names and types and its literal value.
+void ScoreKeywords(const SemanticGraph& graph, std::vector<std::string> content,
+                   std::vector<Scored>& scored) ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
+  if (content.size() > 64) content.resize(64);
+  const auto mask_of = [&](const std::vector<std::string>& item_words) {
+    uint64_t mask = 0;
+    for (size_t c = 0; c < content.size(); ++c) {
+      for (const std::string& w : item_words) {
+        if (WordsMatch(content[c], w)) {
+          mask |= uint64_t{1} << c;
+          break;
+        }
+      }
+    }
+    return mask;
+  };
+  std::unordered_map<uint32_t, uint64_t> predicate_masks, node_masks;
+  const auto predicate_mask = [&](uint32_t predicate) {
+    graph.mutex().AssertReaderHeld();
+    auto [it, inserted] = predicate_masks.try_emplace(predicate, 0);
+    if (inserted) it->second = mask_of(NameWords(graph.predicate_name(predicate)));
+    return it->second;
+  };
+  const auto node_mask = [&](uint32_t node) -> uint64_t {
+    graph.mutex().AssertReaderHeld();
+    if (node == SemanticGraph::kNone) return 0;
+    auto [it, inserted] = node_masks.try_emplace(node, 0);
+    if (inserted) {
+      std::vector<std::string> node_words = NameWords(graph.node(node).key);
+      for (std::string& t : NameWords(graph.node(node).type)) node_words.push_back(std::move(t));
+      it->second = mask_of(node_words);
+    }
+    return it->second;
+  };
+  for (Scored& s : scored) {
+    const SemanticGraph::Item& item = graph.item(s.slot);
+    uint64_t mask =
+        predicate_mask(item.predicate) | node_mask(item.subject) | node_mask(item.object);
+    if (!item.literal.empty()) mask |= mask_of(NameWords(item.literal));
+    s.keywords =
+        static_cast<double>(__builtin_popcountll(mask)) / static_cast<double>(content.size());
+  }
+}
+
+/// The weighted mean of the normalised criteria; INVALID_ARGUMENT when no weight applies.
+absl::Status CombineCriteria(std::vector<Scored>& scored, double ws, double wk, double wg) {
+  Normalise(
+      scored, [](const Scored& s) { return s.similarity; },
+      [](Scored& s, double v) { s.similarity_normalized = v; });
+  Normalise(
+      scored, [](const Scored& s) { return s.graph; },
+      [](Scored& s, double v) { s.graph_normalized = v; });
+  Normalise(
+      scored, [](const Scored& s) { return s.keywords; },
+      [](Scored& s, double v) { s.keywords_normalized = v; });
+  if (ws + wk + wg == 0.0) {
+    return absl::InvalidArgumentError(
+        "weights.graph: must be positive when the text leaves nothing to compare");
+  }
+  for (Scored& s : scored) {
+    s.score =
+        (ws * s.similarity_normalized + wk * s.keywords_normalized + wg * s.graph_normalized) /
+        (ws + wk + wg);
+  }
+  return absl::OkStatus();
+}
+
+/// The most reached nodes other than the seeds, at most top_k, as reported with a result.
+absl::StatusOr<std::vector<std::pair<SemanticNode, double>>> ReachedNodes(
+    const SemanticGraph& graph, const SemanticReader& reader,
+    const std::vector<WeightedNode>& reached, const std::vector<uint32_t>& seeds, uint32_t top_k)
+    ABSL_SHARED_LOCKS_REQUIRED(graph.mutex()) {
+  std::vector<std::pair<SemanticNode, double>> nodes;
+  for (const auto& [node, m] : reached) {
+    if (nodes.size() >= top_k) break;
+    if (std::find(seeds.begin(), seeds.end(), node) != seeds.end()) continue;
+    if (m <= 0.0) continue;
+    ASSIGN_OR_RETURN(SemanticNode n, reader.Node(graph.node(node).key));
+    n.text_embedding.clear();
+    n.item_count = graph.node(node).live_items;
+    nodes.emplace_back(std::move(n), m);
+  }
+  return nodes;
+}
+
+}  // namespace
+
+absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_id,
+                                                       const MultiHopQuery& query) const {
+  const Clock::time_point start = Clock::now();
+  RETURN_IF_ERROR(ValidateMultiHop(query, *limits_));
+  ASSIGN_OR_RETURN(GraphView view, ReadGraph(registry_, agent_id));
+  const SemanticGraph& graph = *view.graph;
+  graph.mutex().AssertReaderHeld();  // the view holds it
+  const EmbeddingSpec& spec = view.agent->embedding;
+  RETURN_IF_ERROR(ValidateEmbedding(query.text_embedding, spec.text_dim, "text_embedding"));
+  SemanticReader reader(storage_, view.agent->internal_id);
+
+  // Seeds: the names given and those the text mentions; the similarity criterion compares the
+  // rest of the text, since the graph term already accounts for the names.
+  ASSIGN_OR_RETURN(QuerySeeds seeds, FindSeeds(graph, query, *limits_));
+  std::vector<float> embedding = query.text_embedding;
+  if (embedding.empty() && spec.text_model == kBuiltinTextModel) {
+    embedding = HashedTextEmbedder(spec.text_dim).Embed(absl::StrJoin(seeds.content, " "));
+  }
+  const bool use_similarity = !embedding.empty() && query.similarity_weight > 0.0;
+
+  const CompiledKnowledgeFilter filter(graph, query.filter, ella::WallClockMicros());
+  std::vector<uint32_t> by_similarity;
+  std::optional<CodeQuery> code_query;
+  if (!embedding.empty()) {
+    code_query.emplace(graph.layout(), embedding);
+    by_similarity = TopKContenders(graph, Candidates(graph, filter), *code_query,
+                                   std::max(query.top_k, kSimilaritySeedItems), pool_);
+  }
+  ASSIGN_OR_RETURN(std::vector<WeightedNode> restart,
+                   RestartWeights(graph, reader, seeds, by_similarity, embedding));
 
   // The walk follows every item valid as of the query, whatever the result filter keeps.
   KnowledgeFilter validity;
@@ -487,129 +643,37 @@ absl::StatusOr<MultiHopResult> SemanticStore::MultiHop(absl::string_view agent_i
   WalkParams params;
   params.restart = query.restart_probability;
   const std::unordered_map<uint32_t, double> mass =
-      ArrivedWalkMass(graph, seeds, walk_filter, params);
+      ArrivedWalkMass(graph, restart, walk_filter, params);
+  const std::vector<WeightedNode> reached = MostReached(mass);
 
-  // Candidates: the items at reached nodes, most reached first, plus the most similar items.
-  std::vector<std::pair<uint32_t, double>> reached(mass.begin(), mass.end());
-  std::sort(reached.begin(), reached.end(), [](const auto& a, const auto& b) {
-    return a.second != b.second ? a.second > b.second : a.first < b.first;
-  });
-  std::unordered_set<uint32_t> chosen;
-  std::vector<uint32_t> scored_slots;
-  for (const auto& [node, m] : reached) {
-    if (scored_slots.size() >= kMaxWalkCandidates) break;
-    for (uint32_t slot : graph.node(node).items) {
-      if (!filter.matches_nothing && filter.Matches(graph, graph.item(slot)) &&
-          chosen.insert(slot).second) {
-        scored_slots.push_back(slot);
-      }
-    }
-  }
-  for (uint32_t slot : by_similarity) {
-    if (chosen.insert(slot).second) scored_slots.push_back(slot);
-  }
   // Every criterion comes from memory; records are read only for the results. Similarity is
   // the middle of the level-2 bracket of the codes (within about 0.005 of the exact cosine).
-  std::vector<Scored> scored;
-  scored.reserve(scored_slots.size());
-  for (uint32_t slot : scored_slots) {
-    Scored s{slot, graph.item(slot).id};
-    if (use_similarity) {
-      const Bounds b = Level2Bounds(*code_query, graph.params(slot), graph.codes(slot));
-      s.similarity = (b.lo + b.hi) / 2;
-    }
-    scored.push_back(s);
-  }
-  const bool use_keywords = !content.empty() && query.keyword_weight > 0.0;
-  if (use_keywords) {
-    // Which content words each part of an item matches, as bit masks computed once per
-    // predicate and node: the item's words are its predicate, its nodes' names and types and
-    // its literal value.
-    if (content.size() > 64) content.resize(64);
-    const auto mask_of = [&](const std::vector<std::string>& item_words) {
-      uint64_t mask = 0;
-      for (size_t c = 0; c < content.size(); ++c) {
-        for (const std::string& w : item_words) {
-          if (WordsMatch(content[c], w)) {
-            mask |= uint64_t{1} << c;
-            break;
-          }
-        }
-      }
-      return mask;
-    };
-    std::unordered_map<uint32_t, uint64_t> predicate_masks, node_masks;
-    const auto predicate_mask = [&](uint32_t predicate) {
-      graph.mutex().AssertReaderHeld();
-      auto [it, inserted] = predicate_masks.try_emplace(predicate, 0);
-      if (inserted) it->second = mask_of(NameWords(graph.predicate_name(predicate)));
-      return it->second;
-    };
-    const auto node_mask = [&](uint32_t node) -> uint64_t {
-      graph.mutex().AssertReaderHeld();
-      if (node == SemanticGraph::kNone) return 0;
-      auto [it, inserted] = node_masks.try_emplace(node, 0);
-      if (inserted) {
-        std::vector<std::string> node_words = NameWords(graph.node(node).key);
-        for (std::string& t : NameWords(graph.node(node).type)) node_words.push_back(std::move(t));
-        it->second = mask_of(node_words);
-      }
-      return it->second;
-    };
-    for (Scored& s : scored) {
-      const SemanticGraph::Item& item = graph.item(s.slot);
-      uint64_t mask =
-          predicate_mask(item.predicate) | node_mask(item.subject) | node_mask(item.object);
-      if (!item.literal.empty()) mask |= mask_of(NameWords(item.literal));
-      s.keywords =
-          static_cast<double>(__builtin_popcountll(mask)) / static_cast<double>(content.size());
-    }
-  }
   const auto mass_of = [&](uint32_t node) {
     auto it = mass.find(node);
     return it == mass.end() ? 0.0 : it->second;
   };
-  for (Scored& s : scored) {
-    const SemanticGraph::Item& item = graph.item(s.slot);
+  std::vector<Scored> scored;
+  for (uint32_t slot : WalkCandidates(graph, reached, filter, by_similarity)) {
+    const SemanticGraph::Item& item = graph.item(slot);
+    Scored s{slot, item.id};
+    if (use_similarity) {
+      const Bounds b = Level2Bounds(*code_query, graph.params(slot), graph.codes(slot));
+      s.similarity = (b.lo + b.hi) / 2;
+    }
     s.graph = std::max(mass_of(item.subject),
                        item.object == SemanticGraph::kNone ? 0.0 : mass_of(item.object));
+    scored.push_back(s);
   }
-  Normalise(
-      scored, [](const Scored& s) { return s.similarity; },
-      [](Scored& s, double v) { s.similarity_normalized = v; });
-  Normalise(
-      scored, [](const Scored& s) { return s.graph; },
-      [](Scored& s, double v) { s.graph_normalized = v; });
-  Normalise(
-      scored, [](const Scored& s) { return s.keywords; },
-      [](Scored& s, double v) { s.keywords_normalized = v; });
-  const double ws = use_similarity ? query.similarity_weight : 0.0;
-  const double wk = use_keywords ? query.keyword_weight : 0.0;
-  const double wg = query.graph_weight;
-  if (ws + wk + wg == 0.0) {
-    return absl::InvalidArgumentError(
-        "weights.graph: must be positive when the text leaves nothing to compare");
-  }
-  for (Scored& s : scored) {
-    s.score =
-        (ws * s.similarity_normalized + wk * s.keywords_normalized + wg * s.graph_normalized) /
-        (ws + wk + wg);
-  }
+  const bool use_keywords = !seeds.content.empty() && query.keyword_weight > 0.0;
+  if (use_keywords) ScoreKeywords(graph, seeds.content, scored);
+  RETURN_IF_ERROR(CombineCriteria(scored, use_similarity ? query.similarity_weight : 0.0,
+                                  use_keywords ? query.keyword_weight : 0.0, query.graph_weight));
+
   MultiHopResult result;
   result.candidates = scored.size();
-  ASSIGN_OR_RETURN(std::vector<ScoredKnowledge> top,
-                   Publish(graph, reader, std::move(scored), query.top_k));
-  result.results = std::move(top);
-  for (uint32_t slot : seed_slots) result.seeds.push_back(graph.node(slot).key);
-  for (const auto& [node, m] : reached) {
-    if (result.nodes.size() >= query.top_k) break;
-    if (std::find(seed_slots.begin(), seed_slots.end(), node) != seed_slots.end()) continue;
-    if (m <= 0.0) continue;
-    ASSIGN_OR_RETURN(SemanticNode n, reader.Node(graph.node(node).key));
-    n.text_embedding.clear();
-    n.item_count = graph.node(node).live_items;
-    result.nodes.emplace_back(std::move(n), m);
-  }
+  ASSIGN_OR_RETURN(result.results, Publish(graph, reader, std::move(scored), query.top_k));
+  for (uint32_t slot : seeds.slots) result.seeds.push_back(graph.node(slot).key);
+  ASSIGN_OR_RETURN(result.nodes, ReachedNodes(graph, reader, reached, seeds.slots, query.top_k));
   result.elapsed_us = MicrosSince(start);
   return result;
 }

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::engine {
 namespace {
@@ -53,6 +54,179 @@ std::vector<int> KMeans(const Eigen::MatrixXd& u, int k) {
   return label;
 }
 
+/// The coarse grid the regions are computed on: the buildings' bounding box plus a margin, in
+/// cells of grid_cell_m, each covering fine x fine occupancy cells.
+struct CoarseGrid {
+  double x0 = 0.0, y0 = 0.0, cell_m = 0.0;
+  int64_t w = 0, h = 0, fine = 0;
+
+  size_t cells() const { return static_cast<size_t>(w * h); }
+  size_t Index(int64_t cx, int64_t cy) const { return static_cast<size_t>(cy * w + cx); }
+  bool Contains(int64_t cx, int64_t cy) const { return cx >= 0 && cy >= 0 && cx < w && cy < h; }
+};
+
+constexpr int64_t kStepX[4] = {1, -1, 0, 0}, kStepY[4] = {0, 0, 1, -1};  ///< 4-connected
+
+/// RESOURCE_EXHAUSTED when the buildings span more than the region grid allows.
+absl::StatusOr<CoarseGrid> PlanCoarseGrid(const OccupancyGrid& grid, const RegionConfig& config,
+                                          const std::vector<Building>& buildings) {
+  Rect2 box = buildings.front().footprint;
+  for (const Building& b : buildings) {
+    box = {std::min(box.min_x, b.footprint.min_x), std::min(box.min_y, b.footprint.min_y),
+           std::max(box.max_x, b.footprint.max_x), std::max(box.max_y, b.footprint.max_y)};
+  }
+  CoarseGrid c;
+  c.cell_m = config.grid_cell_m;
+  c.x0 = box.min_x - config.margin_m;
+  c.y0 = box.min_y - config.margin_m;
+  c.w = static_cast<int64_t>(std::ceil((box.max_x + config.margin_m - c.x0) / c.cell_m));
+  c.h = static_cast<int64_t>(std::ceil((box.max_y + config.margin_m - c.y0) / c.cell_m));
+  c.fine = static_cast<int64_t>(std::ceil(c.cell_m / grid.cell_size_m()));
+  if (static_cast<uint64_t>(c.w * c.fine) * static_cast<uint64_t>(c.h * c.fine) >
+      config.max_grid_cells) {
+    return absl::ResourceExhaustedError(absl::StrCat("the buildings span ", c.w * c.cell_m, " m x ",
+                                                     c.h * c.cell_m,
+                                                     " m, more than the region grid allows"));
+  }
+  return c;
+}
+
+/// A coarse cell is blocked when any of its occupancy cells is an obstacle, so that walls one
+/// cell thick still separate.
+std::vector<uint8_t> BlockedCells(const OccupancyGrid& grid, const CoarseGrid& c) {
+  std::vector<CellState> states;
+  grid.CopyWindow(grid.CellOf(c.x0, c.y0), static_cast<uint32_t>(c.w * c.fine),
+                  static_cast<uint32_t>(c.h * c.fine), states, nullptr);
+  std::vector<uint8_t> blocked(c.cells(), 0);
+  for (int64_t cy = 0; cy < c.h; ++cy) {
+    for (int64_t cx = 0; cx < c.w; ++cx) {
+      bool obstacle = false;
+      for (int64_t fy = cy * c.fine; fy < (cy + 1) * c.fine && !obstacle; ++fy) {
+        for (int64_t fx = cx * c.fine; fx < (cx + 1) * c.fine && !obstacle; ++fx) {
+          obstacle = states[static_cast<size_t>(fy * c.w * c.fine + fx)] == CellState::kObstacle;
+        }
+      }
+      blocked[c.Index(cx, cy)] = obstacle;
+    }
+  }
+  return blocked;
+}
+
+/// Each free cell's nearest building (by 4-connected steps around obstacles) and its distance
+/// in cells; -1 where no building reaches.
+struct Territories {
+  std::vector<int32_t> label, distance;
+};
+
+/// Multi-source breadth-first search from the footprints, each seeding one coarse cell wider to
+/// clear its own walls.
+Territories GrowTerritories(const CoarseGrid& c, const std::vector<uint8_t>& blocked,
+                            const std::vector<Building>& buildings) {
+  Territories t{std::vector<int32_t>(c.cells(), -1), std::vector<int32_t>(c.cells(), -1)};
+  std::deque<size_t> queue;
+  const auto coarse = [&](double metres, double origin, int64_t side, int64_t widen) {
+    return std::clamp<int64_t>(static_cast<int64_t>((metres - origin) / c.cell_m) + widen, 0,
+                               side - 1);
+  };
+  for (size_t b = 0; b < buildings.size(); ++b) {
+    const Rect2& f = buildings[b].footprint;
+    for (int64_t cy = coarse(f.min_y, c.y0, c.h, -1); cy <= coarse(f.max_y, c.y0, c.h, 1); ++cy) {
+      for (int64_t cx = coarse(f.min_x, c.x0, c.w, -1); cx <= coarse(f.max_x, c.x0, c.w, 1); ++cx) {
+        const size_t i = c.Index(cx, cy);
+        if (t.label[i] >= 0) continue;
+        t.label[i] = static_cast<int32_t>(b);
+        t.distance[i] = 0;
+        queue.push_back(i);
+      }
+    }
+  }
+  while (!queue.empty()) {
+    const size_t i = queue.front();
+    queue.pop_front();
+    const int64_t cx = static_cast<int64_t>(i) % c.w, cy = static_cast<int64_t>(i) / c.w;
+    for (int d = 0; d < 4; ++d) {
+      const int64_t nx = cx + kStepX[d], ny = cy + kStepY[d];
+      if (!c.Contains(nx, ny)) continue;
+      const size_t j = c.Index(nx, ny);
+      if (t.label[j] >= 0 || blocked[j]) continue;
+      t.label[j] = t.label[i];
+      t.distance[j] = t.distance[i] + 1;
+      queue.push_back(j);
+    }
+  }
+  return t;
+}
+
+/// The weighted building graph from the generalised Voronoi diagram: two buildings whose
+/// territories touch are linked by 1 / distance^2 summed along the border. Counts the border
+/// (GVD) cells in `gvd_points`.
+Eigen::MatrixXd BorderWeights(const CoarseGrid& c, const Territories& t, Eigen::Index buildings,
+                              uint64_t& gvd_points) {
+  Eigen::MatrixXd weight = Eigen::MatrixXd::Zero(buildings, buildings);
+  for (int64_t cy = 0; cy < c.h; ++cy) {
+    for (int64_t cx = 0; cx < c.w; ++cx) {
+      const size_t i = c.Index(cx, cy);
+      if (t.label[i] < 0 || t.distance[i] == 0) continue;
+      bool on_gvd = false;
+      for (int d = 0; d < 4; ++d) {
+        const int64_t nx = cx + kStepX[d], ny = cy + kStepY[d];
+        if (!c.Contains(nx, ny)) continue;
+        const size_t j = c.Index(nx, ny);
+        if (t.label[j] < 0 || t.label[j] == t.label[i]) continue;
+        on_gvd = true;
+        const double dist_m = std::max(0.5 * (t.distance[i] + t.distance[j]), 1.0) * c.cell_m;
+        // Each pair of neighbouring cells is seen from both sides: half the weight each time.
+        const double add = 0.5 / (dist_m * dist_m);
+        weight(t.label[i], t.label[j]) += add;
+        weight(t.label[j], t.label[i]) += add;
+      }
+      gvd_points += on_gvd;
+    }
+  }
+  return weight;
+}
+
+/// Spectral clustering of the building graph into k clusters: k-means on the rows of the
+/// normalised Laplacian's k smallest eigenvectors.
+absl::StatusOr<std::vector<int>> SpectralClusters(const Eigen::MatrixXd& weight, int k) {
+  const Eigen::Index n = weight.rows();
+  if (k <= 1) return std::vector<int>(static_cast<size_t>(n), 0);
+  const Eigen::VectorXd degree = weight.rowwise().sum();
+  Eigen::VectorXd inv_sqrt(n);
+  for (Eigen::Index i = 0; i < n; ++i) inv_sqrt(i) = degree(i) > 0 ? 1 / std::sqrt(degree(i)) : 0;
+  const Eigen::MatrixXd laplacian =
+      Eigen::MatrixXd::Identity(n, n) - inv_sqrt.asDiagonal() * weight * inv_sqrt.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(laplacian);
+  if (solver.info() != Eigen::Success) return absl::InternalError("eigensolver failed");
+  Eigen::MatrixXd u = solver.eigenvectors().leftCols(k);  // smallest eigenvalues first
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double norm = u.row(i).norm();
+    if (norm > 0) u.row(i) /= norm;
+  }
+  return KMeans(u, k);
+}
+
+/// Regions numbered by their first building, each centred on its buildings' mean centre.
+std::vector<Region> NumberRegions(const std::vector<int>& cluster, int k,
+                                  const std::vector<Building>& buildings) {
+  std::vector<Region> regions;
+  std::vector<int> region_of_cluster(static_cast<size_t>(k), -1);
+  for (size_t i = 0; i < buildings.size(); ++i) {
+    int& r = region_of_cluster[static_cast<size_t>(cluster[i])];
+    if (r < 0) {
+      r = static_cast<int>(regions.size());
+      regions.push_back({static_cast<uint32_t>(r), {}, {}});
+    }
+    Region& region = regions[static_cast<size_t>(r)];
+    const Rect2& f = buildings[i].footprint;
+    const double m = static_cast<double>(region.buildings.size());
+    region.center = {(region.center.x * m + 0.5 * (f.min_x + f.max_x)) / (m + 1),
+                     (region.center.y * m + 0.5 * (f.min_y + f.max_y)) / (m + 1)};
+    region.buildings.push_back(buildings[i].name);
+  }
+  return regions;
+}
+
 }  // namespace
 
 absl::StatusOr<RegionsResult> ComputeRegions(const OccupancyGrid& grid, const RegionConfig& config,
@@ -64,132 +238,13 @@ absl::StatusOr<RegionsResult> ComputeRegions(const OccupancyGrid& grid, const Re
   }
   result.buildings = buildings;
   if (buildings.empty()) return result;
-  Rect2 box = buildings.front().footprint;
-  for (const Building& b : buildings) {
-    box = {std::min(box.min_x, b.footprint.min_x), std::min(box.min_y, b.footprint.min_y),
-           std::max(box.max_x, b.footprint.max_x), std::max(box.max_y, b.footprint.max_y)};
-  }
-  const double g = config.grid_cell_m;
-  const double x0 = box.min_x - config.margin_m, y0 = box.min_y - config.margin_m;
-  const auto w = static_cast<int64_t>(std::ceil((box.max_x + config.margin_m - x0) / g));
-  const auto h = static_cast<int64_t>(std::ceil((box.max_y + config.margin_m - y0) / g));
-  const auto fine = static_cast<int64_t>(std::ceil(g / grid.cell_size_m()));
-  if (static_cast<uint64_t>(w * fine) * static_cast<uint64_t>(h * fine) > config.max_grid_cells) {
-    return absl::ResourceExhaustedError(absl::StrCat("the buildings span ", w * g, " m x ", h * g,
-                                                     " m, more than the region grid allows"));
-  }
-
-  // A coarse cell is blocked when any of its occupancy cells is an obstacle, so that walls one
-  // cell thick still separate; footprints seed one coarse cell wider to clear their own walls.
-  const CellIndex fine_min = grid.CellOf(x0, y0);
-  std::vector<CellState> states;
-  grid.CopyWindow(fine_min, static_cast<uint32_t>(w * fine), static_cast<uint32_t>(h * fine),
-                  states, nullptr);
-  const size_t cells = static_cast<size_t>(w * h);
-  std::vector<uint8_t> blocked(cells, 0);
-  for (int64_t cy = 0; cy < h; ++cy) {
-    for (int64_t cx = 0; cx < w; ++cx) {
-      bool obstacle = false;
-      for (int64_t fy = cy * fine; fy < (cy + 1) * fine && !obstacle; ++fy) {
-        for (int64_t fx = cx * fine; fx < (cx + 1) * fine && !obstacle; ++fx) {
-          obstacle = states[static_cast<size_t>(fy * w * fine + fx)] == CellState::kObstacle;
-        }
-      }
-      blocked[static_cast<size_t>(cy * w + cx)] = obstacle;
-    }
-  }
-
-  // Multi-source BFS from the footprints (4-connected).
-  std::vector<int32_t> label(cells, -1), distance(cells, -1);
-  std::deque<size_t> queue;
-  for (size_t b = 0; b < buildings.size(); ++b) {
-    const Rect2& f = buildings[b].footprint;
-    const auto cx0 = std::clamp<int64_t>(static_cast<int64_t>((f.min_x - x0) / g) - 1, 0, w - 1);
-    const auto cx1 = std::clamp<int64_t>(static_cast<int64_t>((f.max_x - x0) / g) + 1, 0, w - 1);
-    const auto cy0 = std::clamp<int64_t>(static_cast<int64_t>((f.min_y - y0) / g) - 1, 0, h - 1);
-    const auto cy1 = std::clamp<int64_t>(static_cast<int64_t>((f.max_y - y0) / g) + 1, 0, h - 1);
-    for (int64_t cy = cy0; cy <= cy1; ++cy) {
-      for (int64_t cx = cx0; cx <= cx1; ++cx) {
-        const auto i = static_cast<size_t>(cy * w + cx);
-        if (label[i] >= 0) continue;
-        label[i] = static_cast<int32_t>(b);
-        distance[i] = 0;
-        queue.push_back(i);
-      }
-    }
-  }
-  constexpr int64_t kStepX[4] = {1, -1, 0, 0}, kStepY[4] = {0, 0, 1, -1};
-  while (!queue.empty()) {
-    const size_t i = queue.front();
-    queue.pop_front();
-    const int64_t cx = static_cast<int64_t>(i) % w, cy = static_cast<int64_t>(i) / w;
-    for (int d = 0; d < 4; ++d) {
-      const int64_t nx = cx + kStepX[d], ny = cy + kStepY[d];
-      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-      const auto j = static_cast<size_t>(ny * w + nx);
-      if (label[j] >= 0 || blocked[j]) continue;
-      label[j] = label[i];
-      distance[j] = distance[i] + 1;
-      queue.push_back(j);
-    }
-  }
-
-  // GVD points and the weighted building graph.
+  ASSIGN_OR_RETURN(const CoarseGrid coarse, PlanCoarseGrid(grid, config, buildings));
+  const Territories territories = GrowTerritories(coarse, BlockedCells(grid, coarse), buildings);
   const auto n = static_cast<Eigen::Index>(buildings.size());
-  Eigen::MatrixXd weight = Eigen::MatrixXd::Zero(n, n);
-  for (int64_t cy = 0; cy < h; ++cy) {
-    for (int64_t cx = 0; cx < w; ++cx) {
-      const auto i = static_cast<size_t>(cy * w + cx);
-      if (label[i] < 0 || distance[i] == 0) continue;
-      bool on_gvd = false;
-      for (int d = 0; d < 4; ++d) {
-        const int64_t nx = cx + kStepX[d], ny = cy + kStepY[d];
-        if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-        const auto j = static_cast<size_t>(ny * w + nx);
-        if (label[j] < 0 || label[j] == label[i]) continue;
-        on_gvd = true;
-        const double dist_m = std::max(0.5 * (distance[i] + distance[j]), 1.0) * g;
-        // Each pair of neighbouring cells is seen from both sides: half the weight each time.
-        const double add = 0.5 / (dist_m * dist_m);
-        weight(label[i], label[j]) += add;
-        weight(label[j], label[i]) += add;
-      }
-      result.gvd_points += on_gvd;
-    }
-  }
-
+  const Eigen::MatrixXd weight = BorderWeights(coarse, territories, n, result.gvd_points);
   const int k = std::max(1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(n)))));
-  std::vector<int> cluster(static_cast<size_t>(n), 0);
-  if (k > 1) {
-    const Eigen::VectorXd degree = weight.rowwise().sum();
-    Eigen::VectorXd inv_sqrt(n);
-    for (Eigen::Index i = 0; i < n; ++i) inv_sqrt(i) = degree(i) > 0 ? 1 / std::sqrt(degree(i)) : 0;
-    const Eigen::MatrixXd laplacian =
-        Eigen::MatrixXd::Identity(n, n) - inv_sqrt.asDiagonal() * weight * inv_sqrt.asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(laplacian);
-    if (solver.info() != Eigen::Success) return absl::InternalError("eigensolver failed");
-    Eigen::MatrixXd u = solver.eigenvectors().leftCols(k);  // smallest eigenvalues first
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double norm = u.row(i).norm();
-      if (norm > 0) u.row(i) /= norm;
-    }
-    cluster = KMeans(u, k);
-  }
-  // Regions numbered by their first building.
-  std::vector<int> region_of_cluster(static_cast<size_t>(k), -1);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    int& r = region_of_cluster[static_cast<size_t>(cluster[static_cast<size_t>(i)])];
-    if (r < 0) {
-      r = static_cast<int>(result.regions.size());
-      result.regions.push_back({static_cast<uint32_t>(r), {}, {}});
-    }
-    Region& region = result.regions[static_cast<size_t>(r)];
-    const Rect2& f = buildings[static_cast<size_t>(i)].footprint;
-    const double m = static_cast<double>(region.buildings.size());
-    region.center = {(region.center.x * m + 0.5 * (f.min_x + f.max_x)) / (m + 1),
-                     (region.center.y * m + 0.5 * (f.min_y + f.max_y)) / (m + 1)};
-    region.buildings.push_back(buildings[static_cast<size_t>(i)].name);
-  }
+  ASSIGN_OR_RETURN(const std::vector<int> cluster, SpectralClusters(weight, k));
+  result.regions = NumberRegions(cluster, k, buildings);
   return result;
 }
 
