@@ -57,7 +57,7 @@ target_link_libraries(ella_server_tests PRIVATE ella_server_internal ella::clien
   ella_test_support GTest::gtest_main)
 gtest_discover_tests(ella_server_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(ella_tools_tests tools/values_test.cc tools/event_input_test.cc
+add_executable(ella_tools_tests tools/args_test.cc tools/values_test.cc tools/event_input_test.cc
   tools/knowledge_input_test.cc tools/nearest_word_test.cc
   tools/graph_dot_test.cc
   tools/synthetic_town_test.cc)
@@ -96,7 +96,7 @@ set_tests_properties(exact_search_portable_kernels PROPERTIES ENVIRONMENT ELLA_D
 # the recovered data against what was acknowledged (the long run is in the README).
 add_test(NAME crashtest_short
   COMMAND ella-crashtest --server $<TARGET_FILE:ella-memory-server>
-    --work_dir ${CMAKE_CURRENT_BINARY_DIR}/crashtest-short --cycles 3)
+    --work-dir ${CMAKE_CURRENT_BINARY_DIR}/crashtest-short --cycles 3)
 set_tests_properties(crashtest_short PROPERTIES TIMEOUT 300)
 
 # ella-sim: town generation, world rules, rendering against analytic scenes, evaluations with

@@ -1,14 +1,13 @@
-# What every command line shares: help words, "did you mean" suggestions.
-add_library(ella_cli cli/nearest_word.cc)
+# What every command line shares: the argument parser, help words, "did you mean" suggestions.
+add_library(ella_cli cli/args.cc cli/nearest_word.cc)
 target_include_directories(ella_cli PUBLIC cli)
 target_compile_options(ella_cli PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella_cli PUBLIC absl::strings)
+target_link_libraries(ella_cli PUBLIC absl::status absl::statusor absl::strings)
 
 # Command-line tools built on client/: ellactl, ella-bench, ella-crashtest and the simulator.
 add_library(ella_tools
   ellactl/admin_commands.cc
   ellactl/agent_commands.cc
-  ellactl/args.cc
   ellactl/event_commands.cc
   ellactl/event_input.cc
   ellactl/frame_input.cc
@@ -49,6 +48,6 @@ target_link_libraries(ella-bench PRIVATE ella_bench spdlog::spdlog)
 add_executable(ella-crashtest crashtest/main.cc crashtest/crash_model.cc
   crashtest/server_process.cc)
 target_compile_options(ella-crashtest PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella-crashtest PRIVATE ella_cli absl::flags_program_name ella::client ella::proto absl::flags
-  absl::flags_parse absl::flags_usage absl::flags_usage_internal absl::strings Threads::Threads)
+target_link_libraries(ella-crashtest PRIVATE ella_cli ella::client ella::proto absl::strings
+  Threads::Threads)
 add_subdirectory(sim)

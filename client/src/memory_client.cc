@@ -92,38 +92,25 @@ absl::StatusOr<v1::Agent> MemoryClient::CreateAgent(const v1::CreateAgentRequest
   return Unary(*agents_, &v1::AgentRegistry::Stub::CreateAgent, request);
 }
 
-absl::StatusOr<v1::Agent> MemoryClient::GetAgent(const std::string& agent_id) {
-  v1::GetAgentRequest request;
-  request.set_agent_id(agent_id);
+absl::StatusOr<v1::Agent> MemoryClient::GetAgent(const v1::GetAgentRequest& request) {
   return Unary(*agents_, &v1::AgentRegistry::Stub::GetAgent, request);
 }
 
-absl::StatusOr<std::vector<v1::Agent>> MemoryClient::ListAgents() {
-  ASSIGN_OR_RETURN(v1::ListAgentsResponse response,
-                   Unary(*agents_, &v1::AgentRegistry::Stub::ListAgents, v1::ListAgentsRequest()));
-  return std::vector<v1::Agent>(response.agents().begin(), response.agents().end());
+absl::StatusOr<v1::ListAgentsResponse> MemoryClient::ListAgents(
+    const v1::ListAgentsRequest& request) {
+  return Unary(*agents_, &v1::AgentRegistry::Stub::ListAgents, request);
 }
 
-absl::Status MemoryClient::DeleteAgent(const std::string& agent_id) {
-  v1::DeleteAgentRequest request;
-  request.set_agent_id(agent_id);
-  return Unary(*agents_, &v1::AgentRegistry::Stub::DeleteAgent, request).status();
+absl::StatusOr<v1::DeleteAgentResponse> MemoryClient::DeleteAgent(
+    const v1::DeleteAgentRequest& request) {
+  return Unary(*agents_, &v1::AgentRegistry::Stub::DeleteAgent, request);
 }
 
-absl::StatusOr<std::vector<uint64_t>> MemoryClient::AddEvents(const std::string& agent_id,
-                                                              std::vector<v1::Event> events) {
-  v1::AddEventsRequest request;
-  request.set_agent_id(agent_id);
-  for (v1::Event& event : events) *request.add_events() = std::move(event);
-  ASSIGN_OR_RETURN(v1::AddEventsResponse response,
-                   Unary(*episodic_, &v1::EpisodicMemory::Stub::AddEvents, request));
-  return std::vector<uint64_t>(response.event_ids().begin(), response.event_ids().end());
+absl::StatusOr<v1::AddEventsResponse> MemoryClient::AddEvents(const v1::AddEventsRequest& request) {
+  return Unary(*episodic_, &v1::EpisodicMemory::Stub::AddEvents, request);
 }
 
-absl::StatusOr<v1::Event> MemoryClient::GetEvent(const std::string& agent_id, uint64_t event_id) {
-  v1::GetEventRequest request;
-  request.set_agent_id(agent_id);
-  request.set_event_id(event_id);
+absl::StatusOr<v1::Event> MemoryClient::GetEvent(const v1::GetEventRequest& request) {
   return Unary(*episodic_, &v1::EpisodicMemory::Stub::GetEvent, request);
 }
 
@@ -160,14 +147,9 @@ absl::StatusOr<std::vector<v1::Event>> MemoryClient::ListEvents(
   return events;
 }
 
-absl::StatusOr<uint64_t> MemoryClient::DeleteEvents(const std::string& agent_id,
-                                                    const std::vector<uint64_t>& event_ids) {
-  v1::DeleteEventsRequest request;
-  request.set_agent_id(agent_id);
-  request.mutable_event_ids()->Add(event_ids.begin(), event_ids.end());
-  ASSIGN_OR_RETURN(v1::DeleteEventsResponse response,
-                   Unary(*episodic_, &v1::EpisodicMemory::Stub::DeleteEvents, request));
-  return response.deleted();
+absl::StatusOr<v1::DeleteEventsResponse> MemoryClient::DeleteEvents(
+    const v1::DeleteEventsRequest& request) {
+  return Unary(*episodic_, &v1::EpisodicMemory::Stub::DeleteEvents, request);
 }
 
 absl::StatusOr<v1::RetrieveResponse> MemoryClient::Retrieve(const v1::RetrieveRequest& request) {
@@ -183,21 +165,18 @@ absl::StatusOr<v1::CreateTokenResponse> MemoryClient::CreateToken(
   return Unary(*admin_, &v1::Admin::Stub::CreateToken, request);
 }
 
-absl::StatusOr<std::vector<v1::AccessToken>> MemoryClient::ListTokens() {
-  ASSIGN_OR_RETURN(v1::ListTokensResponse response,
-                   Unary(*admin_, &v1::Admin::Stub::ListTokens, v1::ListTokensRequest()));
-  return std::vector<v1::AccessToken>(response.tokens().begin(), response.tokens().end());
+absl::StatusOr<v1::ListTokensResponse> MemoryClient::ListTokens(
+    const v1::ListTokensRequest& request) {
+  return Unary(*admin_, &v1::Admin::Stub::ListTokens, request);
 }
 
-absl::Status MemoryClient::RevokeToken(const std::string& token_id) {
-  v1::RevokeTokenRequest request;
-  request.set_token_id(token_id);
-  return Unary(*admin_, &v1::Admin::Stub::RevokeToken, request).status();
+absl::StatusOr<v1::RevokeTokenResponse> MemoryClient::RevokeToken(
+    const v1::RevokeTokenRequest& request) {
+  return Unary(*admin_, &v1::Admin::Stub::RevokeToken, request);
 }
 
-absl::StatusOr<v1::CheckpointResponse> MemoryClient::Checkpoint(const std::string& out_dir) {
-  v1::CheckpointRequest request;
-  request.set_out_dir(out_dir);
+absl::StatusOr<v1::CheckpointResponse> MemoryClient::Checkpoint(
+    const v1::CheckpointRequest& request) {
   return Unary(*admin_, &v1::Admin::Stub::Checkpoint, request);
 }
 
@@ -291,6 +270,67 @@ absl::StatusOr<v1::ListObjectsResponse> MemoryClient::ListObjects(
 absl::StatusOr<v1::GetRegionsResponse> MemoryClient::GetRegions(
     const v1::GetRegionsRequest& request) {
   return Unary(*spatial_, &v1::SpatialMemory::Stub::GetRegions, request);
+}
+
+// ---- Shortcuts.
+
+absl::StatusOr<v1::Agent> MemoryClient::GetAgent(const std::string& agent_id) {
+  v1::GetAgentRequest request;
+  request.set_agent_id(agent_id);
+  return GetAgent(request);
+}
+
+absl::StatusOr<std::vector<v1::Agent>> MemoryClient::ListAgents() {
+  ASSIGN_OR_RETURN(v1::ListAgentsResponse response, ListAgents(v1::ListAgentsRequest()));
+  return std::vector<v1::Agent>(response.agents().begin(), response.agents().end());
+}
+
+absl::Status MemoryClient::DeleteAgent(const std::string& agent_id) {
+  v1::DeleteAgentRequest request;
+  request.set_agent_id(agent_id);
+  return DeleteAgent(request).status();
+}
+
+absl::StatusOr<std::vector<uint64_t>> MemoryClient::AddEvents(const std::string& agent_id,
+                                                              std::vector<v1::Event> events) {
+  v1::AddEventsRequest request;
+  request.set_agent_id(agent_id);
+  for (v1::Event& event : events) *request.add_events() = std::move(event);
+  ASSIGN_OR_RETURN(v1::AddEventsResponse response, AddEvents(request));
+  return std::vector<uint64_t>(response.event_ids().begin(), response.event_ids().end());
+}
+
+absl::StatusOr<v1::Event> MemoryClient::GetEvent(const std::string& agent_id, uint64_t event_id) {
+  v1::GetEventRequest request;
+  request.set_agent_id(agent_id);
+  request.set_event_id(event_id);
+  return GetEvent(request);
+}
+
+absl::StatusOr<uint64_t> MemoryClient::DeleteEvents(const std::string& agent_id,
+                                                    const std::vector<uint64_t>& event_ids) {
+  v1::DeleteEventsRequest request;
+  request.set_agent_id(agent_id);
+  request.mutable_event_ids()->Add(event_ids.begin(), event_ids.end());
+  ASSIGN_OR_RETURN(v1::DeleteEventsResponse response, DeleteEvents(request));
+  return response.deleted();
+}
+
+absl::StatusOr<std::vector<v1::AccessToken>> MemoryClient::ListTokens() {
+  ASSIGN_OR_RETURN(v1::ListTokensResponse response, ListTokens(v1::ListTokensRequest()));
+  return std::vector<v1::AccessToken>(response.tokens().begin(), response.tokens().end());
+}
+
+absl::Status MemoryClient::RevokeToken(const std::string& token_id) {
+  v1::RevokeTokenRequest request;
+  request.set_token_id(token_id);
+  return RevokeToken(request).status();
+}
+
+absl::StatusOr<v1::CheckpointResponse> MemoryClient::Checkpoint(const std::string& out_dir) {
+  v1::CheckpointRequest request;
+  request.set_out_dir(out_dir);
+  return Checkpoint(request);
 }
 
 }  // namespace ella::client

@@ -48,8 +48,19 @@ if(NOT last_output MATCHES "gRPC clients")
 endif()
 execute_process(COMMAND ${SIM} run --town ${OUT}/sprawl.json --colour blue RESULT_VARIABLE rc
                 ERROR_VARIABLE err)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "unknown flag --colour")
+if(NOT rc EQUAL 2 OR NOT err MATCHES "unknown option --colour")
   message(FATAL_ERROR "a bad flag gave ${rc}: ${err}")
+endif()
+# The options are per command, and a typo gets the nearest one.
+execute_process(COMMAND ${SIM} run --town ${OUT}/sprawl.json --stpes 3 RESULT_VARIABLE rc
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "did you mean --steps")
+  message(FATAL_ERROR "a misspelt option gave ${rc}: ${err}")
+endif()
+execute_process(COMMAND ${SIM} map --town ${OUT}/sprawl.json --steps 3 --out ${OUT}/x.png
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "unknown option --steps")
+  message(FATAL_ERROR "another command's option gave ${rc}: ${err}")
 endif()
 execute_process(COMMAND ${SIM} run --town ${OUT}/missing.json RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(rc EQUAL 0 OR NOT err MATCHES "missing.json")

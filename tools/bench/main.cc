@@ -52,7 +52,7 @@ constexpr char kUsage[] =
     "  the paper's 161 MB per agent. Writes spatial.md and map.png; --quick walks 60 frames.\n";
 
 /// The spatial mode's flags and run.
-int RunSpatialMode(const Args& args) {
+int RunSpatialMode(const cli::Args& args) {
   SpatialBenchConfig config;
   if (args.Has("quick")) config.hours = 60.0 / 3600;
   if (std::optional<std::string> v = args.Get("hours")) {
@@ -91,7 +91,7 @@ int RunSpatialMode(const Args& args) {
 }
 
 /// The knowledge mode's flags and run.
-int RunKnowledgeMode(const Args& args) {
+int RunKnowledgeMode(const cli::Args& args) {
   KnowledgeBenchConfig config;
   if (args.Has("quick")) {
     config.sizes = {2000, 5000};
@@ -147,7 +147,7 @@ int RunKnowledgeMode(const Args& args) {
 }
 
 /// The load mode's flags and run.
-int RunLoadMode(const Args& args) {
+int RunLoadMode(const cli::Args& args) {
   LoadConfig config;
   if (args.Has("quick")) {
     config.agents = 100;
@@ -191,11 +191,11 @@ int RunLoadMode(const Args& args) {
 
 int Main(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
-  const OptionSpec spec{
+  const cli::OptionSpec spec{
       {"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir", "methods",
        "search-threads", "agents", "duration", "client-threads", "hours", "side"},
       {"paper-dims", "quick", "help", "load", "knowledge", "spatial"}};
-  absl::StatusOr<Args> args = Args::Parse(words, spec);
+  absl::StatusOr<cli::Args> args = cli::Args::Parse(words, spec);
   if (!args.ok() || !args->positional().empty()) {
     std::cerr << "ella-bench: "
               << (args.ok() ? "unexpected argument " + args->positional()[0]

@@ -8,24 +8,13 @@
 #include <random>
 #include <thread>
 
-#include "absl/flags/flag.h"
-#include "absl/flags/internal/program_name.h"
-#include "absl/flags/internal/usage.h"
-#include "absl/flags/parse.h"
-#include "absl/flags/usage.h"
 #include "absl/strings/str_cat.h"
+#include "args.h"
 #include "crash_model.h"
 #include "ella/base/lock_order_checks.h"
 #include "ella/client/memory_client.h"
 #include "nearest_word.h"
 #include "server_process.h"
-
-ABSL_FLAG(std::string, server, "", "path of the ella-memory-server binary (required)");
-ABSL_FLAG(std::string, work_dir, "", "data directory parent, created (required)");
-ABSL_FLAG(int, cycles, 10, "crash-and-restart cycles");
-ABSL_FLAG(uint64_t, seed, 1, "random seed: batch sizes, deletes, queries, kill moments");
-ABSL_FLAG(int, min_run_ms, 100, "shortest load before a kill");
-ABSL_FLAG(int, max_run_ms, 600, "longest load before a kill");
 
 namespace ella::tools::crashtest {
 namespace {
@@ -202,34 +191,57 @@ std::vector<std::string> CheckRetrieval(client::MemoryClient& c, const CrashMode
   return v;
 }
 
+constexpr const char* kUsage =
+    "ella-crashtest: kills ella-memory-server with SIGKILL under load, restarts it and checks\n"
+    "that no acknowledged write is lost and nothing unacknowledged is half-present.\n\n"
+    "Usage: ella-crashtest --server PATH --work-dir DIR [--cycles 10] [--seed 1]\n"
+    "                      [--min-run-ms 100] [--max-run-ms 600]\n\n"
+    "  --server      the ella-memory-server binary (required)\n"
+    "  --work-dir    parent of the data directory, created (required)\n"
+    "  --cycles      crash-and-restart cycles\n"
+    "  --seed        random seed: batch sizes, deletes, queries, kill moments\n"
+    "  --min-run-ms  shortest load before a kill\n"
+    "  --max-run-ms  longest load before a kill\n";
+
 int Main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(
-      "Crash consistency test: ella-crashtest --server build/server/ella-memory-server "
-      "--work-dir /tmp/crash --cycles 100");
-  for (int i = 1; i < argc; ++i) {
-    if (cli::IsHelpWord(argv[i])) {  // on -h too, and with exit status 0 (Abseil's exits 1)
-      absl::flags_internal::SetProgramInvocationName(argv[0]);
-      absl::flags_internal::FlagsHelp(std::cout, "crashtest/main.cc",
-                                      absl::flags_internal::HelpFormat::kHumanReadable,
-                                      absl::ProgramUsageMessage());
-      return 0;
+  const cli::OptionSpec spec{{"server", "work-dir", "cycles", "seed", "min-run-ms", "max-run-ms"},
+                             {"help"}};
+  absl::StatusOr<cli::Args> parsed =
+      cli::Args::Parse(std::vector<std::string>(argv + 1, argv + argc), spec);
+  if (parsed.ok() && parsed->Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  absl::StatusOr<double> cycles_value = 10, seed_value = 1, min_value = 100, max_value = 600;
+  if (parsed.ok()) {
+    cycles_value = parsed->GetNumber("cycles", 10);
+    seed_value = parsed->GetNumber("seed", 1);
+    min_value = parsed->GetNumber("min-run-ms", 100);
+    max_value = parsed->GetNumber("max-run-ms", 600);
+  }
+  for (const absl::Status& s : {parsed.status(), cycles_value.status(), seed_value.status(),
+                                min_value.status(), max_value.status()}) {
+    if (!s.ok()) {
+      std::cerr << "ella-crashtest: " << s.message()
+                << "\n'ella-crashtest --help' lists the options.\n";
+      return 2;
     }
   }
-  absl::ParseCommandLine(argc, argv);
-  const std::string binary = absl::GetFlag(FLAGS_server);
-  const std::string work = absl::GetFlag(FLAGS_work_dir);
-  const int cycles = absl::GetFlag(FLAGS_cycles);
-  const int min_ms = absl::GetFlag(FLAGS_min_run_ms), max_ms = absl::GetFlag(FLAGS_max_run_ms);
-  if (binary.empty() || work.empty() || cycles < 1 || min_ms < 0 || max_ms < min_ms) {
+  const std::string binary = parsed->GetOr("server", "");
+  const std::string work = parsed->GetOr("work-dir", "");
+  const int cycles = static_cast<int>(*cycles_value);
+  const int min_ms = static_cast<int>(*min_value), max_ms = static_cast<int>(*max_value);
+  if (binary.empty() || work.empty() || !parsed->positional().empty() || cycles < 1 ||
+      min_ms < 0 || max_ms < min_ms || *seed_value < 0) {
     std::cerr << "ella-crashtest: --server and --work-dir are required, --cycles >= 1, "
-                 "0 <= --min-run-ms <= --max-run-ms\n";
+                 "0 <= --min-run-ms <= --max-run-ms, --seed >= 0, no other arguments\n";
     return 2;
   }
   std::filesystem::create_directories(work);
   const std::string data = work + "/data";
   std::filesystem::remove_all(data);
   const std::vector<std::string> args = {"--data-dir=" + data, "--log_level=error"};
-  std::mt19937_64 rng(absl::GetFlag(FLAGS_seed));
+  std::mt19937_64 rng(static_cast<uint64_t>(*seed_value));
   CrashModel model({"crash-a", "crash-b"});
   std::atomic<int64_t> clock{kDay1Us + 86400LL * 1000000};
   size_t failures = 0;

@@ -25,7 +25,7 @@ const char* RoleName(v1::Role role) {
   }
 }
 
-absl::Status CreateToken(const Args& args, CommandContext& ctx) {
+absl::Status CreateToken(const cli::Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("unexpected argument");
   const std::optional<std::string> role = args.Get("role");
   v1::CreateTokenRequest request;
@@ -52,7 +52,7 @@ absl::Status CreateToken(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status ListTokens(const Args& args, CommandContext& ctx) {
+absl::Status ListTokens(const cli::Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("unexpected argument");
   ASSIGN_OR_RETURN(std::vector<v1::AccessToken> tokens, ctx.client->ListTokens());
   if (ctx.json) {
@@ -71,7 +71,7 @@ absl::Status ListTokens(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status RevokeToken(const Args& args, CommandContext& ctx) {
+absl::Status RevokeToken(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected exactly one TOKEN_ID");
   RETURN_IF_ERROR(ctx.client->RevokeToken(args.positional()[0]));
   if (ctx.json) {
@@ -82,7 +82,7 @@ absl::Status RevokeToken(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Checkpoint(const Args& args, CommandContext& ctx) {
+absl::Status Checkpoint(const cli::Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("unexpected argument");
   const std::optional<std::string> out = args.Get("out");
   if (!out) return UsageError("--out DIR is required");
@@ -103,13 +103,13 @@ std::vector<Command> AdminCommands() {
       {"admin tokens create", "--role agent|observer|admin [--agent ID]... [--name TEXT]",
        "create a bearer token (an agent token names its one agent; an observer token with no "
        "--agent reads every agent)",
-       OptionSpec{{"role", "agent", "name"}, {}}, CreateToken},
-      {"admin tokens list", "", "list tokens (never their secrets)", OptionSpec{}, ListTokens},
+       cli::OptionSpec{{"role", "agent", "name"}, {}}, CreateToken},
+      {"admin tokens list", "", "list tokens (never their secrets)", cli::OptionSpec{}, ListTokens},
       {"admin tokens revoke", "TOKEN_ID", "revoke a token: calls with it fail from now on",
-       OptionSpec{}, RevokeToken},
+       cli::OptionSpec{}, RevokeToken},
       {"admin checkpoint", "--out DIR",
        "write a consistent copy of the database while serving (DIR on the server's machine)",
-       OptionSpec{{"out"}, {}}, Checkpoint},
+       cli::OptionSpec{{"out"}, {}}, Checkpoint},
   };
 }
 

@@ -28,14 +28,14 @@ void PrintAgents(const std::vector<v1::Agent>& agents, CommandContext& ctx) {
   table.Print(*ctx.out);
 }
 
-absl::Status RequireOnePositional(const Args& args, absl::string_view what) {
+absl::Status RequireOnePositional(const cli::Args& args, absl::string_view what) {
   if (args.positional().size() != 1) {
     return UsageError(absl::StrCat("expected exactly one ", what));
   }
   return absl::OkStatus();
 }
 
-absl::Status Create(const Args& args, CommandContext& ctx) {
+absl::Status Create(const cli::Args& args, CommandContext& ctx) {
   RETURN_IF_ERROR(RequireOnePositional(args, "AGENT_ID"));
   v1::CreateAgentRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -62,14 +62,14 @@ absl::Status Create(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status List(const Args& args, CommandContext& ctx) {
+absl::Status List(const cli::Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("agents list takes no arguments");
   ASSIGN_OR_RETURN(std::vector<v1::Agent> agents, ctx.client->ListAgents());
   PrintAgents(agents, ctx);
   return absl::OkStatus();
 }
 
-absl::Status Get(const Args& args, CommandContext& ctx) {
+absl::Status Get(const cli::Args& args, CommandContext& ctx) {
   RETURN_IF_ERROR(RequireOnePositional(args, "AGENT_ID"));
   ASSIGN_OR_RETURN(v1::Agent agent, ctx.client->GetAgent(args.positional()[0]));
   if (ctx.json) {
@@ -81,7 +81,7 @@ absl::Status Get(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Delete(const Args& args, CommandContext& ctx) {
+absl::Status Delete(const cli::Args& args, CommandContext& ctx) {
   RETURN_IF_ERROR(RequireOnePositional(args, "AGENT_ID"));
   RETURN_IF_ERROR(ctx.client->DeleteAgent(args.positional()[0]));
   if (ctx.json) {

@@ -27,8 +27,8 @@ struct Command {
   std::string name;     ///< "agents create"
   std::string usage;    ///< positional arguments and options
   std::string summary;  ///< one line
-  OptionSpec options;   ///< the command's own options (global ones are added)
-  std::function<absl::Status(const Args&, CommandContext&)> run;
+  cli::OptionSpec options;   ///< the command's own options (global ones are added)
+  std::function<absl::Status(const cli::Args&, CommandContext&)> run;
 };
 
 std::vector<Command> AdminCommands();

@@ -16,7 +16,7 @@ namespace v1 = ::ella::memory::v1;
 constexpr size_t kDefaultBatchSize = 500;  ///< events per AddEvents call, under the server limit
 constexpr size_t kDescriptionColumnChars = 60;
 
-absl::Status Add(const Args& args, CommandContext& ctx) {
+absl::Status Add(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected one AGENT_ID");
   const std::string& agent_id = args.positional()[0];
   std::vector<v1::Event> events;
@@ -68,7 +68,7 @@ absl::Status Add(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status GetEvent(const Args& args, CommandContext& ctx) {
+absl::Status GetEvent(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID EVENT_ID");
   absl::StatusOr<uint64_t> id = ParseUint(args.positional()[1], "EVENT_ID");
   if (!id.ok()) return UsageError(id.status().message());
@@ -96,7 +96,7 @@ absl::Status GetEvent(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status ListEvents(const Args& args, CommandContext& ctx) {
+absl::Status ListEvents(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected AGENT_ID");
   v1::ListEventsRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -126,7 +126,7 @@ absl::Status ListEvents(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status DeleteEvents(const Args& args, CommandContext& ctx) {
+absl::Status DeleteEvents(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() < 2) return UsageError("expected AGENT_ID EVENT_ID...");
   std::vector<uint64_t> ids;
   for (size_t i = 1; i < args.positional().size(); ++i) {

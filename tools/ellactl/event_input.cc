@@ -61,7 +61,7 @@ absl::Status SetEventField(const std::string& key, const json& value,
 
 }  // namespace
 
-absl::StatusOr<v1::Event> EventFromArgs(const Args& args) {
+absl::StatusOr<v1::Event> EventFromArgs(const cli::Args& args) {
   v1::Event event;
   const std::optional<std::string> time = args.Get("time");
   if (!time) return absl::InvalidArgumentError("--time is required (e.g. 2025-05-01T09:00:00Z)");

@@ -10,7 +10,7 @@
 namespace ella::tools {
 
 /// One event from `events add` flags (--time, --location, --place, --description, --image, ...).
-absl::StatusOr<ella::memory::v1::Event> EventFromArgs(const Args& args);
+absl::StatusOr<ella::memory::v1::Event> EventFromArgs(const cli::Args& args);
 
 /// Events from a JSON-lines file, one object per line:
 ///   {"time": "2025-05-01T09:00:00Z", "location": [x, y, z], "place": "...",

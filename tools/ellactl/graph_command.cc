@@ -25,7 +25,7 @@ bool ValidAt(const v1::KnowledgeItem& item, const google::protobuf::Timestamp& a
   return !item.has_valid_to() || item.valid_to() > at;
 }
 
-absl::Status Graph(const Args& args, CommandContext& ctx) {
+absl::Status Graph(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected one AGENT_ID");
   const std::optional<std::string> out = args.Get("out");
   if (!out) return UsageError("--out FILE.dot is required");
@@ -101,7 +101,7 @@ std::vector<Command> GraphCommands() {
   return {{"graph",
            "AGENT_ID --out FILE.dot [--png FILE.png] [--at T] [--any-time] [--max-nodes N]",
            "write the agent's semantic graph as Graphviz DOT (items valid at --at, default now)",
-           OptionSpec{{"out", "png", "at", "max-nodes"}, {"any-time"}}, Graph}};
+           cli::OptionSpec{{"out", "png", "at", "max-nodes"}, {"any-time"}}, Graph}};
 }
 
 }  // namespace ella::tools

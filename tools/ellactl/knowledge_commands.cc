@@ -16,7 +16,7 @@ namespace v1 = ::ella::memory::v1;
 
 constexpr size_t kTextColumnChars = 60;
 
-absl::StatusOr<google::protobuf::Timestamp> RequiredTime(const Args& args, const char* option,
+absl::StatusOr<google::protobuf::Timestamp> RequiredTime(const cli::Args& args, const char* option,
                                                          const char* why) {
   const std::optional<std::string> text = args.Get(option);
   if (!text) return UsageError(absl::StrCat("--", option, " is required: ", why));
@@ -25,7 +25,7 @@ absl::StatusOr<google::protobuf::Timestamp> RequiredTime(const Args& args, const
   return t;
 }
 
-absl::StatusOr<uint32_t> TopK(const Args& args) {
+absl::StatusOr<uint32_t> TopK(const cli::Args& args) {
   std::optional<std::string> k = args.Get("k");
   if (!k) return kDefaultTopK;
   absl::StatusOr<uint64_t> n = ParseUint(*k, "k");
@@ -34,7 +34,7 @@ absl::StatusOr<uint32_t> TopK(const Args& args) {
 }
 
 /// --at, --known-at, --any-time, --predicate, --type into a filter.
-absl::Status FillFilter(const Args& args, v1::KnowledgeFilter& filter) {
+absl::Status FillFilter(const cli::Args& args, v1::KnowledgeFilter& filter) {
   if (std::optional<std::string> at = args.Get("at")) {
     absl::StatusOr<google::protobuf::Timestamp> t = ParseTime(*at, "at");
     if (!t.ok()) return UsageError(t.status().message());
@@ -100,17 +100,17 @@ void PrintScored(const google::protobuf::RepeatedPtrField<v1::ScoredKnowledge>& 
   table.Print(*ctx.out);
 }
 
-absl::Status Import(const Args& args, CommandContext& ctx) {
+absl::Status Import(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected one AGENT_ID");
   const std::optional<std::string> file = args.Get("file");
   if (!file) return UsageError("--file SEED.json is required");
-  absl::StatusOr<std::string> json = ReadFile(*file);
-  if (!json.ok()) return UsageError(json.status().message());
+  absl::StatusOr<std::string> seed = ReadFile(*file);
+  if (!seed.ok()) return UsageError(seed.status().message());
   ASSIGN_OR_RETURN(google::protobuf::Timestamp time,
                    RequiredTime(args, "time", "when the agent learned this knowledge"));
   v1::ImportSeedKnowledgeRequest request;
   request.set_agent_id(args.positional()[0]);
-  request.set_json(*std::move(json));
+  request.set_json(*std::move(seed));
   *request.mutable_time() = time;
   ASSIGN_OR_RETURN(v1::ImportSeedKnowledgeResponse done, ctx.client->ImportSeedKnowledge(request));
   if (ctx.json) {
@@ -125,7 +125,7 @@ absl::Status Import(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status UpsertNode(const Args& args, CommandContext& ctx) {
+absl::Status UpsertNode(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID NAME");
   v1::UpsertNodesRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -158,7 +158,7 @@ absl::Status UpsertNode(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Predicate(const Args& args, CommandContext& ctx) {
+absl::Status Predicate(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID PREDICATE");
   v1::DeclarePredicatesRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -178,7 +178,7 @@ absl::Status Predicate(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status AddItems(const Args& args, CommandContext& ctx) {
+absl::Status AddItems(const cli::Args& args, CommandContext& ctx) {
   v1::AddKnowledgeRequest request;
   request.set_create_missing_nodes(args.Has("create-nodes"));
   if (std::optional<std::string> file = args.Get("file")) {
@@ -249,7 +249,7 @@ absl::Status AddItems(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status GetNode(const Args& args, CommandContext& ctx) {
+absl::Status GetNode(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID NAME");
   v1::GetNodeRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -283,7 +283,7 @@ absl::Status GetNode(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status ListNodes(const Args& args, CommandContext& ctx) {
+absl::Status ListNodes(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected one AGENT_ID");
   v1::ListNodesRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -307,7 +307,7 @@ absl::Status ListNodes(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Query(const Args& args, CommandContext& ctx) {
+absl::Status Query(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID TEXT");
   v1::QueryKnowledgeRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -323,7 +323,7 @@ absl::Status Query(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status MultiHop(const Args& args, CommandContext& ctx) {
+absl::Status MultiHop(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID TEXT");
   v1::MultiHopRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -351,7 +351,7 @@ absl::Status MultiHop(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Neighbors(const Args& args, CommandContext& ctx) {
+absl::Status Neighbors(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID NAME");
   v1::NeighborsRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -379,7 +379,7 @@ absl::Status Neighbors(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status History(const Args& args, CommandContext& ctx) {
+absl::Status History(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 3) return UsageError("expected AGENT_ID SUBJECT PREDICATE");
   v1::HistoryRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -390,7 +390,7 @@ absl::Status History(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status DeleteNode(const Args& args, CommandContext& ctx) {
+absl::Status DeleteNode(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID NAME");
   v1::DeleteNodeRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -404,7 +404,7 @@ absl::Status DeleteNode(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Context(const Args& args, CommandContext& ctx) {
+absl::Status Context(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 2) return UsageError("expected AGENT_ID TEXT");
   v1::ContextRequest request;
   request.set_agent_id(args.positional()[0]);
@@ -445,7 +445,7 @@ absl::Status Context(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-const OptionSpec kFilterOptions{{"at", "known-at", "predicate", "type", "k"}, {"any-time"}};
+const cli::OptionSpec kFilterOptions{{"at", "known-at", "predicate", "type", "k"}, {"any-time"}};
 
 }  // namespace
 
@@ -453,29 +453,29 @@ std::vector<Command> KnowledgeCommands() {
   return {
       {"knowledge import", "AGENT_ID --file SEED.json --time T",
        "import an agent's seed knowledge (README \"Seed knowledge\")",
-       OptionSpec{{"file", "time"}, {}}, Import},
+       cli::OptionSpec{{"file", "time"}, {}}, Import},
       {"knowledge node",
        "AGENT_ID NAME [--type T] [--description D] [--attr K=V]... "
        "[--location X,Y[,Z]] [--seen T]",
        "create or update a node (given fields replace, attributes merge)",
-       OptionSpec{{"type", "description", "attr", "location", "seen"}, {}}, UpsertNode},
+       cli::OptionSpec{{"type", "description", "attr", "location", "seen"}, {}}, UpsertNode},
       {"knowledge predicate", "AGENT_ID PREDICATE [--functional]",
        "declare a predicate functional (one value at a time) or not; lists all declared",
-       OptionSpec{{}, {"functional"}}, Predicate},
+       cli::OptionSpec{{}, {"functional"}}, Predicate},
       {"knowledge add",
        "AGENT_ID SUBJECT PREDICATE OBJECT --time T [--literal] [--text S] [--valid-to T] "
        "[--source seed|observation|conversation] [--confidence C] [--create-nodes] | "
        "AGENT_ID --file ITEMS.jsonl [--time T] [--create-nodes]",
        "add knowledge items (a functional predicate closes the older value; a known fact is "
        "not added twice)",
-       OptionSpec{{"file", "time", "text", "valid-to", "source", "confidence"},
+       cli::OptionSpec{{"file", "time", "text", "valid-to", "source", "confidence"},
                   {"literal", "create-nodes"}},
        AddItems},
       {"knowledge get", "AGENT_ID NAME [--events N]",
-       "a node with its items and the episodic events that name it", OptionSpec{{"events"}, {}},
+       "a node with its items and the episodic events that name it", cli::OptionSpec{{"events"}, {}},
        GetNode},
       {"knowledge list", "AGENT_ID [--type T]...", "every node, in key order",
-       OptionSpec{{"type"}, {}}, ListNodes},
+       cli::OptionSpec{{"type"}, {}}, ListNodes},
       {"knowledge query",
        "AGENT_ID TEXT [-k N] [--at T] [--known-at T] [--any-time] "
        "[--predicate P]... [--type T]...",
@@ -483,19 +483,19 @@ std::vector<Command> KnowledgeCommands() {
       {"knowledge multihop",
        "AGENT_ID TEXT [--seed NAME]... [-k N] [--at T] [--predicate P]... [--type T]...",
        "items ranked by similarity, keywords and a walk from the names in TEXT",
-       OptionSpec{{"seed", "at", "known-at", "predicate", "type", "k"}, {"any-time"}}, MultiHop},
+       cli::OptionSpec{{"seed", "at", "known-at", "predicate", "type", "k"}, {"any-time"}}, MultiHop},
       {"knowledge neighbors", "AGENT_ID NAME [--hops N] [--at T] [--predicate P]...",
        "the nodes within N hops and the items between them",
-       OptionSpec{{"hops", "at", "known-at", "predicate", "type"}, {"any-time"}}, Neighbors},
+       cli::OptionSpec{{"hops", "at", "known-at", "predicate", "type"}, {"any-time"}}, Neighbors},
       {"knowledge history", "AGENT_ID SUBJECT PREDICATE",
-       "every value SUBJECT has had for PREDICATE, oldest first", OptionSpec{}, History},
+       "every value SUBJECT has had for PREDICATE, oldest first", cli::OptionSpec{}, History},
       {"knowledge delete-node", "AGENT_ID NAME", "delete a node and every item touching it",
-       OptionSpec{}, DeleteNode},
+       cli::OptionSpec{}, DeleteNode},
       {"context",
        "AGENT_ID TEXT --time T [--location X,Y[,Z]] [--events N] [--items N] "
        "[--read-only]",
        "what the agent would put in a prompt: top events and knowledge together",
-       OptionSpec{{"time", "location", "events", "items"}, {"read-only"}}, Context},
+       cli::OptionSpec{{"time", "location", "events", "items"}, {"read-only"}}, Context},
   };
 }
 

@@ -16,7 +16,7 @@ namespace {
 constexpr char kDefaultServer[] = "127.0.0.1:50051";
 constexpr double kDefaultTimeoutSeconds = 30.0;
 
-const OptionSpec kGlobalOptions{
+const cli::OptionSpec kGlobalOptions{
     {"server", "timeout", "token", "tls-ca", "tls-client-cert", "tls-client-key"},
     {"json", "vectors", "help", "tls"}};
 
@@ -30,7 +30,7 @@ std::vector<Command> AllCommands() {
   return all;
 }
 
-OptionSpec Merge(OptionSpec a, const OptionSpec& b) {
+cli::OptionSpec Merge(cli::OptionSpec a, const cli::OptionSpec& b) {
   a.with_value.insert(b.with_value.begin(), b.with_value.end());
   a.switches.insert(b.switches.begin(), b.switches.end());
   return a;
@@ -93,10 +93,10 @@ void PrintCommandUsage(const Command& c, std::ostream& out) {
 int Main(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
   const std::vector<Command> commands = AllCommands();
-  OptionSpec everything = kGlobalOptions;
+  cli::OptionSpec everything = kGlobalOptions;
   for (const Command& c : commands) everything = Merge(everything, c.options);
 
-  absl::StatusOr<Args> loose = Args::Parse(words, everything);
+  absl::StatusOr<cli::Args> loose = cli::Args::Parse(words, everything);
   if (!loose.ok()) {
     std::cerr << "ellactl: " << loose.status().message() << "\n";
     return 2;
@@ -125,7 +125,7 @@ int Main(int argc, char** argv) {
     PrintCommandUsage(*command, std::cout);
     return 0;
   }
-  absl::StatusOr<Args> args = Args::Parse(words, Merge(kGlobalOptions, command->options));
+  absl::StatusOr<cli::Args> args = cli::Args::Parse(words, Merge(kGlobalOptions, command->options));
   if (!args.ok()) {
     std::cerr << "ellactl " << command->name << ": " << args.status().message() << "\n";
     PrintCommandUsage(*command, std::cerr);

@@ -13,7 +13,7 @@ namespace v1 = ::ella::memory::v1;
 
 constexpr size_t kDescriptionColumnChars = 50;
 
-absl::Status Retrieve(const Args& args, CommandContext& ctx) {
+absl::Status Retrieve(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected AGENT_ID");
   v1::RetrieveRequest request;
   request.set_agent_id(args.positional()[0]);

@@ -18,7 +18,7 @@ namespace {
 
 namespace v1 = ::ella::memory::v1;
 
-absl::StatusOr<std::string> OneAgent(const Args& args) {
+absl::StatusOr<std::string> OneAgent(const cli::Args& args) {
   if (args.positional().size() != 1) return UsageError("expected one AGENT_ID");
   return args.positional()[0];
 }
@@ -37,7 +37,7 @@ absl::StatusOr<v1::Rect> ParseRect(const std::string& text, const std::string& o
   return r;
 }
 
-absl::StatusOr<v1::PlanPathResponse> Plan(const Args& args, CommandContext& ctx,
+absl::StatusOr<v1::PlanPathResponse> Plan(const cli::Args& args, CommandContext& ctx,
                                           const std::string& agent_id) {
   const std::optional<std::string> from = args.Get("from"), to = args.Get("to");
   if (!from || !to) return UsageError("--from X,Y and --to X,Y[,X1,Y1] are required");
@@ -57,7 +57,7 @@ absl::StatusOr<v1::PlanPathResponse> Plan(const Args& args, CommandContext& ctx,
   return ctx.client->PlanPath(request);
 }
 
-absl::Status Places(const Args& args, CommandContext& ctx) {
+absl::Status Places(const cli::Args& args, CommandContext& ctx) {
   ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   v1::ListPlacesRequest request;
   request.set_agent_id(agent);
@@ -81,7 +81,7 @@ absl::Status Places(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Map(const Args& args, CommandContext& ctx) {
+absl::Status Map(const cli::Args& args, CommandContext& ctx) {
   ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   const std::optional<std::string> out = args.Get("png");
   if (!out) return UsageError("--png FILE.png is required");
@@ -120,7 +120,7 @@ absl::Status Map(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Path(const Args& args, CommandContext& ctx) {
+absl::Status Path(const cli::Args& args, CommandContext& ctx) {
   ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   ASSIGN_OR_RETURN(v1::PlanPathResponse path, Plan(args, ctx, agent));
   if (ctx.json) {
@@ -138,7 +138,7 @@ absl::Status Path(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Objects(const Args& args, CommandContext& ctx) {
+absl::Status Objects(const cli::Args& args, CommandContext& ctx) {
   ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   v1::ListObjectsRequest request;
   request.set_agent_id(agent);
@@ -177,7 +177,7 @@ absl::Status Objects(const Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
-absl::Status Regions(const Args& args, CommandContext& ctx) {
+absl::Status Regions(const cli::Args& args, CommandContext& ctx) {
   ASSIGN_OR_RETURN(std::string agent, OneAgent(args));
   v1::GetRegionsRequest request;
   request.set_agent_id(agent);
@@ -199,7 +199,7 @@ absl::Status Regions(const Args& args, CommandContext& ctx) {
 
 /// Frames from disk, integrated one by one into the agent's volume grid as the agent itself
 /// would: perception here, the voxel delta to the server.
-absl::Status Integrate(const Args& args, CommandContext& ctx) {
+absl::Status Integrate(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() < 2) return UsageError("expected AGENT_ID FRAME.json...");
   perception::VolumeIntegrator::Config config;
   if (std::optional<std::string> v = args.Get("voxel-size")) {
@@ -246,24 +246,24 @@ std::vector<Command> SpatialCommands() {
       {"integrate", "AGENT_ID FRAME.json... [--place P] [--voxel-size 0.1]",
        "put posed RGB-D frames (as `ella-sim run --frames DIR` writes them) into the agent's "
        "volume grid and occupancy map; each frame's own place unless --place",
-       OptionSpec{{"place", "voxel-size"}, {}}, Integrate},
+       cli::OptionSpec{{"place", "voxel-size"}, {}}, Integrate},
       {"places", "AGENT_ID", "the agent's volume grids and occupancy counts, per place",
-       OptionSpec{{}, {}}, Places},
+       cli::OptionSpec{{}, {}}, Places},
       {"map",
        "AGENT_ID --png FILE.png [--place P] [--bounds X0,Y0,X1,Y1] [--max-side N] "
        "[--from X,Y --to X,Y[,X1,Y1] [--weight W]]",
        "render the occupancy map (coloured like the paper's figure), optionally with a path",
-       OptionSpec{{"png", "place", "bounds", "max-side", "from", "to", "weight"}, {}}, Map},
+       cli::OptionSpec{{"png", "place", "bounds", "max-side", "from", "to", "weight"}, {}}, Map},
       {"path", "AGENT_ID --from X,Y --to X,Y[,X1,Y1] [--place P] [--weight W]",
        "plan a path with A* on the occupancy map to a point or a region (--weight > 1: "
        "weighted A*, faster, at most W times the optimal cost)",
-       OptionSpec{{"from", "to", "place", "weight"}, {}}, Path},
+       cli::OptionSpec{{"from", "to", "place", "weight"}, {}}, Path},
       {"objects", "AGENT_ID [--place P] [--tag T]... [--near X,Y[,Z]] [--radius M] [--limit N]",
        "list the agent's objects, nearest first with --near",
-       OptionSpec{{"place", "tag", "near", "radius", "limit"}, {}}, Objects},
+       cli::OptionSpec{{"place", "tag", "near", "radius", "limit"}, {}}, Objects},
       {"regions", "AGENT_ID [--place P]",
        "cluster the buildings the agent knows (semantic nodes with a location) into regions",
-       OptionSpec{{"place"}, {}}, Regions},
+       cli::OptionSpec{{"place"}, {}}, Regions},
   };
 }
 

@@ -1,6 +1,7 @@
 // ella-sim: the built-in community simulator. See `ella-sim help` and the README's "Simulator".
 #include <malloc.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -16,6 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "args.h"
 #include "ella/base/lock_order_checks.h"
 #include "ella/base/status_macros.h"
 #include "nearest_word.h"
@@ -79,61 +81,59 @@ std::optional<std::string> CommandUsage(const std::string& command) {
   return std::nullopt;
 }
 
+/// The options each command takes (cli::Args checks them and suggests the nearest for a typo).
+const std::map<std::string, cli::OptionSpec>& CommandOptions() {
+  static const auto* options = [] {
+    const std::set<std::string> town = {"town", "preset", "seed", "agents", "groups", "size",
+                                        "start-time"};
+    const std::set<std::string> camera = {"width", "height", "fov"};
+    const std::set<std::string> evaluation = {"evaluation", "scenario", "report"};
+    const auto with = [&](std::initializer_list<std::set<std::string>> sets,
+                          std::set<std::string> own, std::set<std::string> switches = {}) {
+      for (const std::set<std::string>& set : sets) own.insert(set.begin(), set.end());
+      switches.insert("help");
+      return cli::OptionSpec{std::move(own), std::move(switches)};
+    };
+    return new std::map<std::string, cli::OptionSpec>{
+        {"generate", with({town}, {"out"})},
+        {"serve", with({town, camera, evaluation}, {"listen", "step-deadline-s"})},
+        {"run", with({town, camera, evaluation},
+                     {"steps", "threads", "trajectories", "trajectory-every", "frames",
+                      "frame-every"},
+                     {"no-render"})},
+        {"scenario", with({town}, {"kind", "out"})},
+        {"map", with({town}, {"trajectories", "metres-per-pixel", "out"})},
+        {"bench", with({town}, {"steps", "grpc-steps", "sizes"})},
+    };
+  }();
+  return *options;
+}
+
+/// One command's parsed options, read with the defaults the command gives.
 struct Args {
   std::string command;
-  bool help = false;  ///< -h or --help anywhere
-  std::map<std::string, std::string> values;
-  std::set<std::string> used;
+  cli::Args parsed;
 
-  bool Has(const std::string& k) {
-    used.insert(k);
-    return values.count(k) > 0;
+  bool Has(const std::string& k) const { return parsed.Has(k); }
+  std::string Get(const std::string& k, const std::string& fallback = "") const {
+    return parsed.GetOr(k, fallback);
   }
-  std::string Get(const std::string& k, const std::string& fallback = "") {
-    used.insert(k);
-    auto it = values.find(k);
-    return it == values.end() ? fallback : it->second;
-  }
-  absl::StatusOr<double> Number(const std::string& k, double fallback) {
-    if (!Has(k)) return fallback;
-    double v;
-    if (!absl::SimpleAtod(values[k], &v) || !std::isfinite(v))
-      return absl::InvalidArgumentError(
-          absl::StrCat("--", k, ": expected a number, got ", values[k]));
-    return v;
-  }
-  absl::Status CheckAllUsed() const {
-    for (const auto& [k, v] : values)
-      if (!used.count(k))
-        return absl::InvalidArgumentError(absl::StrCat("unknown flag --", k, " for ", command));
-    return absl::OkStatus();
+  absl::StatusOr<double> Number(const std::string& k, double fallback) const {
+    return parsed.GetNumber(k, fallback);
   }
 };
 
-absl::StatusOr<Args> Parse(int argc, char** argv) {
-  Args args;
-  if (argc < 2) return absl::InvalidArgumentError("no command");
-  args.command = argv[1];
-  for (int i = 1; i < argc; ++i) args.help = args.help || cli::IsHelpWord(argv[i]);
-  if (args.help) return args;  // the rest need not parse
-  for (int i = 2; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a.rfind("--", 0) != 0) return absl::InvalidArgumentError("unexpected argument " + a);
-    a = a.substr(2);
-    if (const size_t eq = a.find('='); eq != std::string::npos) {
-      args.values[a.substr(0, eq)] = a.substr(eq + 1);
-    } else if (a == "no-render") {
-      args.values[a] = "1";
-    } else if (i + 1 < argc) {
-      args.values[a] = argv[++i];
-    } else {
-      return absl::InvalidArgumentError("--" + a + " needs a value");
-    }
+/// The command's options; every word after the command must be one of them.
+absl::StatusOr<Args> Parse(const std::string& command, const std::vector<std::string>& words) {
+  ASSIGN_OR_RETURN(cli::Args parsed, cli::Args::Parse(words, CommandOptions().at(command)));
+  if (!parsed.positional().empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("unexpected argument ", parsed.positional()[0], " for ", command));
   }
-  return args;
+  return Args{command, std::move(parsed)};
 }
 
-absl::StatusOr<Town> TownOf(Args& args) {
+absl::StatusOr<Town> TownOf(const Args& args) {
   if (args.Has("town")) return LoadTown(args.Get("town"));
   GeneratorConfig g;
   const auto preset = ParseTownPreset(args.Get("preset", "dense_grid"));
@@ -151,25 +151,29 @@ absl::StatusOr<Town> TownOf(Args& args) {
   return GenerateTown(g);
 }
 
-absl::StatusOr<std::optional<Scenario>> ScenarioOf(Args& args, const Town& town) {
+/// The scenario of --scenario FILE, or the default one of the evaluation named by `kind_option`
+/// (--evaluation; --kind for the scenario command); none when neither is given.
+absl::StatusOr<std::optional<Scenario>> ScenarioOf(const Args& args, const Town& town,
+                                                   const std::string& kind_option = "evaluation") {
   if (args.Has("scenario")) {
     ASSIGN_OR_RETURN(Scenario s, LoadScenario(args.Get("scenario"), town));
     return std::optional<Scenario>(s);
   }
-  if (!args.Has("evaluation")) return std::optional<Scenario>();
-  const std::string kind = args.Get("evaluation");
+  if (!args.Has(kind_option)) return std::optional<Scenario>();
+  const std::string kind = args.Get(kind_option);
   Scenario s;
   if (kind == "influence_battle")
     s = DefaultInfluenceBattle(town);
   else if (kind == "leadership_quest")
     s = DefaultLeadershipQuest(town);
   else
-    return absl::InvalidArgumentError("--evaluation: influence_battle or leadership_quest");
+    return absl::InvalidArgumentError(
+        absl::StrCat("--", kind_option, ": influence_battle or leadership_quest"));
   RETURN_IF_ERROR(ValidateScenario(s, town));
   return std::optional<Scenario>(s);
 }
 
-absl::Status CameraOf(Args& args, CameraConfig& camera) {
+absl::Status CameraOf(const Args& args, CameraConfig& camera) {
   absl::StatusOr<double> w = args.Number("width", camera.width),
                          h = args.Number("height", camera.height),
                          fov = args.Number("fov", camera.fov_deg);
@@ -181,11 +185,10 @@ absl::Status CameraOf(Args& args, CameraConfig& camera) {
   return ValidateCamera(camera);
 }
 
-absl::Status Generate(Args& args) {
+absl::Status Generate(const Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   const std::string out = args.Get("out");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the town");
-  RETURN_IF_ERROR(args.CheckAllUsed());
   RETURN_IF_ERROR(SaveTown(town, out));
   std::printf("wrote %s: %zu streets, %zu buildings, %zu places, %zu groups, %zu characters\n",
               out.c_str(), town.streets.size(), town.buildings.size(), town.places.size(),
@@ -195,7 +198,7 @@ absl::Status Generate(Args& args) {
 
 std::atomic<bool> g_stop{false};
 
-absl::Status Serve(Args& args) {
+absl::Status Serve(const Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   Simulation::Config config;
   RETURN_IF_ERROR(CameraOf(args, config.camera));
@@ -206,7 +209,6 @@ absl::Status Serve(Args& args) {
   if (deadline < 0) return absl::InvalidArgumentError("--step-deadline-s: must be >= 0");
   config.lockstep.step_deadline = absl::Seconds(deadline);
   const std::string listen = args.Get("listen", "127.0.0.1:50061");
-  RETURN_IF_ERROR(args.CheckAllUsed());
   Simulation simulation(town, config);
   ASSIGN_OR_RETURN(std::unique_ptr<SimServer> server, SimServer::Start(&simulation, listen));
   std::printf("ella-sim serving %s (%zu characters) on port %d\n", town.name.c_str(),
@@ -229,7 +231,7 @@ absl::Status Serve(Args& args) {
   return absl::OkStatus();
 }
 
-absl::Status Run(Args& args) {
+absl::Status Run(const Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   RunConfig config;
   RETURN_IF_ERROR(CameraOf(args, config.camera));
@@ -251,7 +253,6 @@ absl::Status Run(Args& args) {
   ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town));
   config.scenario = scenario;
   config.report_path = args.Get("report");
-  RETURN_IF_ERROR(args.CheckAllUsed());
   config.stop = &g_stop;
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
@@ -265,14 +266,12 @@ absl::Status Run(Args& args) {
   return absl::OkStatus();
 }
 
-absl::Status WriteScenario(Args& args) {
+absl::Status WriteScenario(const Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
-  args.values["evaluation"] = args.Get("kind");
-  ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town));
+  ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town, "kind"));
   if (!scenario) return absl::InvalidArgumentError("--kind: influence_battle or leadership_quest");
   const std::string out = args.Get("out");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the scenario");
-  RETURN_IF_ERROR(args.CheckAllUsed());
   std::ofstream file(out);
   file << ScenarioToJson(*scenario) << "\n";
   if (!file) return absl::UnavailableError("cannot write " + out);
@@ -280,7 +279,7 @@ absl::Status WriteScenario(Args& args) {
   return absl::OkStatus();
 }
 
-absl::Status Map(Args& args) {
+absl::Status Map(const Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   std::vector<Trajectory> trajectories;
   if (args.Has("trajectories")) {
@@ -292,13 +291,12 @@ absl::Status Map(Args& args) {
   config.metres_per_pixel = mpp;
   const std::string out = args.Get("out");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the PNG");
-  RETURN_IF_ERROR(args.CheckAllUsed());
   RETURN_IF_ERROR(WriteTownMap(town, trajectories, config, out));
   std::printf("wrote %s\n", out.c_str());
   return absl::OkStatus();
 }
 
-absl::Status Bench(Args& args) {
+absl::Status Bench(const Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   absl::StatusOr<double> steps = args.Number("steps", 60),
                          grpc_steps = args.Number("grpc-steps", 60);
@@ -311,7 +309,6 @@ absl::Status Bench(Args& args) {
       return absl::InvalidArgumentError("--sizes: e.g. 128,512");
     sizes.push_back(v);
   }
-  RETURN_IF_ERROR(args.CheckAllUsed());
   std::printf("town %s: %zu agents, %zu buildings; %u hardware threads\n", town.name.c_str(),
               town.characters.size(), town.buildings.size(), std::thread::hardware_concurrency());
   RunConfig base;
@@ -349,30 +346,34 @@ int Main(int argc, char** argv) {
     std::fputs(FullUsage().c_str(), stderr);
     return 2;
   }
-  absl::StatusOr<Args> args = Parse(argc, argv);
-  if (!args.ok()) {
-    std::fprintf(stderr, "ella-sim: %s\n'ella-sim help' lists the commands.\n",
-                 std::string(args.status().message()).c_str());
-    return 2;
-  }
-  const std::optional<std::string> usage = CommandUsage(args->command);
-  if (args->command == "help" || (args->help && !usage)) {
+  const std::string command = argv[1];
+  const std::vector<std::string> words(argv + 2, argv + argc);
+  const bool help = cli::IsHelpWord(command) ||
+                    std::any_of(words.begin(), words.end(), cli::IsHelpWord);
+  const std::optional<std::string> usage = CommandUsage(command);
+  if (command == "help" || (help && !usage)) {
     std::fputs(FullUsage().c_str(), stdout);
     return 0;
   }
   if (!usage) {
     std::vector<std::string> names;
     for (const auto& [name, lines] : CommandUsages()) names.push_back(name);
-    std::string message = absl::StrCat("unknown command \"", args->command, "\"");
-    if (std::optional<std::string> near = cli::NearestWord(args->command, names)) {
+    std::string message = absl::StrCat("unknown command \"", command, "\"");
+    if (std::optional<std::string> near = cli::NearestWord(command, names)) {
       absl::StrAppend(&message, "; did you mean \"", *near, "\"?");
     }
     std::fprintf(stderr, "ella-sim: %s\n'ella-sim help' lists the commands.\n", message.c_str());
     return 2;
   }
-  if (args->help) {
+  if (help) {  // before parsing: the rest of the line need not be valid
     std::fputs(usage->c_str(), stdout);
     return 0;
+  }
+  absl::StatusOr<Args> args = Parse(command, words);
+  if (!args.ok()) {
+    std::fprintf(stderr, "ella-sim %s: %s\n'ella-sim %s --help' shows its options.\n",
+                 command.c_str(), std::string(args.status().message()).c_str(), command.c_str());
+    return 2;
   }
   absl::Status status;
   const std::string& c = args->command;

@@ -38,24 +38,29 @@ class MemoryClient {
   /// Waits until the channel is connected, at most `timeout`.
   absl::Status WaitForReady(std::chrono::milliseconds timeout);
 
-  absl::StatusOr<v1::Agent> CreateAgent(const v1::CreateAgentRequest& request);
-  absl::StatusOr<v1::Agent> GetAgent(const std::string& agent_id);
-  absl::StatusOr<std::vector<v1::Agent>> ListAgents();
-  absl::Status DeleteAgent(const std::string& agent_id);
+  // Every RPC has one method that takes its request message and returns its response message,
+  // as the .proto files declare them (ListEvents streams). The registry, episodic and admin
+  // calls that need only ids also have a shortcut with plain arguments, listed after them.
 
-  /// Stores the events atomically; returns their ids in order.
-  absl::StatusOr<std::vector<uint64_t>> AddEvents(const std::string& agent_id,
-                                                  std::vector<v1::Event> events);
-  absl::StatusOr<v1::Event> GetEvent(const std::string& agent_id, uint64_t event_id);
+  // Agents (the AgentRegistry service in agent_registry.proto).
+  absl::StatusOr<v1::Agent> CreateAgent(const v1::CreateAgentRequest& request);
+  absl::StatusOr<v1::Agent> GetAgent(const v1::GetAgentRequest& request);
+  absl::StatusOr<v1::ListAgentsResponse> ListAgents(const v1::ListAgentsRequest& request);
+  absl::StatusOr<v1::DeleteAgentResponse> DeleteAgent(const v1::DeleteAgentRequest& request);
+
+  // Episodic memory (the EpisodicMemory service in episodic_memory.proto).
+  /// Stores the events atomically; the response has their ids in order.
+  absl::StatusOr<v1::AddEventsResponse> AddEvents(const v1::AddEventsRequest& request);
+  /// The full event (vectors and image included).
+  absl::StatusOr<v1::Event> GetEvent(const v1::GetEventRequest& request);
   /// Streams events in creation order into `on_event`; returning false stops the stream early.
   absl::Status ListEvents(const v1::ListEventsRequest& request,
                           const std::function<bool(const v1::Event&)>& on_event);
   /// All matching events in memory; prefer the streaming form for large memories.
   absl::StatusOr<std::vector<v1::Event>> ListEvents(const v1::ListEventsRequest& request);
-  /// All or nothing: NOT_FOUND, deleting none, if any id does not exist; returns how many
-  /// distinct ids were deleted.
-  absl::StatusOr<uint64_t> DeleteEvents(const std::string& agent_id,
-                                        const std::vector<uint64_t>& event_ids);
+  /// All or nothing: NOT_FOUND, deleting none, if any id does not exist; the response counts
+  /// the distinct ids deleted.
+  absl::StatusOr<v1::DeleteEventsResponse> DeleteEvents(const v1::DeleteEventsRequest& request);
   absl::StatusOr<v1::RetrieveResponse> Retrieve(const v1::RetrieveRequest& request);
 
   // Semantic memory (see the SemanticMemory service in semantic_memory.proto).
@@ -88,8 +93,23 @@ class MemoryClient {
   absl::StatusOr<v1::ListObjectsResponse> ListObjects(const v1::ListObjectsRequest& request);
   absl::StatusOr<v1::GetRegionsResponse> GetRegions(const v1::GetRegionsRequest& request);
 
-  // Administration (admin tokens only).
+  // Administration (the Admin service in admin.proto; admin tokens only).
   absl::StatusOr<v1::CreateTokenResponse> CreateToken(const v1::CreateTokenRequest& request);
+  absl::StatusOr<v1::ListTokensResponse> ListTokens(const v1::ListTokensRequest& request);
+  absl::StatusOr<v1::RevokeTokenResponse> RevokeToken(const v1::RevokeTokenRequest& request);
+  absl::StatusOr<v1::CheckpointResponse> Checkpoint(const v1::CheckpointRequest& request);
+
+  // Shortcuts: the same calls with plain arguments, unwrapped results.
+  absl::StatusOr<v1::Agent> GetAgent(const std::string& agent_id);
+  absl::StatusOr<std::vector<v1::Agent>> ListAgents();
+  absl::Status DeleteAgent(const std::string& agent_id);
+  /// The assigned ids, in input order.
+  absl::StatusOr<std::vector<uint64_t>> AddEvents(const std::string& agent_id,
+                                                  std::vector<v1::Event> events);
+  absl::StatusOr<v1::Event> GetEvent(const std::string& agent_id, uint64_t event_id);
+  /// How many distinct ids were deleted (all or nothing, as DeleteEvents above).
+  absl::StatusOr<uint64_t> DeleteEvents(const std::string& agent_id,
+                                        const std::vector<uint64_t>& event_ids);
   absl::StatusOr<std::vector<v1::AccessToken>> ListTokens();
   absl::Status RevokeToken(const std::string& token_id);
   absl::StatusOr<v1::CheckpointResponse> Checkpoint(const std::string& out_dir);

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "nearest_word.h"
 
-namespace ella::tools {
+namespace ella::cli {
 
 absl::StatusOr<Args> Args::Parse(const std::vector<std::string>& words, const OptionSpec& spec) {
   Args args;
@@ -23,12 +25,13 @@ absl::StatusOr<Args> Args::Parse(const std::vector<std::string>& words, const Op
       continue;
     }
     std::string name = word.substr(word[1] == '-' ? 2 : 1);
-    if (cli::IsHelpWord(word) && spec.switches.contains("help")) name = "help";
+    if (IsHelpWord(word) && spec.switches.contains("help")) name = "help";
     std::optional<std::string> value;
     if (const size_t eq = name.find('='); eq != std::string::npos) {
       value = name.substr(eq + 1);
       name.resize(eq);
     }
+    std::replace(name.begin(), name.end(), '_', '-');
     if (spec.switches.contains(name)) {
       if (value) return absl::InvalidArgumentError(absl::StrCat("--", name, " takes no value"));
       args.values_[name].push_back("true");
@@ -37,7 +40,7 @@ absl::StatusOr<Args> Args::Parse(const std::vector<std::string>& words, const Op
     if (!spec.with_value.contains(name)) {
       std::vector<std::string> known(spec.with_value.begin(), spec.with_value.end());
       known.insert(known.end(), spec.switches.begin(), spec.switches.end());
-      const std::optional<std::string> near = cli::NearestWord(name, known);
+      const std::optional<std::string> near = NearestWord(name, known);
       return absl::InvalidArgumentError(absl::StrCat(
           "unknown option --", name, near ? absl::StrCat("; did you mean --", *near, "?") : ""));
     }
@@ -68,4 +71,19 @@ std::vector<std::string> Args::GetAll(const std::string& name) const {
   return it == values_.end() ? std::vector<std::string>() : it->second;
 }
 
-}  // namespace ella::tools
+std::string Args::GetOr(const std::string& name, const std::string& fallback) const {
+  return Get(name).value_or(fallback);
+}
+
+absl::StatusOr<double> Args::GetNumber(const std::string& name, double fallback) const {
+  const std::optional<std::string> value = Get(name);
+  if (!value) return fallback;
+  double number = 0.0;
+  if (!absl::SimpleAtod(*value, &number) || !std::isfinite(number)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--", name, ": expected a number, got \"", *value, "\""));
+  }
+  return number;
+}
+
+}  // namespace ella::cli
