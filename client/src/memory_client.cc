@@ -139,11 +139,10 @@ absl::Status MemoryClient::ListEvents(const v1::ListEventsRequest& request,
 absl::StatusOr<std::vector<v1::Event>> MemoryClient::ListEvents(
     const v1::ListEventsRequest& request) {
   std::vector<v1::Event> events;
-  absl::Status status = ListEvents(request, [&](const v1::Event& event) {
+  RETURN_IF_ERROR(ListEvents(request, [&](const v1::Event& event) {
     events.push_back(event);
     return true;
-  });
-  if (!status.ok()) return status;
+  }));
   return events;
 }
 

@@ -128,12 +128,11 @@ absl::StatusOr<ImageSize> ProbeImage(absl::string_view encoded) {
 }
 
 absl::StatusOr<ImageSize> CheckImageSize(absl::string_view encoded, uint64_t max_pixels) {
-  absl::StatusOr<ImageSize> size = ProbeImage(encoded);
-  if (!size.ok()) return size.status();
-  const uint64_t pixels = static_cast<uint64_t>(size->width) * size->height;
+  ASSIGN_OR_RETURN(ImageSize size, ProbeImage(encoded));
+  const uint64_t pixels = static_cast<uint64_t>(size.width) * size.height;
   if (pixels == 0) return absl::InvalidArgumentError("image has zero width or height");
   if (pixels > max_pixels) {
-    return absl::InvalidArgumentError(absl::StrCat("image of ", size->width, "x", size->height,
+    return absl::InvalidArgumentError(absl::StrCat("image of ", size.width, "x", size.height,
                                                    " pixels exceeds the limit of ", max_pixels));
   }
   return size;

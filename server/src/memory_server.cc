@@ -69,22 +69,21 @@ absl::Status MemoryServer::BootstrapAdminToken() {
   const std::string path = config_.admin_token_file.empty()
                                ? absl::StrCat(config_.engine.data_dir, "/admin-token")
                                : config_.admin_token_file;
-  absl::StatusOr<std::pair<engine::AccessToken, std::string>> created =
-      engine_->tokens().Create("bootstrap admin", engine::Role::kAdmin, {}, WallClockNow());
-  if (!created.ok()) return created.status();
+  ASSIGN_OR_RETURN(auto created, engine_->tokens().Create("bootstrap admin", engine::Role::kAdmin,
+                                                          {}, WallClockNow()));
   // Owner-only from the first byte: the file is created with mode 0600.
   const mode_t previous = umask(077);
   std::ofstream out(path, std::ios::trunc);
-  out << created->second << "\n";
+  out << created.second << "\n";
   out.close();
   umask(previous);
   if (!out) {
-    (void)engine_->tokens().Revoke(created->first.token_id);
+    (void)engine_->tokens().Revoke(created.first.token_id);
     return absl::FailedPreconditionError(
         absl::StrCat("admin_token_file: cannot write the first admin token to ", path));
   }
   spdlog::warn("authentication is on and no admin token existed: created {}, secret in {}",
-               created->first.token_id, path);
+               created.first.token_id, path);
   return absl::OkStatus();
 }
 

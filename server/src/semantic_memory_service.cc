@@ -3,8 +3,8 @@
 #include "absl/strings/str_cat.h"
 #include "ella/base/status_macros.h"
 #include "ella/server/proto_convert.h"
-#include "reactor_util.h"
 #include "ella/server/semantic_convert.h"
+#include "reactor_util.h"
 
 namespace ella::server {
 
@@ -19,10 +19,10 @@ grpc::ServerUnaryReactor* SemanticMemoryService::UpsertNodes(grpc::CallbackServe
                            FromProto(request->nodes(i), absl::StrCat("nodes[", i, "]")));
           nodes.push_back(std::move(node));
         }
-        auto stored = engine_->semantic().UpsertNodes(request->agent_id(), std::move(nodes));
-        if (!stored.ok()) return stored.status();
-        for (const engine::SemanticNode& n : stored->first) ToProto(n, *response->add_nodes());
-        response->set_created(stored->second);
+        ASSIGN_OR_RETURN(auto stored,
+                         engine_->semantic().UpsertNodes(request->agent_id(), std::move(nodes)));
+        for (const engine::SemanticNode& n : stored.first) ToProto(n, *response->add_nodes());
+        response->set_created(stored.second);
         return absl::OkStatus();
       });
 }
@@ -37,19 +37,17 @@ grpc::ServerUnaryReactor* SemanticMemoryService::GetNode(grpc::CallbackServerCon
                          store.GetNode(request->agent_id(), request->name()));
         ToProto(node, *response->mutable_node());
         if (request->include_items()) {
-          auto items = store.NodeItems(request->agent_id(), request->name());
-          if (!items.ok()) return items.status();
-          for (const engine::KnowledgeItem& i : *items) ToProto(i, *response->add_items());
+          ASSIGN_OR_RETURN(auto items, store.NodeItems(request->agent_id(), request->name()));
+          for (const engine::KnowledgeItem& i : items) ToProto(i, *response->add_items());
         }
         if (request->max_event_ids() > 0) {
           if (request->max_event_ids() > engine_->limits().max_events_per_batch) {
             return absl::ResourceExhaustedError(absl::StrCat(
                 "max_event_ids: exceeds the limit of ", engine_->limits().max_events_per_batch));
           }
-          auto events =
-              store.EventsNaming(request->agent_id(), request->name(), request->max_event_ids());
-          if (!events.ok()) return events.status();
-          response->mutable_event_ids()->Add(events->begin(), events->end());
+          ASSIGN_OR_RETURN(auto events, store.EventsNaming(request->agent_id(), request->name(),
+                                                           request->max_event_ids()));
+          response->mutable_event_ids()->Add(events.begin(), events.end());
         }
         return absl::OkStatus();
       });
@@ -61,11 +59,11 @@ grpc::ServerUnaryReactor* SemanticMemoryService::ListNodes(grpc::CallbackServerC
   return HandleAgentCall(
       context, auth_, "ListNodes", request->agent_id(), false, [&]() -> absl::Status {
         const std::vector<std::string> types(request->types().begin(), request->types().end());
-        auto page = engine_->semantic().ListNodes(request->agent_id(), types, request->page_size(),
-                                                  request->page_token());
-        if (!page.ok()) return page.status();
-        for (const engine::SemanticNode& n : page->nodes) ToProto(n, *response->add_nodes());
-        response->set_next_page_token(page->next_page_token);
+        ASSIGN_OR_RETURN(
+            auto page, engine_->semantic().ListNodes(request->agent_id(), types,
+                                                     request->page_size(), request->page_token()));
+        for (const engine::SemanticNode& n : page.nodes) ToProto(n, *response->add_nodes());
+        response->set_next_page_token(page.next_page_token);
         return absl::OkStatus();
       });
 }
@@ -91,9 +89,9 @@ grpc::ServerUnaryReactor* SemanticMemoryService::DeclarePredicates(
         for (const v1::Predicate& p : request->predicates()) {
           predicates.push_back({p.name(), p.functional()});
         }
-        auto declared = engine_->semantic().DeclarePredicates(request->agent_id(), predicates);
-        if (!declared.ok()) return declared.status();
-        for (const engine::PredicateSpec& p : *declared) {
+        ASSIGN_OR_RETURN(auto declared,
+                         engine_->semantic().DeclarePredicates(request->agent_id(), predicates));
+        for (const engine::PredicateSpec& p : declared) {
           v1::Predicate* out = response->add_predicates();
           out->set_name(p.name);
           out->set_functional(p.functional);
@@ -113,14 +111,14 @@ grpc::ServerUnaryReactor* SemanticMemoryService::AddKnowledge(
                            FromProto(request->items(i), absl::StrCat("items[", i, "]")));
           items.push_back(std::move(item));
         }
-        auto added = engine_->semantic().AddKnowledge(request->agent_id(), std::move(items),
-                                                      request->create_missing_nodes());
-        if (!added.ok()) return added.status();
-        response->mutable_item_ids()->Add(added->item_ids.begin(), added->item_ids.end());
-        response->mutable_closed_item_ids()->Add(added->closed_item_ids.begin(),
-                                                 added->closed_item_ids.end());
-        response->set_created_nodes(added->created_nodes);
-        response->set_unchanged_items(added->unchanged_items);
+        ASSIGN_OR_RETURN(auto added,
+                         engine_->semantic().AddKnowledge(request->agent_id(), std::move(items),
+                                                          request->create_missing_nodes()));
+        response->mutable_item_ids()->Add(added.item_ids.begin(), added.item_ids.end());
+        response->mutable_closed_item_ids()->Add(added.closed_item_ids.begin(),
+                                                 added.closed_item_ids.end());
+        response->set_created_nodes(added.created_nodes);
+        response->set_unchanged_items(added.unchanged_items);
         return absl::OkStatus();
       });
 }
@@ -128,74 +126,69 @@ grpc::ServerUnaryReactor* SemanticMemoryService::AddKnowledge(
 grpc::ServerUnaryReactor* SemanticMemoryService::QueryKnowledge(
     grpc::CallbackServerContext* context, const v1::QueryKnowledgeRequest* request,
     v1::QueryKnowledgeResponse* response) {
-  return HandleAgentCall(context, auth_, "QueryKnowledge", request->agent_id(), false,
-                         [&]() -> absl::Status {
-                           ASSIGN_OR_RETURN(engine::KnowledgeQuery query, FromProto(*request));
-                           auto result = engine_->semantic().Query(request->agent_id(), query);
-                           if (!result.ok()) return result.status();
-                           for (const engine::ScoredKnowledge& s : result->results) {
-                             ToProto(s, *response->add_results());
-                           }
-                           response->set_candidates(result->candidates);
-                           response->set_elapsed_us(result->elapsed_us);
-                           return absl::OkStatus();
-                         });
+  return HandleAgentCall(
+      context, auth_, "QueryKnowledge", request->agent_id(), false, [&]() -> absl::Status {
+        ASSIGN_OR_RETURN(engine::KnowledgeQuery query, FromProto(*request));
+        ASSIGN_OR_RETURN(auto result, engine_->semantic().Query(request->agent_id(), query));
+        for (const engine::ScoredKnowledge& s : result.results) {
+          ToProto(s, *response->add_results());
+        }
+        response->set_candidates(result.candidates);
+        response->set_elapsed_us(result.elapsed_us);
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::Neighbors(grpc::CallbackServerContext* context,
                                                            const v1::NeighborsRequest* request,
                                                            v1::NeighborsResponse* response) {
-  return HandleAgentCall(context, auth_, "Neighbors", request->agent_id(), false,
-                         [&]() -> absl::Status {
-                           ASSIGN_OR_RETURN(engine::NeighborsQuery query, FromProto(*request));
-                           auto result = engine_->semantic().Neighbors(request->agent_id(), query);
-                           if (!result.ok()) return result.status();
-                           for (const auto& [node, distance] : result->nodes) {
-                             v1::NodeAtDistance* out = response->add_nodes();
-                             ToProto(node, *out->mutable_node());
-                             out->set_distance(distance);
-                           }
-                           for (const engine::KnowledgeItem& i : result->items)
-                             ToProto(i, *response->add_items());
-                           response->set_truncated(result->truncated);
-                           return absl::OkStatus();
-                         });
+  return HandleAgentCall(
+      context, auth_, "Neighbors", request->agent_id(), false, [&]() -> absl::Status {
+        ASSIGN_OR_RETURN(engine::NeighborsQuery query, FromProto(*request));
+        ASSIGN_OR_RETURN(auto result, engine_->semantic().Neighbors(request->agent_id(), query));
+        for (const auto& [node, distance] : result.nodes) {
+          v1::NodeAtDistance* out = response->add_nodes();
+          ToProto(node, *out->mutable_node());
+          out->set_distance(distance);
+        }
+        for (const engine::KnowledgeItem& i : result.items) ToProto(i, *response->add_items());
+        response->set_truncated(result.truncated);
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::MultiHop(grpc::CallbackServerContext* context,
                                                           const v1::MultiHopRequest* request,
                                                           v1::MultiHopResponse* response) {
-  return HandleAgentCall(context, auth_, "MultiHop", request->agent_id(), false,
-                         [&]() -> absl::Status {
-                           ASSIGN_OR_RETURN(engine::MultiHopQuery query, FromProto(*request));
-                           auto result = engine_->semantic().MultiHop(request->agent_id(), query);
-                           if (!result.ok()) return result.status();
-                           for (const engine::ScoredKnowledge& s : result->results)
-                             ToProto(s, *response->add_results());
-                           for (const auto& [node, mass] : result->nodes) {
-                             v1::ScoredNode* out = response->add_nodes();
-                             ToProto(node, *out->mutable_node());
-                             out->set_graph(mass);
-                           }
-                           for (const std::string& seed : result->seeds) response->add_seeds(seed);
-                           response->set_candidates(result->candidates);
-                           response->set_elapsed_us(result->elapsed_us);
-                           return absl::OkStatus();
-                         });
+  return HandleAgentCall(
+      context, auth_, "MultiHop", request->agent_id(), false, [&]() -> absl::Status {
+        ASSIGN_OR_RETURN(engine::MultiHopQuery query, FromProto(*request));
+        ASSIGN_OR_RETURN(auto result, engine_->semantic().MultiHop(request->agent_id(), query));
+        for (const engine::ScoredKnowledge& s : result.results)
+          ToProto(s, *response->add_results());
+        for (const auto& [node, mass] : result.nodes) {
+          v1::ScoredNode* out = response->add_nodes();
+          ToProto(node, *out->mutable_node());
+          out->set_graph(mass);
+        }
+        for (const std::string& seed : result.seeds) response->add_seeds(seed);
+        response->set_candidates(result.candidates);
+        response->set_elapsed_us(result.elapsed_us);
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::History(grpc::CallbackServerContext* context,
                                                          const v1::HistoryRequest* request,
                                                          v1::HistoryResponse* response) {
-  return HandleAgentCall(context, auth_, "History", request->agent_id(), false,
-                         [&]() -> absl::Status {
-                           auto items = engine_->semantic().History(
-                               request->agent_id(), request->subject(), request->predicate());
-                           if (!items.ok()) return items.status();
-                           for (const engine::KnowledgeItem& i : *items)
-                             ToProto(i, *response->add_items());
-                           return absl::OkStatus();
-                         });
+  return HandleAgentCall(
+      context, auth_, "History", request->agent_id(), false, [&]() -> absl::Status {
+        ASSIGN_OR_RETURN(auto items,
+                         engine_->semantic().History(request->agent_id(), request->subject(),
+                                                     request->predicate()));
+        for (const engine::KnowledgeItem& i : items) ToProto(i, *response->add_items());
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SemanticMemoryService::ImportSeedKnowledge(
@@ -208,11 +201,11 @@ grpc::ServerUnaryReactor* SemanticMemoryService::ImportSeedKnowledge(
               "time: required (learned_at and valid_from of the seed items)");
         }
         ASSIGN_OR_RETURN(engine::TimeMicros time, FromTimestamp(request->time(), "time"));
-        auto imported = engine_->semantic().ImportSeed(request->agent_id(), request->json(), time);
-        if (!imported.ok()) return imported.status();
-        response->set_nodes(imported->nodes);
-        response->set_items(imported->items);
-        response->set_unchanged_items(imported->unchanged_items);
+        ASSIGN_OR_RETURN(auto imported, engine_->semantic().ImportSeed(request->agent_id(),
+                                                                       request->json(), time));
+        response->set_nodes(imported.nodes);
+        response->set_items(imported.items);
+        response->set_unchanged_items(imported.unchanged_items);
         return absl::OkStatus();
       });
 }
@@ -221,22 +214,21 @@ grpc::ServerUnaryReactor* SemanticMemoryService::Context(grpc::CallbackServerCon
                                                          const v1::ContextRequest* request,
                                                          v1::ContextResponse* response) {
   // Marking the events as accessed writes.
-  return HandleAgentCall(context, auth_, "Context", request->agent_id(), !request->read_only(),
-                         [&]() -> absl::Status {
-                           ASSIGN_OR_RETURN(engine::ContextQuery query, FromProto(*request));
-                           query.interrupted = InterruptionOf(context);
-                           auto result = engine_->Context(request->agent_id(), query);
-                           if (!result.ok()) return result.status();
-                           for (const engine::ScoredEvent& e : result->events) {
-                             ToProto(e, *response->add_events());
-                           }
-                           for (const engine::ScoredKnowledge& s : result->items) {
-                             ToProto(s, *response->add_items());
-                           }
-                           for (const std::string& seed : result->seeds) response->add_seeds(seed);
-                           response->set_elapsed_us(result->elapsed_us);
-                           return absl::OkStatus();
-                         });
+  return HandleAgentCall(
+      context, auth_, "Context", request->agent_id(), !request->read_only(), [&]() -> absl::Status {
+        ASSIGN_OR_RETURN(engine::ContextQuery query, FromProto(*request));
+        query.interrupted = InterruptionOf(context);
+        ASSIGN_OR_RETURN(auto result, engine_->Context(request->agent_id(), query));
+        for (const engine::ScoredEvent& e : result.events) {
+          ToProto(e, *response->add_events());
+        }
+        for (const engine::ScoredKnowledge& s : result.items) {
+          ToProto(s, *response->add_items());
+        }
+        for (const std::string& seed : result.seeds) response->add_seeds(seed);
+        response->set_elapsed_us(result.elapsed_us);
+        return absl::OkStatus();
+      });
 }
 
 }  // namespace ella::server

@@ -3,8 +3,8 @@
 #include "absl/strings/str_cat.h"
 #include "ella/base/status_macros.h"
 #include "ella/server/proto_convert.h"
-#include "reactor_util.h"
 #include "ella/server/spatial_convert.h"
+#include "reactor_util.h"
 
 namespace ella::server {
 namespace {
@@ -42,10 +42,10 @@ grpc::ServerUnaryReactor* SpatialMemoryService::ObserveObjects(
       context, auth_, "ObserveObjects", request->agent_id(), true, [&]() -> absl::Status {
         ASSIGN_OR_RETURN(engine::TimeMicros time, FromTimestamp(request->time(), "time"));
         ASSIGN_OR_RETURN(std::vector<engine::ObjectObservation> observations, FromProto(*request));
-        auto updates = engine_->spatial().ObserveObjects(request->agent_id(), request->place(),
-                                                         time, observations);
-        if (!updates.ok()) return updates.status();
-        for (const engine::ObjectUpdate& u : *updates) {
+        ASSIGN_OR_RETURN(auto updates,
+                         engine_->spatial().ObserveObjects(request->agent_id(), request->place(),
+                                                           time, observations));
+        for (const engine::ObjectUpdate& u : updates) {
           v1::ObjectUpdate* out = response->add_updates();
           out->set_object_id(u.object_id);
           out->set_merged(u.merged);
@@ -57,14 +57,12 @@ grpc::ServerUnaryReactor* SpatialMemoryService::ObserveObjects(
 grpc::ServerUnaryReactor* SpatialMemoryService::ListPlaces(grpc::CallbackServerContext* context,
                                                            const v1::ListPlacesRequest* request,
                                                            v1::ListPlacesResponse* response) {
-  return HandleAgentCall(context, auth_, "ListPlaces", request->agent_id(), false,
-                         [&]() -> absl::Status {
-                           auto places = engine_->spatial().Places(request->agent_id());
-                           if (!places.ok()) return places.status();
-                           for (const engine::PlaceInfo& p : *places)
-                             ToProto(p, *response->add_places());
-                           return absl::OkStatus();
-                         });
+  return HandleAgentCall(
+      context, auth_, "ListPlaces", request->agent_id(), false, [&]() -> absl::Status {
+        ASSIGN_OR_RETURN(auto places, engine_->spatial().Places(request->agent_id()));
+        for (const engine::PlaceInfo& p : places) ToProto(p, *response->add_places());
+        return absl::OkStatus();
+      });
 }
 
 grpc::ServerUnaryReactor* SpatialMemoryService::GetOccupancyMap(
@@ -99,9 +97,8 @@ grpc::ServerUnaryReactor* SpatialMemoryService::GetOccupancyMap(
                            spatial.RenderOccupancy(window, path, FromProto(request->buildings())));
           response->set_png(std::move(png));
         }
-        auto places = spatial.Places(request->agent_id());
-        if (!places.ok()) return places.status();
-        for (const engine::PlaceInfo& p : *places) {
+        ASSIGN_OR_RETURN(auto places, spatial.Places(request->agent_id()));
+        for (const engine::PlaceInfo& p : places) {
           if (p.place != request->place()) continue;
           response->set_known_cells(p.occupancy.known_cells);
           response->set_free_cells(p.occupancy.free_cells);
@@ -141,9 +138,8 @@ grpc::ServerUnaryReactor* SpatialMemoryService::ListObjects(grpc::CallbackServer
   return HandleAgentCall(
       context, auth_, "ListObjects", request->agent_id(), false, [&]() -> absl::Status {
         const engine::ObjectQuery query = FromProto(*request);
-        auto objects = engine_->spatial().ListObjects(request->agent_id(), query);
-        if (!objects.ok()) return objects.status();
-        for (const engine::SpatialObject& o : *objects) {
+        ASSIGN_OR_RETURN(auto objects, engine_->spatial().ListObjects(request->agent_id(), query));
+        for (const engine::SpatialObject& o : objects) {
           ToProto(o, query.include_points, *response->add_objects());
         }
         return absl::OkStatus();
@@ -155,22 +151,22 @@ grpc::ServerUnaryReactor* SpatialMemoryService::GetRegions(grpc::CallbackServerC
                                                            v1::GetRegionsResponse* response) {
   return HandleAgentCall(
       context, auth_, "GetRegions", request->agent_id(), false, [&]() -> absl::Status {
-        auto regions = engine_->spatial().Regions(request->agent_id(), request->place(),
-                                                  FromProto(request->buildings()));
-        if (!regions.ok()) return regions.status();
-        for (const engine::Region& r : regions->regions) {
+        ASSIGN_OR_RETURN(auto regions,
+                         engine_->spatial().Regions(request->agent_id(), request->place(),
+                                                    FromProto(request->buildings())));
+        for (const engine::Region& r : regions.regions) {
           v1::Region* out = response->add_regions();
           out->set_region_id(r.region_id);
           out->mutable_buildings()->Add(r.buildings.begin(), r.buildings.end());
           out->set_center_x(r.center.x);
           out->set_center_y(r.center.y);
         }
-        for (const engine::Building& b : regions->buildings) {
+        for (const engine::Building& b : regions.buildings) {
           v1::Building* out = response->add_buildings();
           out->set_name(b.name);
           ToProto(b.footprint, *out->mutable_footprint());
         }
-        response->set_gvd_points(regions->gvd_points);
+        response->set_gvd_points(regions.gvd_points);
         return absl::OkStatus();
       });
 }

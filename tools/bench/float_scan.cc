@@ -43,10 +43,9 @@ absl::StatusOr<FloatScanBaseline> FloatScanBaseline::Load(engine::Engine& engine
   scan.image_dim_ = info.embedding.image_dim;
   uint64_t after = 0;
   while (true) {
-    absl::StatusOr<engine::EpisodicStore::ListPage> page =
-        engine.episodic().ListEvents(agent, {}, after, kListPage);
-    if (!page.ok()) return page.status();
-    for (const engine::Event& e : page->events) {
+    ASSIGN_OR_RETURN(engine::EpisodicStore::ListPage page,
+                     engine.episodic().ListEvents(agent, {}, after, kListPage));
+    for (const engine::Event& e : page.events) {
       scan.ids_.push_back(e.event_id);
       scan.last_accessed_.push_back(e.last_accessed_at);
       scan.has_location_.push_back(e.location.has_value());
@@ -58,8 +57,8 @@ absl::StatusOr<FloatScanBaseline> FloatScanBaseline::Load(engine::Engine& engine
       AppendNormalised(e.text_embedding, scan.text_dim_, scan.text_);
       AppendNormalised(e.image_embedding, scan.image_dim_, scan.image_);
     }
-    if (!page->resume_after) break;
-    after = *page->resume_after;
+    if (!page.resume_after) break;
+    after = *page.resume_after;
   }
   return scan;
 }

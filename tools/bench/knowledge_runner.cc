@@ -170,9 +170,8 @@ absl::StatusOr<std::vector<KnowledgeRow>> RunKnowledgeBench(const KnowledgeBench
     const uint64_t grown_from = stored;
     while (stored < size) {
       const uint64_t end = std::min<uint64_t>(size, stored + kBatch);
-      auto added =
-          engine.semantic().AddKnowledge(kKnowledgeAgent, knowledge.Items(stored, end, size), true);
-      if (!added.ok()) return added.status();
+      ASSIGN_OR_RETURN(auto added, engine.semantic().AddKnowledge(
+                                       kKnowledgeAgent, knowledge.Items(stored, end, size), true));
       stored = end;
       Progress(
           Bar(absl::StrCat("growing to ", size, " items"), stored - grown_from, size - grown_from));

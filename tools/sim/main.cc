@@ -84,8 +84,8 @@ std::optional<std::string> CommandUsage(const std::string& command) {
 /// The options each command takes (cli::Args checks them and suggests the nearest for a typo).
 const std::map<std::string, cli::OptionSpec>& CommandOptions() {
   static const auto* options = [] {
-    const std::set<std::string> town = {"town", "preset", "seed", "agents", "groups", "size",
-                                        "start-time"};
+    const std::set<std::string> town = {"town",   "preset", "seed",      "agents",
+                                        "groups", "size",   "start-time"};
     const std::set<std::string> camera = {"width", "height", "fov"};
     const std::set<std::string> evaluation = {"evaluation", "scenario", "report"};
     const auto with = [&](std::initializer_list<std::set<std::string>> sets,
@@ -97,10 +97,10 @@ const std::map<std::string, cli::OptionSpec>& CommandOptions() {
     return new std::map<std::string, cli::OptionSpec>{
         {"generate", with({town}, {"out"})},
         {"serve", with({town, camera, evaluation}, {"listen", "step-deadline-s"})},
-        {"run", with({town, camera, evaluation},
-                     {"steps", "threads", "trajectories", "trajectory-every", "frames",
-                      "frame-every"},
-                     {"no-render"})},
+        {"run",
+         with({town, camera, evaluation},
+              {"steps", "threads", "trajectories", "trajectory-every", "frames", "frame-every"},
+              {"no-render"})},
         {"scenario", with({town}, {"kind", "out"})},
         {"map", with({town}, {"trajectories", "metres-per-pixel", "out"})},
         {"bench", with({town}, {"steps", "grpc-steps", "sizes"})},
@@ -298,10 +298,8 @@ absl::Status Map(const Args& args) {
 
 absl::Status Bench(const Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
-  absl::StatusOr<double> steps = args.Number("steps", 60),
-                         grpc_steps = args.Number("grpc-steps", 60);
-  if (!steps.ok()) return steps.status();
-  if (!grpc_steps.ok()) return grpc_steps.status();
+  ASSIGN_OR_RETURN(double steps, args.Number("steps", 60));
+  ASSIGN_OR_RETURN(double grpc_steps, args.Number("grpc-steps", 60));
   std::vector<int> sizes;
   for (absl::string_view s : absl::StrSplit(args.Get("sizes", "128,512"), ',')) {
     int v;
@@ -313,16 +311,16 @@ absl::Status Bench(const Args& args) {
               town.characters.size(), town.buildings.size(), std::thread::hardware_concurrency());
   RunConfig base;
   base.render = false;
-  base.steps = static_cast<int64_t>(*steps) * 20;  // stepping alone is fast: more steps
+  base.steps = static_cast<int64_t>(steps) * 20;  // stepping alone is fast: more steps
   ASSIGN_OR_RETURN(RunResult world_only, RunInProcess(town, base));
   std::printf("%-34s %10.1f steps/s\n", "world only (no rendering)", world_only.steps_per_second);
   for (int size : sizes) {
     RunConfig config = base;
-    config.steps = static_cast<int64_t>(*steps);
+    config.steps = static_cast<int64_t>(steps);
     config.render = true;
     config.camera.width = config.camera.height = size;
     ASSIGN_OR_RETURN(RunResult alone, RunInProcess(town, config));
-    config.steps = static_cast<int64_t>(*grpc_steps);
+    config.steps = static_cast<int64_t>(grpc_steps);
     ASSIGN_OR_RETURN(RunResult remote, RunOverGrpc(town, config));
     const double day_s = 34200 / alone.steps_per_second,
                  day_grpc_s = 34200 / remote.steps_per_second;
@@ -348,8 +346,8 @@ int Main(int argc, char** argv) {
   }
   const std::string command = argv[1];
   const std::vector<std::string> words(argv + 2, argv + argc);
-  const bool help = cli::IsHelpWord(command) ||
-                    std::any_of(words.begin(), words.end(), cli::IsHelpWord);
+  const bool help =
+      cli::IsHelpWord(command) || std::any_of(words.begin(), words.end(), cli::IsHelpWord);
   const std::optional<std::string> usage = CommandUsage(command);
   if (command == "help" || (help && !usage)) {
     std::fputs(FullUsage().c_str(), stdout);

@@ -122,7 +122,7 @@ absl::Status CandidateSet::Load(
   absl::Status read_status;
   constexpr uint64_t kEventsBetweenChecks = 4096;
   uint64_t seen = 0;
-  absl::Status scan = reader.Scan(0, [&](const EventReader::ScanItem& item) {
+  RETURN_IF_ERROR(reader.Scan(0, [&](const EventReader::ScanItem& item) {
     if (interrupted && ++seen % kEventsBetweenChecks == 0) {
       read_status.Update(interrupted());
       if (!read_status.ok()) return false;
@@ -143,8 +143,7 @@ absl::Status CandidateSet::Load(
           Append(reader, item.event_id, keys::Modality::kImage, s.image_arena, image));
     }
     return read_status.ok();
-  });
-  if (!scan.ok()) return scan;
+  }));
   if (!read_status.ok()) return read_status;
   // The arenas are final now: point the candidates into them.
   for (size_t i = 0; i < s.scoring.size(); ++i) {

@@ -231,7 +231,7 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
     return absl::OkStatus();
   };
   uint64_t stored_bytes = 0;
-  absl::Status scan = reader.Scan(0, [&](const EventReader::ScanItem& item) {
+  RETURN_IF_ERROR(reader.Scan(0, [&](const EventReader::ScanItem& item) {
     Pending& p = batch.emplace_back();
     p.event_id = item.event_id;
     p.record = *item.record;
@@ -247,8 +247,7 @@ absl::Status EpisodicStore::LoadIndex(AgentState& agent) {
     }
     if (batch.size() == kBatch) flush();
     return read_status.ok();
-  });
-  if (!scan.ok()) return scan;
+  }));
   if (!read_status.ok()) return read_status;
   flush();
   agent.stored_bytes = stored_bytes;
@@ -374,7 +373,7 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
   EventReader reader(storage_, found->internal_id);
   bool more = false;
   absl::Status complete_status;
-  absl::Status scan = reader.Scan(after_event_id, [&](const EventReader::ScanItem& item) {
+  RETURN_IF_ERROR(reader.Scan(after_event_id, [&](const EventReader::ScanItem& item) {
     if (!InRange(item.record->created_at_us(), range)) return true;
     if (page.events.size() == max_events) {
       more = true;
@@ -388,8 +387,7 @@ absl::StatusOr<EpisodicStore::ListPage> EpisodicStore::ListEvents(absl::string_v
     }
     page.events.push_back(*std::move(event));
     return true;
-  });
-  if (!scan.ok()) return scan;
+  }));
   if (!complete_status.ok()) return complete_status;
   if (more) page.resume_after = page.events.back().event_id;
   return page;

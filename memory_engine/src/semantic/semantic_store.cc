@@ -175,7 +175,7 @@ absl::Status SemanticStore::LoadGraphs() {
     absl::WriterMutexLock lock(&graph.mutex());
     const uint32_t agent = state->internal_id;
     uint64_t bytes = 0;
-    absl::Status s = ForEachRecord(
+    RETURN_IF_ERROR(ForEachRecord(
         storage_, agent, semantic_keys::kNode,
         [&](std::string_view key, const rocksdb::Slice& value) {
           graph.mutex().AssertHeld();  // this loop runs under the lock taken above
@@ -186,9 +186,9 @@ absl::Status SemanticStore::LoadGraphs() {
           graph.SetNodeBytes(graph.AddNode(std::string(key), r.name(), r.type()), value.size());
           bytes += value.size();
           return absl::OkStatus();
-        });
-    if (!s.ok()) return s;
-    s = ForEachRecord(storage_, agent, semantic_keys::kPredicate,
+        }));
+    RETURN_IF_ERROR(
+        ForEachRecord(storage_, agent, semantic_keys::kPredicate,
                       [&](std::string_view name, const rocksdb::Slice& value) {
                         graph.mutex().AssertHeld();
                         ella::memory::storage::PredicateRecord r;
@@ -197,11 +197,10 @@ absl::Status SemanticStore::LoadGraphs() {
                         }
                         graph.SetFunctional(std::string(name), r.functional());
                         return absl::OkStatus();
-                      });
-    if (!s.ok()) return s;
+                      }));
     std::vector<int8_t> codes(graph.layout().code_bytes());
     std::vector<float> embedding;
-    s = ForEachRecord(
+    RETURN_IF_ERROR(ForEachRecord(
         storage_, agent, semantic_keys::kItem,
         [&](std::string_view id_bytes, const rocksdb::Slice& value) {
           graph.mutex().AssertHeld();
@@ -225,8 +224,7 @@ absl::Status SemanticStore::LoadGraphs() {
                                     graph.InternPredicate(r.predicate())),
                         params, codes.data());
           return absl::OkStatus();
-        });
-    if (!s.ok()) return s;
+        }));
     ASSIGN_OR_RETURN(std::optional<std::string> meta,
                      storage_->Get(Family::kSemantic, semantic_keys::Meta(agent)));
     ella::memory::storage::SemanticMetaRecord m;
@@ -250,7 +248,7 @@ absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::Up
   std::vector<std::string> keys;
   std::vector<SemanticNode> stored;
   uint32_t created = 0;
-  absl::Status written = WriteLocked(
+  RETURN_IF_ERROR(WriteLocked(
       storage_, agent, agent_id, *limits_, "nodes",
       [&](SemanticWriter& writer) {
         for (SemanticNode& node : nodes) {
@@ -267,8 +265,7 @@ absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> SemanticStore::Up
           stored.back().item_count = graph.node(graph.FindNode(key)).live_items;
         }
         created = writer.created_nodes();
-      });
-  if (!written.ok()) return written;
+      }));
   return std::make_pair(std::move(stored), created);
 }
 
@@ -315,14 +312,13 @@ absl::StatusOr<std::vector<PredicateSpec>> SemanticStore::DeclarePredicates(
     if (predicates[i].name.empty()) return absl::InvalidArgumentError(field + ": required");
     RETURN_IF_ERROR(ValidateString(predicates[i].name, limits_->max_short_string_bytes, field));
   }
-  absl::Status written = WriteLocked(
+  RETURN_IF_ERROR(WriteLocked(
       storage_, agent, agent_id, *limits_, "predicates",
       [&](SemanticWriter& writer) {
         for (const PredicateSpec& p : predicates) writer.DeclarePredicate(p);
         return absl::OkStatus();
       },
-      [](const SemanticWriter&, const SemanticGraph&) {});
-  if (!written.ok()) return written;
+      [](const SemanticWriter&, const SemanticGraph&) {}));
   std::vector<PredicateSpec> declared;
   absl::Status s =
       ForEachRecord(storage_, agent.internal_id, semantic_keys::kPredicate,
@@ -351,7 +347,7 @@ absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view
     prepared.push_back(std::move(p));
   }
   AddKnowledgeResult result;
-  absl::Status written = WriteLocked(
+  RETURN_IF_ERROR(WriteLocked(
       storage_, agent, agent_id, *limits_, "items",
       [&](SemanticWriter& writer) {
         for (size_t i = 0; i < prepared.size(); ++i) {
@@ -363,8 +359,7 @@ absl::StatusOr<AddKnowledgeResult> SemanticStore::AddKnowledge(absl::string_view
       [&](const SemanticWriter& writer, const SemanticGraph&) {
         result = {writer.item_ids(), writer.closed_item_ids(), writer.created_nodes(),
                   writer.unchanged_items()};
-      });
-  if (!written.ok()) return written;
+      }));
   return result;
 }
 
@@ -389,7 +384,7 @@ absl::StatusOr<SeedImportResult> SemanticStore::ImportSeed(absl::string_view age
   }
   std::set<std::string> node_keys;
   SeedImportResult result;
-  absl::Status written = WriteLocked(
+  RETURN_IF_ERROR(WriteLocked(
       storage_, agent, agent_id, *limits_, "json",
       [&](SemanticWriter& writer) {
         for (const PredicateSpec& p : plan.predicates) writer.DeclarePredicate(p);
@@ -406,8 +401,7 @@ absl::StatusOr<SeedImportResult> SemanticStore::ImportSeed(absl::string_view age
       [&](const SemanticWriter& writer, const SemanticGraph&) {
         result.unchanged_items = writer.unchanged_items();
         result.items = static_cast<uint32_t>(writer.item_ids().size()) - result.unchanged_items;
-      });
-  if (!written.ok()) return written;
+      }));
   result.nodes = static_cast<uint32_t>(node_keys.size());
   return result;
 }

@@ -134,7 +134,7 @@ absl::Status SpatialStore::Load() {
     const uint32_t agent = state->internal_id;
     uint64_t bytes = 0;
     std::map<uint32_t, PlaceMap*> by_id;
-    absl::Status s = ForEachSpatialRecord(
+    RETURN_IF_ERROR(ForEachSpatialRecord(
         storage_, agent, spatial_keys::kPlace,
         [&](std::string_view name, const rocksdb::Slice& value) {
           map.mutex().AssertHeld();  // this loop runs under the lock taken above
@@ -148,10 +148,9 @@ absl::Status SpatialStore::Load() {
           map.AddPlace(std::string(name), std::move(place));
           bytes += keys::kAgentPrefixBytes + 1 + name.size() + value.size();
           return absl::OkStatus();
-        });
-    if (!s.ok()) return s;
+        }));
     std::map<uint32_t, std::vector<ColumnIndex>> columns;
-    s = ForEachSpatialRecord(
+    RETURN_IF_ERROR(ForEachSpatialRecord(
         storage_, agent, spatial_keys::kVoxels,
         [&](std::string_view key, const rocksdb::Slice& value) {
           uint32_t place_id = 0;
@@ -159,12 +158,11 @@ absl::Status SpatialStore::Load() {
           if (!spatial_keys::ParseVoxelBlock(key, place_id, block) || !by_id.contains(place_id)) {
             return absl::DataLossError("voxel block of an unknown place");
           }
-          absl::StatusOr<std::vector<VoxelSample>> voxels =
-              DecodeVoxelBlock(std::string_view(value.data(), value.size()));
-          if (!voxels.ok()) return voxels.status();
+          ASSIGN_OR_RETURN(std::vector<VoxelSample> voxels,
+                           DecodeVoxelBlock(std::string_view(value.data(), value.size())));
           PlaceMap& target = *by_id[place_id];
           std::vector<ColumnIndex>& pending = columns[place_id];
-          target.volume.Mark(block, *voxels, &pending);
+          target.volume.Mark(block, voxels, &pending);
           // In chunks, so that loading a large map needs no column list of all its voxels;
           // the result is the same, as later chunks re-touch the columns and neighbours.
           if (pending.size() >= kLoadColumnsPerUpdate) {
@@ -173,12 +171,11 @@ absl::Status SpatialStore::Load() {
           }
           bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
           return absl::OkStatus();
-        });
-    if (!s.ok()) return s;
+        }));
     for (auto& [place_id, place_columns] : columns) {
       by_id[place_id]->occupancy.Update(by_id[place_id]->volume, place_columns);
     }
-    s = ForEachSpatialRecord(
+    RETURN_IF_ERROR(ForEachSpatialRecord(
         storage_, agent, spatial_keys::kObject,
         [&](std::string_view key, const rocksdb::Slice& value) {
           map.mutex().AssertHeld();
@@ -189,8 +186,7 @@ absl::Status SpatialStore::Load() {
           map.mutable_objects().Put(FromObjectRecord(r, keys::ReadBigEndian64(key)));
           bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
           return absl::OkStatus();
-        });
-    if (!s.ok()) return s;
+        }));
     ASSIGN_OR_RETURN(std::optional<std::string> meta,
                      storage_->Get(Family::kSpatial, spatial_keys::Meta(agent)));
     storage_pb::SpatialMetaRecord m;

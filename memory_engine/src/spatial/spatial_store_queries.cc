@@ -218,10 +218,9 @@ absl::StatusOr<std::vector<Building>> SpatialStore::BuildingsFromSemantic(
   std::vector<Building> out;
   std::string token;
   do {
-    absl::StatusOr<NodePage> page =
-        semantic_->ListNodes(agent_id, {"building", "place"}, limits_->max_page_size, token);
-    if (!page.ok()) return page.status();
-    for (const SemanticNode& node : page->nodes) {
+    ASSIGN_OR_RETURN(NodePage page, semantic_->ListNodes(agent_id, {"building", "place"},
+                                                         limits_->max_page_size, token));
+    for (const SemanticNode& node : page.nodes) {
       if (!node.location) continue;
       auto attribute = node.attributes.find("footprint");
       std::optional<Rect2> footprint =
@@ -233,7 +232,7 @@ absl::StatusOr<std::vector<Building>> SpatialStore::BuildingsFromSemantic(
       }
       out.push_back({node.name, *footprint});
     }
-    token = page->next_page_token;
+    token = page.next_page_token;
   } while (!token.empty());
   return out;
 }
