@@ -44,6 +44,10 @@ find_package(spdlog CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(OpenCVLite REQUIRED)  # cmake/FindOpenCVLite.cmake: core, imgproc, imgcodecs only
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# cpp-httplib ships a pkg-config file only; its flags (OpenSSL, zlib, brotli support) must reach
+# every file that includes httplib.h, which the imported target carries.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CppHttplib REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_subdirectory(base)
 add_subdirectory(proto)
@@ -51,6 +55,7 @@ add_subdirectory(perception)
 add_subdirectory(memory_engine)
 add_subdirectory(server)
 add_subdirectory(client)
+add_subdirectory(agent)
 add_subdirectory(tools)
 if(ELLA_FUZZ)
   add_subdirectory(fuzz)

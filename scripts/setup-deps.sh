@@ -17,6 +17,8 @@ packages=(
   libeigen3-dev
   # common libraries
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl
+  # the agent's foundation-model client (OpenAI-compatible HTTP) and its loopback test server
+  libcpp-httplib-dev
   # tests, and the fuzz targets (libFuzzer with clang)
   libgtest-dev libgmock-dev clang-14 libfuzzer-14-dev
   # cross-language API test: a Python client generated from the unchanged proto

@@ -35,6 +35,17 @@ add_test(NAME engine_include_rules
   COMMAND ${CMAKE_COMMAND} -DENGINE_DIR=${PROJECT_SOURCE_DIR}/memory_engine
     -P ${CMAKE_CURRENT_SOURCE_DIR}/engine/include_rules.cmake)
 
+add_executable(ella_agent_tests
+  agent/fake_chat_server.cc
+  agent/openai_backbone_test.cc
+  agent/prompt_render_test.cc)
+target_compile_options(ella_agent_tests PRIVATE ${ELLA_WARNINGS})
+target_compile_definitions(ella_agent_tests PRIVATE
+  ELLA_AGENT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/agent")
+target_link_libraries(ella_agent_tests PRIVATE ella_agent_internal PkgConfig::CppHttplib
+  absl::synchronization GTest::gtest_main)
+gtest_discover_tests(ella_agent_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(ella_perception_tests
   perception/camera_test.cc
   perception/image_descriptor_test.cc

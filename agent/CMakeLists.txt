@@ -1,0 +1,30 @@
+# The Ella agent (ella::agent): one character per process, a client of the simulator and of the
+# memory server. So far: the backbone interface and the OpenAI-compatible backbone.
+
+# The prompt templates are compiled in, so that the binary needs no source tree.
+file(GLOB ELLA_PROMPT_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prompts/*.txt)
+set(ELLA_PROMPT_ENTRIES "")
+foreach(file ${ELLA_PROMPT_FILES})
+  get_filename_component(name ${file} NAME_WE)
+  file(READ ${file} text)
+  string(APPEND ELLA_PROMPT_ENTRIES "      {\"${name}\", R\"ELLA_PROMPT(${text})ELLA_PROMPT\"},\n")
+endforeach()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ELLA_PROMPT_FILES})
+configure_file(src/backbones/prompt_texts.cc.in ${CMAKE_CURRENT_BINARY_DIR}/prompt_texts.cc @ONLY)
+
+add_library(ella_agent
+  src/backbones/answer_parsing.cc
+  src/backbones/openai_chat.cc
+  src/backbones/prompt_render.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/prompt_texts.cc)
+add_library(ella::agent ALIAS ella_agent)
+target_include_directories(ella_agent PUBLIC include PRIVATE src)
+target_compile_options(ella_agent PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella_agent
+  PUBLIC absl::status absl::statusor absl::strings absl::time ella::base
+  PRIVATE PkgConfig::CppHttplib nlohmann_json::nlohmann_json spdlog::spdlog)
+
+# Tests reach the internals (prompt rendering, answer parsing) through this interface target.
+add_library(ella_agent_internal INTERFACE)
+target_include_directories(ella_agent_internal INTERFACE src)
+target_link_libraries(ella_agent_internal INTERFACE ella_agent nlohmann_json::nlohmann_json)
