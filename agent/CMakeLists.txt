@@ -1,5 +1,6 @@
 # The Ella agent (ella::agent): one character per process, a client of the simulator and of the
-# memory server. So far: the backbone interface and the OpenAI-compatible backbone.
+# memory server. So far: the backbone interface, the rules backbone and the OpenAI-compatible
+# backbone.
 
 # The prompt templates are compiled in, so that the binary needs no source tree.
 file(GLOB ELLA_PROMPT_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prompts/*.txt)
@@ -16,6 +17,8 @@ add_library(ella_agent
   src/backbones/answer_parsing.cc
   src/backbones/openai_chat.cc
   src/backbones/prompt_render.cc
+  src/backbones/rules.cc
+  src/backbones/rules_phrases.cc
   ${CMAKE_CURRENT_BINARY_DIR}/prompt_texts.cc)
 add_library(ella::agent ALIAS ella_agent)
 target_include_directories(ella_agent PUBLIC include PRIVATE src)

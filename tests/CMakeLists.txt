@@ -38,6 +38,7 @@ add_test(NAME engine_include_rules
 add_executable(ella_agent_tests
   agent/fake_chat_server.cc
   agent/openai_backbone_test.cc
+  agent/rules_backbone_test.cc
   agent/prompt_render_test.cc)
 target_compile_options(ella_agent_tests PRIVATE ${ELLA_WARNINGS})
 target_compile_definitions(ella_agent_tests PRIVATE

@@ -32,7 +32,7 @@ Memories Remembered() {
                       "Riverside Garden",
                       "Carol said the party needs more guests",
                       {"Carol"}});
-  m.knowledge.push_back("Bob lives at Oak Cottage.");
+  m.knowledge.push_back({"Bob", "lives_at", "Oak Cottage", "", "Bob lives at Oak Cottage."});
   return m;
 }
 
@@ -88,7 +88,7 @@ TEST_F(OpenAiBackboneTest, PlaysARecordedDayAndPromptsCarryTheMemories) {
   EXPECT_NE(Prompt(1).find("agents Bob"), std::string::npos);
 
   UtteranceRequest talk{
-      Alice(), kMorning + absl::Hours(3), kUtc, "Sunrise Bakery", "Bob", Remembered(), {}};
+      Alice(), kMorning + absl::Hours(3), kUtc, "Sunrise Bakery", "Bob", Remembered(), {}, {}};
   absl::StatusOr<Utterance> line = backbone->Utter(talk);
   ASSERT_TRUE(line.ok()) << line.status();
   EXPECT_NE(line->text.find("Riverside Garden at 15:00"), std::string::npos);
@@ -211,7 +211,7 @@ TEST_F(OpenAiBackboneTest, TracesEveryPromptAndAnswer) {
   config.trace_path = trace;
   std::unique_ptr<Backbone> backbone = Make(config);
   absl::StatusOr<Utterance> line =
-      backbone->Utter({Alice(), kMorning, kUtc, "Sunrise Bakery", "Bob", Remembered(), {}});
+      backbone->Utter({Alice(), kMorning, kUtc, "Sunrise Bakery", "Bob", Remembered(), {}, {}});
   ASSERT_TRUE(line.ok()) << line.status();
   EXPECT_TRUE(line->ends_conversation);
   std::ifstream in(trace);

@@ -36,7 +36,7 @@ TEST(PromptRenderTest, MemoriesListsAndConversationsReadAsText) {
                       "Riverside Garden",
                       "met Bob",
                       {"Bob", "Carol"}});
-  m.knowledge.push_back("Bob lives at Oak Cottage.");
+  m.knowledge.push_back({"Bob", "lives_at", "Oak Cottage", "", "Bob lives at Oak Cottage."});
   EXPECT_EQ(FormatMemories(m, kTownZone),
             "- [2024-06-03 14:05 at Riverside Garden] met Bob (with Bob and Carol)\n"
             "- Bob lives at Oak Cottage.\n");

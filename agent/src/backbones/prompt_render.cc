@@ -41,7 +41,13 @@ std::string FormatMemories(const Memories& memories, absl::TimeZone zone) {
     if (!e.names.empty()) absl::StrAppend(&out, " (with ", FormatList(e.names), ")");
     absl::StrAppend(&out, "\n");
   }
-  for (const std::string& k : memories.knowledge) absl::StrAppend(&out, "- ", k, "\n");
+  for (const KnownFact& k : memories.knowledge) {
+    absl::StrAppend(&out, "- ",
+                    k.text.empty() ? absl::StrCat(k.subject, " ", k.predicate, " ",
+                                                  k.object.empty() ? k.value : k.object)
+                                   : k.text,
+                    "\n");
+  }
   return out.empty() ? "(nothing)" : out;
 }
 

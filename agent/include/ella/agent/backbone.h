@@ -32,10 +32,17 @@ struct RecalledEvent {
   std::vector<std::string> names;
 };
 
-/// What the agent's memory returned for a decision: events and knowledge items' texts.
+/// A knowledge item as semantic memory returned it: subject predicate object (a node) or value
+/// (a literal), and the item's sentence.
+struct KnownFact {
+  std::string subject, predicate, object, value;
+  std::string text;
+};
+
+/// What the agent's memory returned for a decision: events and knowledge items.
 struct Memories {
   std::vector<RecalledEvent> events;
-  std::vector<std::string> knowledge;
+  std::vector<KnownFact> knowledge;
 };
 
 /// One entry of a day's schedule.
@@ -95,6 +102,7 @@ struct UtteranceRequest {
   std::string partner;
   Memories memories;  ///< retrieval on the latest line, or "Things to chat about with NAME"
   std::vector<ConversationLine> conversation;  ///< so far, oldest first; empty when starting
+  std::vector<Activity> remaining;             ///< the rest of today's schedule
 };
 
 struct Utterance {
@@ -114,7 +122,8 @@ struct KnowledgeRequest {
   Character character;
   absl::Time now;
   absl::TimeZone zone;
-  std::string text;  ///< what was heard or summarised
+  /// What was heard or summarised; a conversation as one "SPEAKER: line" per line.
+  std::string text;
 };
 
 /// A fact for semantic memory: subject predicate object (another node) or value (a literal).

@@ -1,0 +1,284 @@
+#include <algorithm>
+#include <mutex>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "backbones/prompt_render.h"
+#include "backbones/rules_phrases.h"
+#include "ella/agent/rules_backbone.h"
+
+namespace ella::agent {
+namespace {
+
+/// Activities the agent gives up without a second thought for a gathering.
+constexpr absl::string_view kFreeTime = "free time";
+
+/// The object or value of the first fact (subject, predicate); "" when memory has none.
+std::string Lookup(const Memories& m, const std::string& subject, const std::string& predicate) {
+  for (const KnownFact& f : m.knowledge) {
+    if (f.subject == subject && f.predicate == predicate)
+      return f.object.empty() ? f.value : f.object;
+  }
+  return "";
+}
+
+bool Knows(const Memories& m, const std::string& subject, const std::string& predicate,
+           const std::string& object) {
+  return std::any_of(m.knowledge.begin(), m.knowledge.end(), [&](const KnownFact& f) {
+    return f.subject == subject && f.predicate == predicate && f.object == object;
+  });
+}
+
+/// The gathering's place and start, if memory has both.
+std::optional<Gathering> Details(const Memories& m, const std::string& name) {
+  Gathering g{name, Lookup(m, name, "held_at"), Lookup(m, name, "starts_at")};
+  if (g.place.empty() || g.start.empty()) return std::nullopt;
+  return g;
+}
+
+/// Gatherings the agent organises, was invited to or agreed to attend, and has not declined.
+std::vector<Gathering> GatheringsToAttend(const Memories& m, const std::string& self) {
+  std::vector<Gathering> out;
+  for (const KnownFact& f : m.knowledge) {
+    if (f.subject != self || f.object.empty()) continue;
+    if (f.predicate != "organizes" && f.predicate != "invited_to" && f.predicate != "attends") {
+      continue;
+    }
+    if (Knows(m, self, "declines", f.object)) continue;
+    std::optional<Gathering> g = Details(m, f.object);
+    if (g && std::none_of(out.begin(), out.end(),
+                          [&](const Gathering& o) { return o.name == g->name; })) {
+      out.push_back(*g);
+    }
+  }
+  return out;
+}
+
+/// "HH:MM" on the civil day of `day`; nothing for a malformed time.
+std::optional<absl::Time> At(const std::string& hh_mm, absl::Time day, absl::TimeZone zone) {
+  int h = 0, m = 0;
+  if (std::sscanf(hh_mm.c_str(), "%d:%d", &h, &m) != 2 || h < 0 || h > 23 || m < 0 || m > 59) {
+    return std::nullopt;
+  }
+  return absl::FromCivil(absl::CivilMinute(absl::ToCivilDay(day, zone)) + h * 60 + m, zone);
+}
+
+class RulesBackbone : public Backbone {
+ public:
+  explicit RulesBackbone(const RulesConfig& config) : config_(config) {}
+
+  absl::StatusOr<DaySchedule> Schedule(const ScheduleRequest& r) override {
+    Count();
+    return DaySchedule{PlanDay(r.character, r.memories, r.now, r.zone)};
+  }
+
+  Reaction React(const ReactionRequest& r) override {
+    Count();
+    const std::string& self = r.character.name;
+    // An organiser invites whoever it meets and has not invited yet (as far as it recalls).
+    for (const KnownFact& f : r.memories.knowledge) {
+      if (f.subject != self || f.predicate != "organizes" || !Details(r.memories, f.object)) {
+        continue;
+      }
+      for (const std::string& other : r.agents_in_view) {
+        if (other == self || Knows(r.memories, other, "invited_to", f.object) ||
+            Knows(r.memories, other, "attends", f.object) ||
+            Knows(r.memories, other, "declines", f.object)) {
+          continue;
+        }
+        return {ReactionKind::kConverse,
+                absl::StrCat("invite ", other, " to the ", f.object),
+                {},
+                "",
+                other};
+      }
+    }
+    // A gathering it is going to that the rest of the schedule lacks: plan the day again.
+    for (const Gathering& g : GatheringsToAttend(r.memories, self)) {
+      const std::optional<absl::Time> start = At(g.start, r.now, r.zone);
+      if (!start || *start <= r.now) continue;
+      const bool planned =
+          std::any_of(r.remaining.begin(), r.remaining.end(),
+                      [&](const Activity& a) { return a.place == g.place && a.start == *start; });
+      if (planned) continue;
+      std::vector<Activity> rest;
+      for (Activity a : PlanDay(r.character, r.memories, r.now, r.zone)) {
+        if (a.end <= r.now) continue;
+        a.start = std::max(a.start, r.now);
+        rest.push_back(std::move(a));
+      }
+      return {ReactionKind::kReviseSchedule,
+              absl::StrCat("going to the ", g.name, " at ", g.place, " at ", g.start), rest, "",
+              ""};
+    }
+    return {ReactionKind::kNothing, "nothing new to react to", {}, "", ""};
+  }
+
+  absl::StatusOr<Utterance> Utter(const UtteranceRequest& r) override {
+    Count();
+    const std::string& self = r.character.name;
+    const std::optional<Gathering> to_invite = Uninvited(r.memories, self, r.partner);
+    if (r.conversation.empty()) {
+      if (to_invite) return Utterance{InvitationLine(*to_invite), false};
+      return Utterance{absl::StrCat("Hello ", r.partner, ", nice to see you!"), false};
+    }
+    const ConversationLine& last = r.conversation.back();
+    if (last.speaker != self) {
+      if (std::optional<Gathering> g = ReadInvitation(last.text)) {
+        return Utterance{Busy(*g, r) ? RefusalLine(*g) : AcceptanceLine(*g), false};
+      }
+      if (ReadAcceptance(last.text)) return Utterance{"Great, see you there!", true};
+      if (ReadRefusal(last.text)) return Utterance{"Maybe next time, then!", true};
+    }
+    if (static_cast<int>(r.conversation.size()) + 1 >= config_.max_conversation_lines) {
+      return Utterance{"I have to go now. Goodbye!", true};
+    }
+    if (to_invite && !Said(r.conversation, self, InvitationLine(*to_invite))) {
+      return Utterance{InvitationLine(*to_invite), false};
+    }
+    return Utterance{absl::StrCat("Nice talking to you, ", r.partner, ". See you!"), true};
+  }
+
+  absl::StatusOr<std::string> Summarize(const SummaryRequest& r) override {
+    Count();
+    // The lines themselves: their facts are in words, and knowledge extraction reads them back.
+    return absl::StrCat(r.character.name, " talked with ", FormatList(r.participants), ".\n",
+                        FormatConversation(r.conversation));
+  }
+
+  absl::StatusOr<std::vector<ExtractedFact>> ExtractKnowledge(const KnowledgeRequest& r) override {
+    Count();
+    return ReadFacts(r.text, r.character.name);
+  }
+
+  BackboneStats stats() const override {
+    std::lock_guard lock(mu_);
+    return stats_;
+  }
+
+ private:
+  void Count() {
+    std::lock_guard lock(mu_);
+    ++stats_.calls;
+  }
+
+  /// Home, work or free time, group meetings and the gatherings it is going to.
+  std::vector<Activity> PlanDay(const Character& c, const Memories& m, absl::Time now,
+                                absl::TimeZone zone) const {
+    const absl::CivilMinute midnight(absl::ToCivilDay(now, zone));
+    const auto hour = [&](int h) { return absl::FromCivil(midnight + h * 60, zone); };
+    const std::string home = !c.home.empty() ? c.home
+                             : !Lookup(m, c.name, "lives_at").empty()
+                                 ? Lookup(m, c.name, "lives_at")
+                                 : "home";
+    const std::string work = Lookup(m, c.name, "works_at");
+    std::vector<Activity> base = {
+        {hour(config_.wake_hour), hour(config_.work_start_hour), "morning at home", home},
+        work.empty() ? Activity{hour(config_.work_start_hour), hour(config_.work_end_hour),
+                                std::string(kFreeTime), home}
+                     : Activity{hour(config_.work_start_hour), hour(config_.work_end_hour),
+                                absl::StrCat("work at ", work), work},
+        {hour(config_.work_end_hour), hour(config_.evening_hour), std::string(kFreeTime), home},
+        {hour(config_.evening_hour), hour(24), "evening at home", home}};
+
+    std::vector<Activity> fixed;
+    for (const Gathering& g : GatheringsToAttend(m, c.name)) {
+      if (std::optional<absl::Time> start = At(g.start, now, zone)) {
+        fixed.push_back({*start, *start + config_.gathering_length,
+                         absl::StrCat("attend the ", g.name), g.place});
+      }
+    }
+    std::vector<std::string> groups = c.groups;
+    for (const KnownFact& f : m.knowledge) {
+      if (f.subject == c.name && f.predicate == "member_of" && !f.object.empty() &&
+          std::find(groups.begin(), groups.end(), f.object) == groups.end()) {
+        groups.push_back(f.object);
+      }
+    }
+    for (const std::string& g : groups) {
+      const std::string place = Lookup(m, g, "meets_at");
+      if (place.empty()) continue;
+      fixed.push_back({hour(config_.group_meeting_hour),
+                       hour(config_.group_meeting_hour) + absl::Minutes(90),
+                       absl::StrCat("meet the ", g), place});
+    }
+    return Merge(std::move(base), std::move(fixed));
+  }
+
+  /// The fixed activities (the earlier of two that overlap wins) and what remains of the base
+  /// ones around them, in order.
+  static std::vector<Activity> Merge(std::vector<Activity> base, std::vector<Activity> fixed) {
+    std::stable_sort(fixed.begin(), fixed.end(),
+                     [](const Activity& a, const Activity& b) { return a.start < b.start; });
+    std::vector<Activity> kept;
+    for (Activity& f : fixed) {
+      if (kept.empty() || f.start >= kept.back().end) kept.push_back(std::move(f));
+    }
+    std::vector<Activity> day = kept;
+    for (const Activity& b : base) {
+      std::vector<Activity> pieces = {b};
+      for (const Activity& k : kept) {
+        std::vector<Activity> next;
+        for (const Activity& p : pieces) {
+          if (k.end <= p.start || k.start >= p.end) {
+            next.push_back(p);
+            continue;
+          }
+          if (p.start < k.start) next.push_back({p.start, k.start, p.description, p.place});
+          if (k.end < p.end) next.push_back({k.end, p.end, p.description, p.place});
+        }
+        pieces = std::move(next);
+      }
+      for (Activity& p : pieces) {
+        if (p.end - p.start >= absl::Minutes(15)) day.push_back(std::move(p));
+      }
+    }
+    std::sort(day.begin(), day.end(),
+              [](const Activity& a, const Activity& b) { return a.start < b.start; });
+    return day;
+  }
+
+  /// A gathering this agent organises that, as far as it recalls, `partner` is not invited to.
+  static std::optional<Gathering> Uninvited(const Memories& m, const std::string& self,
+                                            const std::string& partner) {
+    for (const KnownFact& f : m.knowledge) {
+      if (f.subject != self || f.predicate != "organizes") continue;
+      if (Knows(m, partner, "invited_to", f.object) || Knows(m, partner, "attends", f.object) ||
+          Knows(m, partner, "declines", f.object)) {
+        continue;
+      }
+      if (std::optional<Gathering> g = Details(m, f.object)) return g;
+    }
+    return std::nullopt;
+  }
+
+  /// Whether the rest of the schedule has something other than free time during the gathering.
+  bool Busy(const Gathering& g, const UtteranceRequest& r) const {
+    const std::optional<absl::Time> start = At(g.start, r.now, r.zone);
+    if (!start) return true;
+    const absl::Time end = *start + config_.gathering_length;
+    return std::any_of(r.remaining.begin(), r.remaining.end(), [&](const Activity& a) {
+      return a.start < end && *start < a.end && a.description != kFreeTime &&
+             !absl::StartsWith(a.description, "attend the " + g.name);
+    });
+  }
+
+  static bool Said(const std::vector<ConversationLine>& lines, const std::string& who,
+                   const std::string& text) {
+    return std::any_of(lines.begin(), lines.end(), [&](const ConversationLine& l) {
+      return l.speaker == who && l.text == text;
+    });
+  }
+
+  const RulesConfig config_;
+  mutable std::mutex mu_;
+  BackboneStats stats_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backbone> MakeRulesBackbone(const RulesConfig& config) {
+  return std::make_unique<RulesBackbone>(config);
+}
+
+}  // namespace ella::agent

@@ -1,0 +1,102 @@
+#include "backbones/rules_phrases.h"
+
+#include <regex>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/strip.h"
+
+namespace ella::agent {
+namespace {
+
+// A gathering's name, place and start as the lines above write them.
+const std::regex kInvitation(R"(The (.+?) is at (.+?) at (\d{1,2}:\d{2}), will you come\?)");
+const std::regex kAcceptance(R"(I'd love to come to the (.+?) at (.+?) at (\d{1,2}:\d{2})!)");
+const std::regex kRefusal(R"(Sorry, I can't come to the (.+?) at (\d{1,2}:\d{2}): I'll be busy\.)");
+
+std::optional<Gathering> Match(const std::string& line, const std::regex& pattern, bool has_place) {
+  std::smatch m;
+  if (!std::regex_search(line, m, pattern)) return std::nullopt;
+  if (has_place) return Gathering{m[1].str(), m[2].str(), m[3].str()};
+  return Gathering{m[1].str(), "", m[2].str()};
+}
+
+ExtractedFact Fact(std::string subject, std::string predicate, std::string object,
+                   std::string value, std::string text) {
+  return {std::move(subject), std::move(predicate), std::move(object),
+          std::move(value),   std::move(text),      1.0f};
+}
+
+}  // namespace
+
+std::string InvitationLine(const Gathering& g) {
+  return absl::StrCat("The ", g.name, " is at ", g.place, " at ", g.start, ", will you come?");
+}
+
+std::string AcceptanceLine(const Gathering& g) {
+  return absl::StrCat("I'd love to come to the ", g.name, " at ", g.place, " at ", g.start, "!");
+}
+
+std::string RefusalLine(const Gathering& g) {
+  return absl::StrCat("Sorry, I can't come to the ", g.name, " at ", g.start, ": I'll be busy.");
+}
+
+std::optional<Gathering> ReadInvitation(const std::string& line) {
+  return Match(line, kInvitation, true);
+}
+std::optional<Gathering> ReadAcceptance(const std::string& line) {
+  return Match(line, kAcceptance, true);
+}
+std::optional<Gathering> ReadRefusal(const std::string& line) {
+  return Match(line, kRefusal, false);
+}
+
+std::vector<ExtractedFact> ReadFacts(const std::string& text, const std::string& self) {
+  struct Said {
+    std::string speaker, line;
+  };
+  std::vector<Said> said;
+  std::vector<std::string> speakers;
+  for (absl::string_view raw : absl::StrSplit(text, '\n', absl::SkipWhitespace())) {
+    const size_t colon = raw.find(": ");
+    const bool attributed = colon != absl::string_view::npos && colon < 60 &&
+                            raw.substr(0, colon).find(' ') == absl::string_view::npos;
+    Said s{attributed ? std::string(raw.substr(0, colon)) : "",
+           std::string(attributed ? raw.substr(colon + 2) : raw)};
+    if (!s.speaker.empty() &&
+        std::find(speakers.begin(), speakers.end(), s.speaker) == speakers.end()) {
+      speakers.push_back(s.speaker);
+    }
+    said.push_back(std::move(s));
+  }
+  std::vector<ExtractedFact> facts;
+  for (const Said& s : said) {
+    if (std::optional<Gathering> g = ReadInvitation(s.line)) {
+      facts.push_back(Fact(g->name, "held_at", g->place, "",
+                           absl::StrCat("The ", g->name, " is at ", g->place, ".")));
+      facts.push_back(Fact(g->name, "starts_at", "", g->start,
+                           absl::StrCat("The ", g->name, " starts at ", g->start, ".")));
+      // The listeners: everyone else in the conversation, or this agent for a line heard alone.
+      std::vector<std::string> listeners;
+      for (const std::string& p : speakers) {
+        if (p != s.speaker) listeners.push_back(p);
+      }
+      if (listeners.empty() && s.speaker != self) listeners.push_back(self);
+      for (const std::string& who : listeners) {
+        facts.push_back(Fact(who, "invited_to", g->name, "",
+                             absl::StrCat(who, " is invited to the ", g->name, ".")));
+      }
+    } else if (std::optional<Gathering> a = ReadAcceptance(s.line)) {
+      const std::string who = s.speaker.empty() ? self : s.speaker;
+      facts.push_back(
+          Fact(who, "attends", a->name, "", absl::StrCat(who, " will come to the ", a->name, ".")));
+    } else if (std::optional<Gathering> r = ReadRefusal(s.line)) {
+      const std::string who = s.speaker.empty() ? self : s.speaker;
+      facts.push_back(Fact(who, "declines", r->name, "",
+                           absl::StrCat(who, " will not come to the ", r->name, ".")));
+    }
+  }
+  return facts;
+}
+
+}  // namespace ella::agent
