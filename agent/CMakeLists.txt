@@ -19,12 +19,16 @@ add_library(ella_agent
   src/backbones/prompt_render.cc
   src/backbones/rules.cc
   src/backbones/rules_phrases.cc
+  src/perception_step.cc
   ${CMAKE_CURRENT_BINARY_DIR}/prompt_texts.cc)
 add_library(ella::agent ALIAS ella_agent)
+# httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's headers in a shared unity batch.
+set_source_files_properties(src/backbones/openai_chat.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(ella_agent PUBLIC include PRIVATE src)
 target_compile_options(ella_agent PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_agent
-  PUBLIC absl::status absl::statusor absl::strings absl::time ella::base
+  PUBLIC absl::status absl::statusor absl::strings absl::time ella::base ella::perception
+    ella::sim_proto
   PRIVATE PkgConfig::CppHttplib nlohmann_json::nlohmann_json spdlog::spdlog)
 
 # Tests reach the internals (prompt rendering, answer parsing) through this interface target.

@@ -38,9 +38,13 @@ add_test(NAME engine_include_rules
 add_executable(ella_agent_tests
   agent/fake_chat_server.cc
   agent/openai_backbone_test.cc
+  agent/perception_step_test.cc
   agent/rules_backbone_test.cc
   agent/prompt_render_test.cc)
 target_compile_options(ella_agent_tests PRIVATE ${ELLA_WARNINGS})
+# httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's headers in a shared unity batch.
+set_source_files_properties(agent/fake_chat_server.cc agent/openai_backbone_test.cc
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_compile_definitions(ella_agent_tests PRIVATE
   ELLA_AGENT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/agent")
 target_link_libraries(ella_agent_tests PRIVATE ella_agent_internal PkgConfig::CppHttplib
