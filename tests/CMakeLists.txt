@@ -37,6 +37,7 @@ add_test(NAME engine_include_rules
 
 add_executable(ella_agent_tests
   agent/fake_chat_server.cc
+  agent/memory_views_test.cc
   agent/openai_backbone_test.cc
   agent/perception_step_test.cc
   agent/rules_backbone_test.cc
@@ -48,7 +49,7 @@ set_source_files_properties(agent/fake_chat_server.cc agent/openai_backbone_test
 target_compile_definitions(ella_agent_tests PRIVATE
   ELLA_AGENT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/agent")
 target_link_libraries(ella_agent_tests PRIVATE ella_agent_internal PkgConfig::CppHttplib
-  absl::synchronization GTest::gtest_main)
+  ella_server_internal ella::client ella_test_support absl::synchronization GTest::gtest_main)
 gtest_discover_tests(ella_agent_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(ella_perception_tests
