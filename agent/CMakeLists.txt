@@ -20,6 +20,7 @@ add_library(ella_agent
   src/backbones/rules.cc
   src/backbones/rules_phrases.cc
   src/memory_views.cc
+  src/memory_writer.cc
   src/perception_step.cc
   ${CMAKE_CURRENT_BINARY_DIR}/prompt_texts.cc)
 add_library(ella::agent ALIAS ella_agent)
@@ -30,7 +31,8 @@ target_compile_options(ella_agent PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_agent
   PUBLIC absl::status absl::statusor absl::strings absl::time ella::base ella::perception
     ella::sim_proto ella::proto
-  PRIVATE PkgConfig::CppHttplib nlohmann_json::nlohmann_json spdlog::spdlog)
+  PRIVATE PkgConfig::CppHttplib nlohmann_json::nlohmann_json spdlog::spdlog
+    OpenCVLite::OpenCVLite)
 
 # Tests reach the internals (prompt rendering, answer parsing) through this interface target.
 add_library(ella_agent_internal INTERFACE)

@@ -38,6 +38,7 @@ add_test(NAME engine_include_rules
 add_executable(ella_agent_tests
   agent/fake_chat_server.cc
   agent/memory_views_test.cc
+  agent/memory_writer_test.cc
   agent/openai_backbone_test.cc
   agent/perception_step_test.cc
   agent/rules_backbone_test.cc
