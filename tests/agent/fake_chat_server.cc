@@ -7,7 +7,7 @@ namespace ella::agent::testing {
 
 FakeChatServer::FakeChatServer() {
   server_.Post("/v1/chat/completions", [this](const httplib::Request& req, httplib::Response& res) {
-    RecordedReply reply{"", 500, nullptr};
+    RecordedReply reply{"", 500, false};
     {
       std::lock_guard lock(mu_);
       requests_.push_back(nlohmann::json::parse(req.body, nullptr, false));
@@ -18,7 +18,7 @@ FakeChatServer::FakeChatServer() {
       }
     }
     // Bounded, so that a test that fails before releasing it cannot hang the suite.
-    if (reply.hold != nullptr) reply.hold->WaitForNotificationWithTimeout(absl::Seconds(30));
+    if (reply.held) released_.WaitForNotificationWithTimeout(absl::Seconds(30));
     res.status = reply.status;
     const nlohmann::json body = {
         {"id", "chatcmpl-recorded"},
@@ -37,8 +37,14 @@ FakeChatServer::FakeChatServer() {
 }
 
 FakeChatServer::~FakeChatServer() {
+  ReleaseHeld();
   server_.stop();
   thread_.join();
+}
+
+void FakeChatServer::ReleaseHeld() {
+  std::lock_guard lock(mu_);  // Notify() may be called once only
+  if (!released_.HasBeenNotified()) released_.Notify();
 }
 
 void FakeChatServer::Play(std::vector<RecordedReply> replies) {

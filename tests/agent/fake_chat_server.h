@@ -19,8 +19,8 @@ namespace ella::agent::testing {
 struct RecordedReply {
   std::string content;
   int status = 200;
-  /// When set, the reply waits for it first (a model that is too slow for the client).
-  absl::Notification* hold = nullptr;
+  /// The reply waits for ReleaseHeld() first (a model that is too slow for the client).
+  bool held = false;
 };
 
 class FakeChatServer {
@@ -31,6 +31,8 @@ class FakeChatServer {
 
   /// Replies to play, in order; a request beyond them gets HTTP 500.
   void Play(std::vector<RecordedReply> replies);
+  /// Lets held replies go (the destructor does too, so that it never waits on one).
+  void ReleaseHeld();
   /// The replies of tests/agent/recorded_model.jsonl ({"content": ...} per line).
   static std::vector<RecordedReply> LoadRecording(const std::string& path);
 
@@ -44,6 +46,7 @@ class FakeChatServer {
   httplib::Server server_;
   int port_ = 0;
   std::thread thread_;
+  absl::Notification released_;
   mutable std::mutex mu_;
   std::deque<RecordedReply> replies_;
   std::vector<nlohmann::json> requests_;

@@ -157,14 +157,13 @@ TEST_F(OpenAiBackboneTest, AScheduleThatOverlapsIsRejectedWithTheReason) {
 }
 
 TEST_F(OpenAiBackboneTest, ATimeoutIsReportedAsSuch) {
-  absl::Notification release;
-  server_.Play({{"{\"summary\": \"late\"}", 200, &release}});
+  server_.Play({{"{\"summary\": \"late\"}", 200, /*held=*/true}});
   OpenAiConfig config;
   config.timeout = std::chrono::milliseconds(200);
   config.max_attempts = 1;
   std::unique_ptr<Backbone> backbone = Make(config);
   absl::StatusOr<std::string> summary = backbone->Summarize({Alice(), kMorning, kUtc, {"Bob"}, {}});
-  release.Notify();  // lets the server finish the held reply
+  server_.ReleaseHeld();  // the server may answer now (the client has given up)
   EXPECT_EQ(summary.status().code(), absl::StatusCode::kDeadlineExceeded) << summary.status();
   EXPECT_NE(summary.status().message().find("within 200 ms"), std::string::npos);
 }
