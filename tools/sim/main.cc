@@ -109,58 +109,44 @@ const std::map<std::string, cli::OptionSpec>& CommandOptions() {
   return *options;
 }
 
-/// One command's parsed options, read with the defaults the command gives.
-struct Args {
-  std::string command;
-  cli::Args parsed;
-
-  bool Has(const std::string& k) const { return parsed.Has(k); }
-  std::string Get(const std::string& k, const std::string& fallback = "") const {
-    return parsed.GetOr(k, fallback);
-  }
-  absl::StatusOr<double> Number(const std::string& k, double fallback) const {
-    return parsed.GetNumber(k, fallback);
-  }
-};
-
 /// The command's options; every word after the command must be one of them.
-absl::StatusOr<Args> Parse(const std::string& command, const std::vector<std::string>& words) {
+absl::StatusOr<cli::Args> Parse(const std::string& command, const std::vector<std::string>& words) {
   ASSIGN_OR_RETURN(cli::Args parsed, cli::Args::Parse(words, CommandOptions().at(command)));
   if (!parsed.positional().empty()) {
     return absl::InvalidArgumentError(
         absl::StrCat("unexpected argument ", parsed.positional()[0], " for ", command));
   }
-  return Args{command, std::move(parsed)};
+  return parsed;
 }
 
-absl::StatusOr<Town> TownOf(const Args& args) {
-  if (args.Has("town")) return LoadTown(args.Get("town"));
+absl::StatusOr<Town> TownOf(const cli::Args& args) {
+  if (args.Has("town")) return LoadTown(args.GetOr("town", ""));
   GeneratorConfig g;
-  const auto preset = ParseTownPreset(args.Get("preset", "dense_grid"));
+  const auto preset = ParseTownPreset(args.GetOr("preset", "dense_grid"));
   if (!preset) return absl::InvalidArgumentError("--preset: dense_grid, old_town or sprawl");
   g.preset = *preset;
-  absl::StatusOr<double> seed = args.Number("seed", 1), agents = args.Number("agents", 15),
-                         groups = args.Number("groups", 4), size = args.Number("size", 600);
+  absl::StatusOr<double> seed = args.GetNumber("seed", 1), agents = args.GetNumber("agents", 15),
+                         groups = args.GetNumber("groups", 4), size = args.GetNumber("size", 600);
   for (const auto* v : {&seed, &agents, &groups, &size})
     if (!v->ok()) return v->status();
   g.seed = static_cast<uint64_t>(*seed);
   g.agents = static_cast<int>(*agents);
   g.groups = static_cast<int>(*groups);
   g.size_m = *size;
-  g.start_time = args.Get("start-time", g.start_time);
+  g.start_time = args.GetOr("start-time", g.start_time);
   return GenerateTown(g);
 }
 
 /// The scenario of --scenario FILE, or the default one of the evaluation named by `kind_option`
 /// (--evaluation; --kind for the scenario command); none when neither is given.
-absl::StatusOr<std::optional<Scenario>> ScenarioOf(const Args& args, const Town& town,
+absl::StatusOr<std::optional<Scenario>> ScenarioOf(const cli::Args& args, const Town& town,
                                                    const std::string& kind_option = "evaluation") {
   if (args.Has("scenario")) {
-    ASSIGN_OR_RETURN(Scenario s, LoadScenario(args.Get("scenario"), town));
+    ASSIGN_OR_RETURN(Scenario s, LoadScenario(args.GetOr("scenario", ""), town));
     return std::optional<Scenario>(s);
   }
   if (!args.Has(kind_option)) return std::optional<Scenario>();
-  const std::string kind = args.Get(kind_option);
+  const std::string kind = args.GetOr(kind_option, "");
   Scenario s;
   if (kind == "influence_battle")
     s = DefaultInfluenceBattle(town);
@@ -173,10 +159,10 @@ absl::StatusOr<std::optional<Scenario>> ScenarioOf(const Args& args, const Town&
   return std::optional<Scenario>(s);
 }
 
-absl::Status CameraOf(const Args& args, CameraConfig& camera) {
-  absl::StatusOr<double> w = args.Number("width", camera.width),
-                         h = args.Number("height", camera.height),
-                         fov = args.Number("fov", camera.fov_deg);
+absl::Status CameraOf(const cli::Args& args, CameraConfig& camera) {
+  absl::StatusOr<double> w = args.GetNumber("width", camera.width),
+                         h = args.GetNumber("height", camera.height),
+                         fov = args.GetNumber("fov", camera.fov_deg);
   for (const auto* v : {&w, &h, &fov})
     if (!v->ok()) return v->status();
   camera.width = static_cast<int>(*w);
@@ -185,9 +171,9 @@ absl::Status CameraOf(const Args& args, CameraConfig& camera) {
   return ValidateCamera(camera);
 }
 
-absl::Status Generate(const Args& args) {
+absl::Status Generate(const cli::Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
-  const std::string out = args.Get("out");
+  const std::string out = args.GetOr("out", "");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the town");
   RETURN_IF_ERROR(SaveTown(town, out));
   std::printf("wrote %s: %zu streets, %zu buildings, %zu places, %zu groups, %zu characters\n",
@@ -198,17 +184,17 @@ absl::Status Generate(const Args& args) {
 
 std::atomic<bool> g_stop{false};
 
-absl::Status Serve(const Args& args) {
+absl::Status Serve(const cli::Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   Simulation::Config config;
   RETURN_IF_ERROR(CameraOf(args, config.camera));
   ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town));
   config.scenario = scenario;
-  config.report_path = args.Get("report", config.scenario ? "report.json" : "");
-  ASSIGN_OR_RETURN(double deadline, args.Number("step-deadline-s", 10));
+  config.report_path = args.GetOr("report", config.scenario ? "report.json" : "");
+  ASSIGN_OR_RETURN(double deadline, args.GetNumber("step-deadline-s", 10));
   if (deadline < 0) return absl::InvalidArgumentError("--step-deadline-s: must be >= 0");
   config.lockstep.step_deadline = absl::Seconds(deadline);
-  const std::string listen = args.Get("listen", "127.0.0.1:50061");
+  const std::string listen = args.GetOr("listen", "127.0.0.1:50061");
   Simulation simulation(town, config);
   ASSIGN_OR_RETURN(std::unique_ptr<SimServer> server, SimServer::Start(&simulation, listen));
   std::printf("ella-sim serving %s (%zu characters) on port %d\n", town.name.c_str(),
@@ -231,13 +217,14 @@ absl::Status Serve(const Args& args) {
   return absl::OkStatus();
 }
 
-absl::Status Run(const Args& args) {
+absl::Status Run(const cli::Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   RunConfig config;
   RETURN_IF_ERROR(CameraOf(args, config.camera));
-  absl::StatusOr<double> steps = args.Number("steps", 3600), threads = args.Number("threads", 2),
-                         every = args.Number("frame-every", 600),
-                         traj_every = args.Number("trajectory-every", 10);
+  absl::StatusOr<double> steps = args.GetNumber("steps", 3600),
+                         threads = args.GetNumber("threads", 2),
+                         every = args.GetNumber("frame-every", 600),
+                         traj_every = args.GetNumber("trajectory-every", 10);
   for (const auto* v : {&steps, &threads, &every, &traj_every})
     if (!v->ok()) return v->status();
   if (*steps < 1 || *threads < 1 || *every < 1 || *traj_every < 1)
@@ -248,11 +235,11 @@ absl::Status Run(const Args& args) {
   config.frame_every = static_cast<int64_t>(*every);
   config.trajectory_every = static_cast<int64_t>(*traj_every);
   config.render = !args.Has("no-render");
-  config.trajectories_csv = args.Get("trajectories");
-  config.frames_dir = args.Get("frames");
+  config.trajectories_csv = args.GetOr("trajectories", "");
+  config.frames_dir = args.GetOr("frames", "");
   ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town));
   config.scenario = scenario;
-  config.report_path = args.Get("report");
+  config.report_path = args.GetOr("report", "");
   config.stop = &g_stop;
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
@@ -266,11 +253,11 @@ absl::Status Run(const Args& args) {
   return absl::OkStatus();
 }
 
-absl::Status WriteScenario(const Args& args) {
+absl::Status WriteScenario(const cli::Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town, "kind"));
   if (!scenario) return absl::InvalidArgumentError("--kind: influence_battle or leadership_quest");
-  const std::string out = args.Get("out");
+  const std::string out = args.GetOr("out", "");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the scenario");
   std::ofstream file(out);
   file << ScenarioToJson(*scenario) << "\n";
@@ -279,29 +266,29 @@ absl::Status WriteScenario(const Args& args) {
   return absl::OkStatus();
 }
 
-absl::Status Map(const Args& args) {
+absl::Status Map(const cli::Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
   std::vector<Trajectory> trajectories;
   if (args.Has("trajectories")) {
-    ASSIGN_OR_RETURN(std::vector<Trajectory> t, LoadTrajectories(args.Get("trajectories")));
+    ASSIGN_OR_RETURN(std::vector<Trajectory> t, LoadTrajectories(args.GetOr("trajectories", "")));
     trajectories = t;
   }
   MapConfig config;
-  ASSIGN_OR_RETURN(double mpp, args.Number("metres-per-pixel", config.metres_per_pixel));
+  ASSIGN_OR_RETURN(double mpp, args.GetNumber("metres-per-pixel", config.metres_per_pixel));
   config.metres_per_pixel = mpp;
-  const std::string out = args.Get("out");
+  const std::string out = args.GetOr("out", "");
   if (out.empty()) return absl::InvalidArgumentError("--out: where to write the PNG");
   RETURN_IF_ERROR(WriteTownMap(town, trajectories, config, out));
   std::printf("wrote %s\n", out.c_str());
   return absl::OkStatus();
 }
 
-absl::Status Bench(const Args& args) {
+absl::Status Bench(const cli::Args& args) {
   ASSIGN_OR_RETURN(Town town, TownOf(args));
-  ASSIGN_OR_RETURN(double steps, args.Number("steps", 60));
-  ASSIGN_OR_RETURN(double grpc_steps, args.Number("grpc-steps", 60));
+  ASSIGN_OR_RETURN(double steps, args.GetNumber("steps", 60));
+  ASSIGN_OR_RETURN(double grpc_steps, args.GetNumber("grpc-steps", 60));
   std::vector<int> sizes;
-  for (absl::string_view s : absl::StrSplit(args.Get("sizes", "128,512"), ',')) {
+  for (absl::string_view s : absl::StrSplit(args.GetOr("sizes", "128,512"), ',')) {
     int v;
     if (!absl::SimpleAtoi(s, &v) || v < 1 || v > 1024)
       return absl::InvalidArgumentError("--sizes: e.g. 128,512");
@@ -367,14 +354,14 @@ int Main(int argc, char** argv) {
     std::fputs(usage->c_str(), stdout);
     return 0;
   }
-  absl::StatusOr<Args> args = Parse(command, words);
+  absl::StatusOr<cli::Args> args = Parse(command, words);
   if (!args.ok()) {
     std::fprintf(stderr, "ella-sim %s: %s\n'ella-sim %s --help' shows its options.\n",
                  command.c_str(), std::string(args.status().message()).c_str(), command.c_str());
     return 2;
   }
   absl::Status status;
-  const std::string& c = args->command;
+  const std::string& c = command;
   if (c == "generate")
     status = Generate(*args);
   else if (c == "serve")

@@ -5,6 +5,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "ella/base/status_macros.h"
 
 namespace ella::agent {
 namespace {
@@ -33,7 +34,8 @@ absl::StatusOr<std::string> OptionalText(const Json& object, const char* key,
   return it->get<std::string>();
 }
 
-/// "HH:MM" (24 h; 24:00 is the end of the day) on the civil day of `day`.
+}  // namespace
+
 absl::StatusOr<absl::Time> ClockTime(const std::string& text, absl::Time day, absl::TimeZone zone,
                                      const std::string& field) {
   const std::vector<std::string> parts = absl::StrSplit(text, ':');
@@ -47,8 +49,6 @@ absl::StatusOr<absl::Time> ClockTime(const std::string& text, absl::Time day, ab
   return absl::FromCivil(absl::CivilMinute(civil_day) + hour * 60 + minute, zone);
 }
 
-}  // namespace
-
 absl::StatusOr<std::vector<Activity>> ParseActivities(const Json& answer, absl::Time day,
                                                       absl::TimeZone zone) {
   if (!answer.is_object()) return Malformed("answer", "expected a JSON object");
@@ -61,18 +61,11 @@ absl::StatusOr<std::vector<Activity>> ParseActivities(const Json& answer, absl::
     if (!a.is_object()) return Malformed(path, "expected an object");
     Activity activity;
     for (const auto& [key, out] : {std::pair{"start", &activity.start}, {"end", &activity.end}}) {
-      auto value = Text(a, key, path);
-      if (!value.ok()) return value.status();
-      auto time = ClockTime(*value, day, zone, absl::StrCat(path, key));
-      if (!time.ok()) return time.status();
-      *out = *time;
+      ASSIGN_OR_RETURN(const std::string value, Text(a, key, path));
+      ASSIGN_OR_RETURN(*out, ClockTime(value, day, zone, absl::StrCat(path, key)));
     }
-    auto description = Text(a, "description", path);
-    auto place = Text(a, "place", path);
-    if (!description.ok()) return description.status();
-    if (!place.ok()) return place.status();
-    activity.description = *description;
-    activity.place = *place;
+    ASSIGN_OR_RETURN(activity.description, Text(a, "description", path));
+    ASSIGN_OR_RETURN(activity.place, Text(a, "place", path));
     if (activity.end <= activity.start) return Malformed(path, "ends before it starts");
     if (!activities.empty() && activity.start < activities.back().end) {
       return Malformed(path, "starts before the previous activity ends");
@@ -84,49 +77,38 @@ absl::StatusOr<std::vector<Activity>> ParseActivities(const Json& answer, absl::
 
 absl::StatusOr<Reaction> ParseReaction(const Json& answer, absl::Time day, absl::TimeZone zone) {
   if (!answer.is_object()) return Malformed("answer", "expected a JSON object");
-  auto decision = Text(answer, "decision", "");
-  if (!decision.ok()) return decision.status();
-  auto reason = OptionalText(answer, "reason", "");
-  if (!reason.ok()) return reason.status();
+  ASSIGN_OR_RETURN(const std::string decision, Text(answer, "decision", ""));
   Reaction reaction;
-  reaction.reason = *reason;
-  if (*decision == "nothing") {
+  ASSIGN_OR_RETURN(reaction.reason, OptionalText(answer, "reason", ""));
+  if (decision == "nothing") {
     reaction.kind = ReactionKind::kNothing;
-  } else if (*decision == "revise") {
+  } else if (decision == "revise") {
     reaction.kind = ReactionKind::kReviseSchedule;
-    auto activities = ParseActivities(answer, day, zone);
-    if (!activities.ok()) return activities.status();
-    reaction.revised = *std::move(activities);
-  } else if (*decision == "interact") {
+    ASSIGN_OR_RETURN(reaction.revised, ParseActivities(answer, day, zone));
+  } else if (decision == "interact") {
     reaction.kind = ReactionKind::kInteract;
-    auto action = Text(answer, "action", "");
-    auto target = Text(answer, "target", "");
-    if (!action.ok()) return action.status();
-    if (!target.ok()) return target.status();
-    if (*action != "enter" && *action != "pick" && *action != "buy" && *action != "put") {
+    ASSIGN_OR_RETURN(reaction.action, Text(answer, "action", ""));
+    ASSIGN_OR_RETURN(reaction.target, Text(answer, "target", ""));
+    const std::string& action = reaction.action;
+    if (action != "enter" && action != "pick" && action != "buy" && action != "put") {
       return Malformed("action",
-                       absl::StrCat("expected enter, pick, buy or put, got \"", *action, "\""));
+                       absl::StrCat("expected enter, pick, buy or put, got \"", action, "\""));
     }
-    reaction.action = *action;
-    reaction.target = *target;
-  } else if (*decision == "converse") {
+  } else if (decision == "converse") {
     reaction.kind = ReactionKind::kConverse;
-    auto with = Text(answer, "with", "");
-    if (!with.ok()) return with.status();
-    reaction.target = *with;
+    ASSIGN_OR_RETURN(reaction.target, Text(answer, "with", ""));
   } else {
     return Malformed("decision", absl::StrCat("expected nothing, revise, interact or converse, "
                                               "got \"",
-                                              *decision, "\""));
+                                              decision, "\""));
   }
   return reaction;
 }
 
 absl::StatusOr<Utterance> ParseUtterance(const Json& answer) {
   if (!answer.is_object()) return Malformed("answer", "expected a JSON object");
-  auto text = Text(answer, "utterance", "");
-  if (!text.ok()) return text.status();
-  Utterance utterance{*text, false};
+  Utterance utterance;
+  ASSIGN_OR_RETURN(utterance.text, Text(answer, "utterance", ""));
   if (auto it = answer.find("end_conversation"); it != answer.end() && !it->is_null()) {
     if (!it->is_boolean()) return Malformed("end_conversation", "expected true or false");
     utterance.ends_conversation = it->get<bool>();
@@ -153,9 +135,7 @@ absl::StatusOr<std::vector<ExtractedFact>> ParseFacts(const Json& answer) {
          {std::tuple{"subject", &fact.subject, true},
           std::tuple{"predicate", &fact.predicate, true}, std::tuple{"object", &fact.object, false},
           std::tuple{"value", &fact.value, false}, std::tuple{"text", &fact.text, false}}) {
-      auto value = required ? Text(f, key, path) : OptionalText(f, key, path);
-      if (!value.ok()) return value.status();
-      *out = *value;
+      ASSIGN_OR_RETURN(*out, required ? Text(f, key, path) : OptionalText(f, key, path));
     }
     if (fact.object.empty() == fact.value.empty()) {
       return Malformed(path, "expected exactly one of object and value");

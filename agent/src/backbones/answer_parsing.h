@@ -12,6 +12,11 @@
 
 namespace ella::agent {
 
+/// "HH:MM" (24 h; 24:00 is the end of the day) on the civil day of `day` in `zone`;
+/// INVALID_ARGUMENT naming `field` for anything else.
+absl::StatusOr<absl::Time> ClockTime(const std::string& text, absl::Time day, absl::TimeZone zone,
+                                     const std::string& field);
+
 /// Activities from {"activities": [{"start": "HH:MM", "end": "HH:MM", "description", "place"}]}
 /// on the day of `day` in `zone`: in order, start < end, no overlaps.
 absl::StatusOr<std::vector<Activity>> ParseActivities(const nlohmann::json& answer, absl::Time day,

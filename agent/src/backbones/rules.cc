@@ -1,8 +1,10 @@
 #include <algorithm>
 #include <mutex>
+#include <optional>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "backbones/answer_parsing.h"
 #include "backbones/prompt_render.h"
 #include "backbones/rules_phrases.h"
 #include "ella/agent/rules_backbone.h"
@@ -56,11 +58,8 @@ std::vector<Gathering> GatheringsToAttend(const Memories& m, const std::string& 
 
 /// "HH:MM" on the civil day of `day`; nothing for a malformed time.
 std::optional<absl::Time> At(const std::string& hh_mm, absl::Time day, absl::TimeZone zone) {
-  int h = 0, m = 0;
-  if (std::sscanf(hh_mm.c_str(), "%d:%d", &h, &m) != 2 || h < 0 || h > 23 || m < 0 || m > 59) {
-    return std::nullopt;
-  }
-  return absl::FromCivil(absl::CivilMinute(absl::ToCivilDay(day, zone)) + h * 60 + m, zone);
+  absl::StatusOr<absl::Time> t = ClockTime(hh_mm, day, zone, "time");
+  return t.ok() ? std::optional<absl::Time>(*t) : std::nullopt;
 }
 
 class RulesBackbone : public Backbone {
@@ -76,18 +75,11 @@ class RulesBackbone : public Backbone {
     Count();
     const std::string& self = r.character.name;
     // An organiser invites whoever it meets and has not invited yet (as far as it recalls).
-    for (const KnownFact& f : r.memories.knowledge) {
-      if (f.subject != self || f.predicate != "organizes" || !Details(r.memories, f.object)) {
-        continue;
-      }
-      for (const std::string& other : r.agents_in_view) {
-        if (other == self || Knows(r.memories, other, "invited_to", f.object) ||
-            Knows(r.memories, other, "attends", f.object) ||
-            Knows(r.memories, other, "declines", f.object)) {
-          continue;
-        }
+    for (const std::string& other : r.agents_in_view) {
+      if (other == self) continue;
+      if (std::optional<Gathering> g = Uninvited(r.memories, self, other)) {
         return {ReactionKind::kConverse,
-                absl::StrCat("invite ", other, " to the ", f.object),
+                absl::StrCat("invite ", other, " to the ", g->name),
                 {},
                 "",
                 other};
@@ -167,10 +159,8 @@ class RulesBackbone : public Backbone {
                                 absl::TimeZone zone) const {
     const absl::CivilMinute midnight(absl::ToCivilDay(now, zone));
     const auto hour = [&](int h) { return absl::FromCivil(midnight + h * 60, zone); };
-    const std::string home = !c.home.empty() ? c.home
-                             : !Lookup(m, c.name, "lives_at").empty()
-                                 ? Lookup(m, c.name, "lives_at")
-                                 : "home";
+    std::string home = !c.home.empty() ? c.home : Lookup(m, c.name, "lives_at");
+    if (home.empty()) home = "home";
     const std::string work = Lookup(m, c.name, "works_at");
     std::vector<Activity> base = {
         {hour(config_.wake_hour), hour(config_.work_start_hour), "morning at home", home},

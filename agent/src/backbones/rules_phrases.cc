@@ -1,5 +1,6 @@
 #include "backbones/rules_phrases.h"
 
+#include <algorithm>
 #include <regex>
 
 #include "absl/strings/str_cat.h"
