@@ -1,6 +1,5 @@
 # The Ella agent (ella::agent): one character per process, a client of the simulator and of the
-# memory server. So far: the backbone interface, the rules backbone and the OpenAI-compatible
-# backbone.
+# memory server (see README.md).
 
 # The prompt templates are compiled in, so that the binary needs no source tree.
 file(GLOB ELLA_PROMPT_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/prompts/*.txt)
@@ -14,14 +13,22 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${ELLA_PROMPT_FIL
 configure_file(src/backbones/prompt_texts.cc.in ${CMAKE_CURRENT_BINARY_DIR}/prompt_texts.cc @ONLY)
 
 add_library(ella_agent
+  src/agent.cc
+  src/agent_social.cc
   src/backbones/answer_parsing.cc
   src/backbones/openai_chat.cc
   src/backbones/prompt_render.cc
   src/backbones/rules.cc
   src/backbones/rules_phrases.cc
+  src/day_plan.cc
+  src/memory_port.cc
   src/memory_views.cc
   src/memory_writer.cc
+  src/navigator.cc
   src/perception_step.cc
+  src/recall.cc
+  src/seed.cc
+  src/sim_link.cc
   ${CMAKE_CURRENT_BINARY_DIR}/prompt_texts.cc)
 add_library(ella::agent ALIAS ella_agent)
 # httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's headers in a shared unity batch.
@@ -30,7 +37,7 @@ target_include_directories(ella_agent PUBLIC include PRIVATE src)
 target_compile_options(ella_agent PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_agent
   PUBLIC absl::status absl::statusor absl::strings absl::time ella::base ella::perception
-    ella::sim_proto ella::proto
+    ella::sim_proto ella::proto ella::client
   PRIVATE PkgConfig::CppHttplib nlohmann_json::nlohmann_json spdlog::spdlog
     OpenCVLite::OpenCVLite)
 

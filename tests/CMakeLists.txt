@@ -36,6 +36,8 @@ add_test(NAME engine_include_rules
     -P ${CMAKE_CURRENT_SOURCE_DIR}/engine/include_rules.cmake)
 
 add_executable(ella_agent_tests
+  agent/agent_test.cc
+  agent/day_plan_test.cc
   agent/fake_chat_server.cc
   agent/memory_views_test.cc
   agent/memory_writer_test.cc
@@ -49,8 +51,10 @@ set_source_files_properties(agent/fake_chat_server.cc agent/openai_backbone_test
   PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_compile_definitions(ella_agent_tests PRIVATE
   ELLA_AGENT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/agent")
+target_include_directories(ella_agent_tests PRIVATE sim ${CMAKE_SOURCE_DIR}/tools/sim)
 target_link_libraries(ella_agent_tests PRIVATE ella_agent_internal PkgConfig::CppHttplib
-  ella_server_internal ella::client ella_test_support absl::synchronization GTest::gtest_main)
+  ella_server_internal ella::client ella::sim ella_test_support absl::synchronization
+  GTest::gtest_main)
 gtest_discover_tests(ella_agent_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(ella_perception_tests

@@ -51,3 +51,8 @@ target_compile_options(ella-crashtest PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella-crashtest PRIVATE ella_cli ella::client ella::proto absl::strings
   Threads::Threads)
 add_subdirectory(sim)
+
+# ella-agent: one Ella agent per process (agent/).
+add_executable(ella-agent agent/main.cc)
+target_compile_options(ella-agent PRIVATE ${ELLA_WARNINGS})
+target_link_libraries(ella-agent PRIVATE ella::agent ella_cli spdlog::spdlog)

@@ -3,16 +3,16 @@
 namespace ella::agent {
 namespace {
 
-RecalledEvent RecalledOf(const v1::Event& e) {
-  return {TimeOf(e.created_at()), e.place(), e.description(),
-          std::vector<std::string>(e.names().begin(), e.names().end())};
-}
-
 KnownFact FactOf(const v1::KnowledgeItem& item) {
   return {item.subject(), item.predicate(), item.object(), item.object_literal(), item.text()};
 }
 
 }  // namespace
+
+RecalledEvent RecalledOf(const v1::Event& e) {
+  return {TimeOf(e.created_at()), e.place(), e.description(),
+          std::vector<std::string>(e.names().begin(), e.names().end())};
+}
 
 absl::Time TimeOf(const google::protobuf::Timestamp& t) {
   return absl::FromUnixSeconds(t.seconds()) + absl::Nanoseconds(t.nanos());

@@ -16,6 +16,9 @@ namespace v1 = ::ella::memory::v1;
 absl::Time TimeOf(const google::protobuf::Timestamp& t);
 google::protobuf::Timestamp TimestampOf(absl::Time t);
 
+/// An episodic event as the backbone reads it.
+RecalledEvent RecalledOf(const v1::Event& event);
+
 /// What a Context call returned, as the backbone reads it (best first).
 Memories MemoriesOf(const v1::ContextResponse& context);
 /// What a Retrieve call returned (events only).

@@ -52,6 +52,17 @@ absl::StatusOr<perception::RgbdFrame> FrameOf(const sim::v1::Observation& o) {
   return frame;
 }
 
+FramePerception ViewOf(const sim::v1::Observation& o) {
+  FramePerception out;
+  out.place = o.current_place();
+  for (const sim::v1::SegmentLabel& label : o.labels()) {
+    if (label.id() <= 0 || label.name().empty()) continue;
+    if (label.type() == "agent") AddOnce(out.agents_in_view, label.name());
+    if (label.type() == "item") AddOnce(out.objects_in_view, label.name());
+  }
+  return out;
+}
+
 PerceptionStep::PerceptionStep(const PerceptionConfig& config)
     : config_(config),
       outdoor_({config.outdoor_voxel_size_m, config.depth}),

@@ -34,6 +34,9 @@ struct FramePerception {
 /// fit its width and height.
 absl::StatusOr<perception::RgbdFrame> FrameOf(const sim::v1::Observation& observation);
 
+/// Who and what is in view, from the label table alone (frames that are not integrated).
+FramePerception ViewOf(const sim::v1::Observation& observation);
+
 /// One agent's perception: keeps a volume integrator per voxel size between frames.
 class PerceptionStep {
  public:

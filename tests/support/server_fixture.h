@@ -19,9 +19,10 @@ class ServerTest : public ::testing::Test {
  protected:
   void SetUp() override { Start(); }
 
-  void Start() {
+  /// `listen` "127.0.0.1:0" picks a port; a restart may ask for the previous address.
+  void Start(const std::string& listen = "127.0.0.1:0") {
     server::ServerConfig config = config_;
-    config.listen = "127.0.0.1:0";
+    config.listen = listen;
     config.engine.data_dir = dir_.Sub("data");
     absl::StatusOr<std::unique_ptr<server::MemoryServer>> started =
         server::MemoryServer::Start(config);

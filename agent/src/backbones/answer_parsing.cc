@@ -121,6 +121,15 @@ absl::StatusOr<std::string> ParseSummary(const Json& answer) {
   return Text(answer, "summary", "");
 }
 
+absl::StatusOr<int> ParseImportance(const Json& answer) {
+  if (!answer.is_object()) return Malformed("answer", "expected a JSON object");
+  auto it = answer.find("importance");
+  if (it == answer.end() || !it->is_number()) return Malformed("importance", "expected a number");
+  const double value = it->get<double>();
+  if (!(value >= 1 && value <= 10)) return Malformed("importance", "expected 1 to 10");
+  return static_cast<int>(std::lround(value));
+}
+
 absl::StatusOr<std::vector<ExtractedFact>> ParseFacts(const Json& answer) {
   if (!answer.is_object()) return Malformed("answer", "expected a JSON object");
   auto it = answer.find("facts");

@@ -28,6 +28,8 @@ absl::StatusOr<Reaction> ParseReaction(const nlohmann::json& answer, absl::Time 
 absl::StatusOr<Utterance> ParseUtterance(const nlohmann::json& answer);
 /// {"summary": "..."}.
 absl::StatusOr<std::string> ParseSummary(const nlohmann::json& answer);
+/// {"importance": 1..10}.
+absl::StatusOr<int> ParseImportance(const nlohmann::json& answer);
 /// {"facts": [{"subject", "predicate", "object" or "value", "text", "confidence"}]}.
 absl::StatusOr<std::vector<ExtractedFact>> ParseFacts(const nlohmann::json& answer);
 

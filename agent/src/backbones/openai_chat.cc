@@ -105,6 +105,18 @@ class OpenAiBackbone : public Backbone {
     return summary;
   }
 
+  absl::StatusOr<int> RateImportance(const ImportanceRequest& r) override {
+    std::map<std::string, std::string> values = CharacterValues(r.character, r.now, r.zone);
+    values["kind"] = r.kind;
+    values["description"] = r.description;
+    int importance = 0;
+    RETURN_IF_ERROR(Ask("importance", values, [&](const Json& answer) -> absl::Status {
+      ASSIGN_OR_RETURN(importance, ParseImportance(answer));
+      return absl::OkStatus();
+    }));
+    return importance;
+  }
+
   absl::StatusOr<std::vector<ExtractedFact>> ExtractKnowledge(const KnowledgeRequest& r) override {
     std::map<std::string, std::string> values = CharacterValues(r.character, r.now, r.zone);
     values["text"] = r.text;

@@ -12,7 +12,7 @@
 namespace ella::agent {
 namespace {
 
-/// Activities the agent gives up without a second thought for a gathering.
+/// Time with nothing planned (work hours without work, the afternoon, between meetings).
 constexpr absl::string_view kFreeTime = "free time";
 
 /// The object or value of the first fact (subject, predicate); "" when memory has none.
@@ -33,15 +33,22 @@ bool Knows(const Memories& m, const std::string& subject, const std::string& pre
 
 /// The gathering's place and start, if memory has both.
 std::optional<Gathering> Details(const Memories& m, const std::string& name) {
-  Gathering g{name, Lookup(m, name, "held_at"), Lookup(m, name, "starts_at")};
+  Gathering g{name, Lookup(m, name, "held_at"), Lookup(m, name, "starts_at"), ""};
   if (g.place.empty() || g.start.empty()) return std::nullopt;
+  g.location = Lookup(m, g.place, "located_at");
   return g;
 }
 
 /// Gatherings the agent organises, was invited to or agreed to attend, and has not declined.
 std::vector<Gathering> GatheringsToAttend(const Memories& m, const std::string& self) {
   std::vector<Gathering> out;
-  for (const KnownFact& f : m.knowledge) {
+  // Its own gatherings first: when two are at the same time, it goes to the one it organises.
+  std::vector<const KnownFact*> facts;
+  for (const KnownFact& f : m.knowledge) facts.push_back(&f);
+  std::stable_partition(facts.begin(), facts.end(),
+                        [](const KnownFact* f) { return f->predicate == "organizes"; });
+  for (const KnownFact* fact : facts) {
+    const KnownFact& f = *fact;
     if (f.subject != self || f.object.empty()) continue;
     if (f.predicate != "organizes" && f.predicate != "invited_to" && f.predicate != "attends") {
       continue;
@@ -62,17 +69,43 @@ std::optional<absl::Time> At(const std::string& hh_mm, absl::Time day, absl::Tim
   return t.ok() ? std::optional<absl::Time>(*t) : std::nullopt;
 }
 
+/// What the backbone reads: the community goal's facts first (the goal is given, not
+/// recalled), then the knowledge memory returned, then the facts stated in the recalled events,
+/// newest first (for memories that keep only text, as Generative Agents' stream does).
+Memories Understood(const Memories& m, const Character& c) {
+  Memories out;
+  out.events = m.events;
+  std::vector<ExtractedFact> goal = ReadGoal(c.community_goal, c.name);
+  for (ExtractedFact& f : goal) {
+    out.knowledge.push_back({f.subject, f.predicate, f.object, f.value, f.text});
+  }
+  out.knowledge.insert(out.knowledge.end(), m.knowledge.begin(), m.knowledge.end());
+  std::vector<const RecalledEvent*> newest(m.events.size());
+  for (size_t i = 0; i < m.events.size(); ++i) newest[i] = &m.events[i];
+  std::stable_sort(
+      newest.begin(), newest.end(),
+      [](const RecalledEvent* a, const RecalledEvent* b) { return a->time > b->time; });
+  for (const RecalledEvent* e : newest) {
+    for (ExtractedFact& f : ReadFacts(e->description, c.name)) {
+      out.knowledge.push_back({f.subject, f.predicate, f.object, f.value, f.text});
+    }
+  }
+  return out;
+}
+
 class RulesBackbone : public Backbone {
  public:
   explicit RulesBackbone(const RulesConfig& config) : config_(config) {}
 
   absl::StatusOr<DaySchedule> Schedule(const ScheduleRequest& r) override {
     Count();
-    return DaySchedule{PlanDay(r.character, r.memories, r.now, r.zone)};
+    return DaySchedule{PlanDay(r.character, Understood(r.memories, r.character), r.now, r.zone)};
   }
 
-  Reaction React(const ReactionRequest& r) override {
+  Reaction React(const ReactionRequest& request) override {
     Count();
+    ReactionRequest r = request;
+    r.memories = Understood(request.memories, request.character);
     const std::string& self = r.character.name;
     // An organiser invites whoever it meets and has not invited yet (as far as it recalls).
     for (const std::string& other : r.agents_in_view) {
@@ -99,6 +132,12 @@ class RulesBackbone : public Backbone {
         a.start = std::max(a.start, r.now);
         rest.push_back(std::move(a));
       }
+      // A gathering that loses to an earlier commitment at the same time changes nothing.
+      if (std::none_of(rest.begin(), rest.end(), [&](const Activity& a) {
+            return a.place == g.place && a.start == *start;
+          })) {
+        continue;
+      }
       return {ReactionKind::kReviseSchedule,
               absl::StrCat("going to the ", g.name, " at ", g.place, " at ", g.start), rest, "",
               ""};
@@ -106,8 +145,10 @@ class RulesBackbone : public Backbone {
     return {ReactionKind::kNothing, "nothing new to react to", {}, "", ""};
   }
 
-  absl::StatusOr<Utterance> Utter(const UtteranceRequest& r) override {
+  absl::StatusOr<Utterance> Utter(const UtteranceRequest& request) override {
     Count();
+    UtteranceRequest r = request;
+    r.memories = Understood(request.memories, request.character);
     const std::string& self = r.character.name;
     const std::optional<Gathering> to_invite = Uninvited(r.memories, self, r.partner);
     if (r.conversation.empty()) {
@@ -143,6 +184,19 @@ class RulesBackbone : public Backbone {
     return ReadFacts(r.text, r.character.name);
   }
 
+  absl::StatusOr<int> RateImportance(const ImportanceRequest& r) override {
+    Count();
+    // Generative Agents rates with the model; here by what the event is: news from others first.
+    if (ReadInvitation(r.description) || ReadAcceptance(r.description) ||
+        ReadRefusal(r.description)) {
+      return 8;
+    }
+    if (r.kind == "conversation") return 5;
+    if (r.kind == "action") return 4;
+    if (r.kind == "observation") return absl::StartsWith(r.description, "met ") ? 3 : 2;
+    return 1;
+  }
+
   BackboneStats stats() const override {
     std::lock_guard lock(mu_);
     return stats_;
@@ -171,7 +225,18 @@ class RulesBackbone : public Backbone {
         {hour(config_.work_end_hour), hour(config_.evening_hour), std::string(kFreeTime), home},
         {hour(config_.evening_hour), hour(24), "evening at home", home}};
 
-    std::vector<Activity> fixed;
+    // Free time out of the house: the first place it knows the way to that is not home.
+    for (const KnownFact& f : m.knowledge) {
+      if (f.predicate == "located_at" && f.subject != home) {
+        for (Activity& a : base) {
+          if (a.description == kFreeTime && a.start == hour(config_.work_start_hour)) {
+            a.place = f.subject;
+          }
+        }
+        break;
+      }
+    }
+    std::vector<Activity> fixed = InvitationRounds(c, m, now, zone);
     for (const Gathering& g : GatheringsToAttend(m, c.name)) {
       if (std::optional<absl::Time> start = At(g.start, now, zone)) {
         fixed.push_back({*start, *start + config_.gathering_length,
@@ -193,6 +258,36 @@ class RulesBackbone : public Backbone {
                        absl::StrCat("meet the ", g), place});
     }
     return Merge(std::move(base), std::move(fixed));
+  }
+
+  /// An organiser goes round the places it knows, from now until its gathering starts, to
+  /// invite whoever it meets there.
+  std::vector<Activity> InvitationRounds(const Character& c, const Memories& m, absl::Time now,
+                                         absl::TimeZone zone) const {
+    std::vector<std::string> places;
+    for (const KnownFact& f : m.knowledge) {
+      if (f.predicate == "located_at" &&
+          std::find(places.begin(), places.end(), f.subject) == places.end()) {
+        places.push_back(f.subject);
+      }
+    }
+    std::vector<Activity> rounds;
+    for (const KnownFact& f : m.knowledge) {
+      if (f.subject != c.name || f.predicate != "organizes" || places.empty()) continue;
+      std::optional<Gathering> g = Details(m, f.object);
+      if (!g) continue;
+      const std::optional<absl::Time> start = At(g->start, now, zone);
+      if (!start) continue;
+      size_t next = 0;
+      for (absl::Time t = now; t + config_.invitation_visit <= *start;
+           t += config_.invitation_visit) {
+        rounds.push_back({t, t + config_.invitation_visit,
+                          absl::StrCat("invite people to the ", g->name),
+                          places[next++ % places.size()]});
+      }
+      break;
+    }
+    return rounds;
   }
 
   /// The fixed activities (the earlier of two that overlap wins) and what remains of the base
@@ -242,13 +337,17 @@ class RulesBackbone : public Backbone {
     return std::nullopt;
   }
 
-  /// Whether the rest of the schedule has something other than free time during the gathering.
+  /// Whether the rest of the schedule has a commitment during the gathering: work, a group
+  /// meeting or another gathering (time at home and free time give way).
   bool Busy(const Gathering& g, const UtteranceRequest& r) const {
     const std::optional<absl::Time> start = At(g.start, r.now, r.zone);
     if (!start) return true;
     const absl::Time end = *start + config_.gathering_length;
     return std::any_of(r.remaining.begin(), r.remaining.end(), [&](const Activity& a) {
-      return a.start < end && *start < a.end && a.description != kFreeTime &&
+      const bool commitment = absl::StartsWith(a.description, "work at ") ||
+                              absl::StartsWith(a.description, "meet the ") ||
+                              absl::StartsWith(a.description, "attend the ");
+      return a.start < end && *start < a.end && commitment &&
              !absl::StartsWith(a.description, "attend the " + g.name);
     });
   }

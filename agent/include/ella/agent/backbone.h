@@ -126,6 +126,15 @@ struct KnowledgeRequest {
   std::string text;
 };
 
+/// How much an observation matters to the agent (Generative Agents' importance, 1..10).
+struct ImportanceRequest {
+  Character character;
+  absl::Time now;
+  absl::TimeZone zone;
+  std::string kind;         ///< the event's kind: observation, conversation, movement, action
+  std::string description;  ///< the event's text
+};
+
 /// A fact for semantic memory: subject predicate object (another node) or value (a literal).
 struct ExtractedFact {
   std::string subject, predicate, object, value;
@@ -155,6 +164,9 @@ class Backbone {
   /// The facts a text states, for semantic memory.
   virtual absl::StatusOr<std::vector<ExtractedFact>> ExtractKnowledge(
       const KnowledgeRequest& request) = 0;
+
+  /// 1 (mundane) .. 10 (poignant), for the generative-agents memory mode's retrieval.
+  virtual absl::StatusOr<int> RateImportance(const ImportanceRequest& request) = 0;
 
   virtual BackboneStats stats() const = 0;
 };

@@ -23,6 +23,8 @@ struct RulesConfig {
   int group_meeting_hour = 18;  ///< a group that meets somewhere meets at this hour
   absl::Duration gathering_length = absl::Hours(2);  ///< a party or meeting lasts this long
   int max_conversation_lines = 6;  ///< a conversation closes after this many lines
+  /// An organiser visits each place it knows for this long, inviting whoever is there.
+  absl::Duration invitation_visit = absl::Minutes(40);
 };
 
 std::unique_ptr<Backbone> MakeRulesBackbone(const RulesConfig& config = {});

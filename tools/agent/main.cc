@@ -1,0 +1,170 @@
+// ella-agent: one Ella agent (one character) against ella-sim serve and ella-memory-server.
+// See `ella-agent --help` and agent/README.md.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "args.h"
+#include "ella/agent/agent.h"
+#include "ella/agent/openai_backbone.h"
+#include "ella/agent/rules_backbone.h"
+#include "ella/base/lock_order_checks.h"
+
+namespace ella::agent {
+namespace {
+
+constexpr const char* kUsage =
+    "ella-agent: one Ella agent, a client of ella-sim serve and ella-memory-server\n\n"
+    "  ella-agent --name NAME [--sim 127.0.0.1:50061] [--memory 127.0.0.1:50051] [--token T]\n"
+    "             [--backbone rules|openai] [--llm-url URL --llm-model M]\n"
+    "             [--llm-key-env OPENAI_API_KEY] [--llm-trace FILE.jsonl]\n"
+    "             [--memory-mode ella|generative-agents|coela] [--coela-window 20]\n"
+    "             [--react-interval-s 300] [--integrate-every 1] [--width 128 --height 128]\n"
+    "             [--steps N] [--stats FILE.json] [--log-level info|warn|debug]\n\n"
+    "Runs the character until the simulation ends, --steps have run, or SIGTERM/Ctrl-C (the\n"
+    "step in progress finishes, the agent leaves, exit 0). One log line per decision.\n"
+    "--stats writes the step times (p50/p99), memory calls by RPC and the backbone's counts.\n";
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
+
+std::string StatsJson(const Agent& agent, const AgentConfig& config) {
+  const AgentStats s = agent.stats();
+  std::string out = absl::StrFormat(
+      "{\"name\": \"%s\", \"memory_mode\": \"%s\", \"steps\": %d, \"events_written\": %d, "
+      "\"conversations\": %d, \"reactions\": %d, \"schedules\": %d, \"path_plans\": %d, "
+      "\"invalid_actions\": %d, \"backbone_calls\": %d, \"backbone_retries\": %d, "
+      "\"backbone_fallbacks\": %d",
+      config.name, MemoryModeName(config.recall.mode), s.steps, s.events_written, s.conversations,
+      s.reactions, s.schedules, s.path_plans, s.invalid_actions, s.backbone.calls,
+      s.backbone.retries, s.backbone.fallbacks);
+  out += ", \"memory_calls\": {";
+  bool first = true;
+  uint64_t total = 0;
+  for (const auto& [rpc, n] : s.memory_calls) {
+    absl::StrAppend(&out, first ? "" : ", ", "\"", rpc, "\": ", n);
+    first = false;
+    total += n;
+  }
+  absl::StrAppend(&out, "}, \"memory_calls_total\": ", total);
+  const auto series = [&](double StepTiming::*field) {
+    std::vector<double> v;
+    for (const StepTiming& t : s.timings) v.push_back(t.*field);
+    return v;
+  };
+  for (const auto& [name, field] : std::vector<std::pair<const char*, double StepTiming::*>>{
+           {"perception", &StepTiming::perception},
+           {"memory", &StepTiming::memory},
+           {"decision", &StepTiming::decision},
+           {"total", &StepTiming::total}}) {
+    const std::vector<double> v = series(field);
+    absl::StrAppend(&out, absl::StrFormat(", \"%s_ms\": {\"p50\": %.3f, \"p99\": %.3f}", name,
+                                          Percentile(v, 0.5), Percentile(v, 0.99)));
+  }
+  return out + "}\n";
+}
+
+int Main(int argc, char** argv) {
+  ::ella::DisableLockOrderChecks();
+  std::vector<std::string> words(argv + 1, argv + argc);
+  absl::StatusOr<cli::Args> args = cli::Args::Parse(
+      words, {{"name", "sim", "memory", "token", "backbone", "llm-url", "llm-model", "llm-key-env",
+               "llm-trace", "memory-mode", "coela-window", "react-interval-s", "integrate-every",
+               "width", "height", "steps", "stats", "log-level"},
+              {"help"}});
+  if (!args.ok()) {
+    std::cerr << "ella-agent: " << args.status().message() << "\n\n" << kUsage;
+    return 2;
+  }
+  if (args->Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  const auto fail = [](const absl::Status& s) {
+    std::cerr << "ella-agent: " << s.message() << "\n";
+    return 2;
+  };
+  AgentConfig config;
+  config.name = args->GetOr("name", "");
+  if (config.name.empty()) return fail(absl::InvalidArgumentError("--name: required"));
+  config.sim_target = args->GetOr("sim", config.sim_target);
+  config.memory_target = args->GetOr("memory", config.memory_target);
+  config.token = args->GetOr("token", "");
+  absl::StatusOr<MemoryMode> mode = ParseMemoryMode(args->GetOr("memory-mode", "ella"));
+  if (!mode.ok()) return fail(mode.status());
+  config.recall.mode = *mode;
+  absl::StatusOr<double> window = args->GetNumber("coela-window", 20);
+  absl::StatusOr<double> react = args->GetNumber("react-interval-s", 300);
+  absl::StatusOr<double> every = args->GetNumber("integrate-every", 1);
+  absl::StatusOr<double> width = args->GetNumber("width", 128);
+  absl::StatusOr<double> height = args->GetNumber("height", 128);
+  absl::StatusOr<double> steps = args->GetNumber("steps", -1);
+  for (const auto* n : {&window, &react, &every, &width, &height, &steps}) {
+    if (!n->ok()) return fail(n->status());
+  }
+  config.recall.window = static_cast<size_t>(std::max(1.0, *window));
+  config.react_interval = absl::Seconds(*react);
+  config.integrate_every = static_cast<int>(*every);
+  config.camera_width = static_cast<uint32_t>(*width);
+  config.camera_height = static_cast<uint32_t>(*height);
+  spdlog::set_level(spdlog::level::from_str(args->GetOr("log-level", "info")));
+
+  std::unique_ptr<Backbone> backbone;
+  const std::string kind = args->GetOr("backbone", "rules");
+  if (kind == "rules") {
+    backbone = MakeRulesBackbone();
+  } else if (kind == "openai") {
+    OpenAiConfig llm;
+    llm.base_url = args->GetOr("llm-url", "");
+    llm.model = args->GetOr("llm-model", "");
+    llm.api_key_env = args->GetOr("llm-key-env", llm.api_key_env);
+    llm.trace_path = args->GetOr("llm-trace", "");
+    absl::StatusOr<std::unique_ptr<Backbone>> made = MakeOpenAiBackbone(llm);
+    if (!made.ok()) {
+      return fail(absl::InvalidArgumentError(
+          absl::StrCat("--backbone openai: ", made.status().message(),
+                       " (give --llm-url http://HOST:PORT/v1 and --llm-model NAME)")));
+    }
+    backbone = *std::move(made);
+  } else {
+    return fail(absl::InvalidArgumentError(
+        absl::StrCat("--backbone: \"", kind, "\" is not one of rules, openai")));
+  }
+
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+  absl::StatusOr<std::unique_ptr<Agent>> agent = Agent::Start(config, std::move(backbone), &g_stop);
+  if (!agent.ok()) return fail(agent.status());
+  absl::Status ran = (*agent)->Run(static_cast<int64_t>(*steps));
+  if (!ran.ok()) spdlog::error("{}: {}", config.name, ran.ToString());
+  if (absl::Status flushed = (*agent)->Flush(); !flushed.ok()) {
+    spdlog::error("{}: {} writes never reached the memory server: {}", config.name,
+                  (*agent)->stats().pending_writes, flushed.ToString());
+    ran.Update(flushed);
+  }
+  if (absl::Status left = (*agent)->Leave(); !left.ok()) {
+    spdlog::warn("{}: leaving the simulator: {}", config.name, left.ToString());
+  }
+  if (const std::string path = args->GetOr("stats", ""); !path.empty()) {
+    std::ofstream(path) << StatsJson(**agent, config);
+  }
+  spdlog::info("{}: stopped after {} steps", config.name, (*agent)->stats().steps);
+  return ran.ok() ? 0 : 1;
+}
+
+}  // namespace
+}  // namespace ella::agent
+
+int main(int argc, char** argv) { return ella::agent::Main(argc, argv); }
