@@ -130,6 +130,18 @@ TEST_F(OpenAiBackboneTest, MalformedAnswersAreAskedForAgain) {
   EXPECT_EQ(backbone->stats().fallbacks, 0u);
 }
 
+TEST_F(OpenAiBackboneTest, ImportanceIsRatedFromTheEventAndCheckedInRange) {
+  server_.Play({{"{\"importance\": 11}"}, {"{\"importance\": 8}"}});
+  std::unique_ptr<Backbone> backbone = Make();
+  absl::StatusOr<int> rated = backbone->RateImportance(
+      {Alice(), kMorning, kUtc, "conversation", "Bob said: the party moved to 16:00"});
+  ASSERT_TRUE(rated.ok()) << rated.status();
+  EXPECT_EQ(*rated, 8);  // 11 is out of range: asked again
+  EXPECT_EQ(backbone->stats().retries, 1u);
+  EXPECT_NE(Prompt(0).find("Bob said: the party moved to 16:00"), std::string::npos);
+  EXPECT_NE(Prompt(0).find("conversation"), std::string::npos);
+}
+
 TEST_F(OpenAiBackboneTest, AReactionFallsBackToNothingAndIsCounted) {
   server_.Play({{"[]"}, {"{\"decision\": \"converse\"}"}, {"{}"}});
   std::unique_ptr<Backbone> backbone = Make();
