@@ -19,6 +19,7 @@ add_library(ella_agent
   src/backbones/openai_chat.cc
   src/backbones/prompt_render.cc
   src/backbones/rules.cc
+  src/backbones/rules_errands.cc
   src/backbones/rules_phrases.cc
   src/day_plan.cc
   src/memory_port.cc

@@ -44,6 +44,7 @@ add_executable(ella_agent_tests
   agent/openai_backbone_test.cc
   agent/perception_step_test.cc
   agent/rules_backbone_test.cc
+  agent/rules_errands_test.cc
   agent/prompt_render_test.cc)
 target_compile_options(ella_agent_tests PRIVATE ${ELLA_WARNINGS})
 # httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's headers in a shared unity batch.

@@ -6,6 +6,7 @@
 #include "absl/strings/str_join.h"
 #include "agent_impl.h"
 #include "backbones/prompt_render.h"
+#include "backbones/rules_errands.h"
 #include "ella/base/status_macros.h"
 #include "ella/client/spatial_requests.h"
 #include "memory_views.h"
@@ -221,6 +222,37 @@ void Agent::Impl::CheckGoal(absl::Time now, StepTiming& timing) {
   PlanDay(now, timing);
 }
 
+void Agent::Impl::RecordInteraction(absl::Time now) {
+  if (!interaction_) return;
+  const Interaction i = *std::move(interaction_);
+  interaction_.reset();
+  const bool done = observation_.action_status() == sim::v1::SUCCESS;
+  std::string description;
+  if (i.action == "pick" || i.action == "buy") {
+    description = done ? BoughtEvent(i.target, i.place)
+                       : NotBoughtEvent(i.target, i.place, observation_.action_explanation());
+  } else if (i.action == "put") {
+    description = done ? DeliveredEvent(i.target, i.place)
+                       : absl::StrCat("could not put down ", i.target, " at ", i.place, ": ",
+                                      observation_.action_explanation());
+  } else {
+    description =
+        absl::StrCat(i.action, " ", i.target,
+                     done ? "" : " failed: ", done ? "" : observation_.action_explanation());
+  }
+  spdlog::info("{}: {}", config_.name, description);
+  std::vector<v1::Event> stored =
+      recall_->Stored({writer_->ActionEvent(description, observation_, now)}, now);
+  stats_.events_written += stored.size();
+  if (!stored.empty()) {
+    v1::AddEventsRequest request;
+    request.set_agent_id(config_.name);
+    for (v1::Event& s : stored) *request.add_events() = std::move(s);
+    memory_.Write("AddEvents", [this, request] { return client_.AddEvents(request).status(); });
+  }
+  last_reaction_ = absl::InfinitePast();  // decide again with the outcome known
+}
+
 void Agent::Impl::Perceive(absl::Time now, FramePerception* view, bool* news, StepTiming& timing) {
   const bool integrate =
       config_.integrate_every <= 1 || stats_.steps % config_.integrate_every == 0;
@@ -271,7 +303,11 @@ void Agent::Impl::Perceive(absl::Time now, FramePerception* view, bool* news, St
   }
   std::vector<v1::Event> events = writer_->EventsOf(observation_, *view, now);
   for (const v1::Event& e : events) {
-    if (e.kind() == "observation" || e.kind() == "conversation") *news = true;
+    // Someone or something new, a line heard, or arriving somewhere: worth a reaction.
+    if (e.kind() == "observation" || e.kind() == "conversation" ||
+        absl::StartsWith(e.description(), "entered ")) {
+      *news = true;
+    }
   }
   std::vector<v1::Event> stored;
   {
@@ -312,6 +348,7 @@ absl::StatusOr<bool> Agent::Impl::Step() {
     (void)memory_.Flush();
   }
   ASSIGN_OR_RETURN(const absl::Time now, SimTimeOf(observation_));
+  RecordInteraction(now);
   FramePerception view;
   bool news = false;
   Perceive(now, &view, &news, timing);

@@ -61,6 +61,8 @@ class Agent::Impl {
   std::optional<PlaceLocation> Locate(const std::string& place, absl::Time now);
   sim::v1::Action Navigate(absl::Time now);
   void CheckGoal(absl::Time now, StepTiming& timing);
+  /// The action event of the interaction the last step ended (bought, could not buy, put).
+  void RecordInteraction(absl::Time now);
   void Perceive(absl::Time now, FramePerception* view, bool* news, StepTiming& timing);
   std::vector<Activity> Remaining(absl::Time now) const;
   v1::Vec3 Position() const;
@@ -84,6 +86,11 @@ class Agent::Impl {
   std::optional<absl::CivilDay> planned_day_;
   absl::Time last_reaction_ = absl::InfinitePast();
   std::optional<Conversation> conversation_;
+  /// An interaction under way, written as an action event when its outcome is observed.
+  struct Interaction {
+    std::string action, target, place;
+  };
+  std::optional<Interaction> interaction_;
   std::map<std::string, absl::Time> last_talked_;  ///< partner -> when the last conversation ended
   AgentStats stats_;
   std::string last_decision_;  ///< logged when it changes

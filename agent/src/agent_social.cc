@@ -120,8 +120,12 @@ std::optional<sim::v1::Action> Agent::Impl::MaybeReact(absl::Time now, bool news
   Reaction reaction;
   {
     StopWatch watch(&timing.decision);
+    std::vector<std::string> held;
+    for (const sim::v1::HeldObject& h : observation_.held_objects()) {
+      if (!h.name().empty()) held.push_back(h.name());
+    }
     reaction = backbone_->React({character_, now, kClock, observation_.current_place(), *memories,
-                                 Remaining(now), agents, view.objects_in_view});
+                                 Remaining(now), agents, view.objects_in_view, held});
   }
   ++stats_.reactions;
   switch (reaction.kind) {
@@ -138,6 +142,7 @@ std::optional<sim::v1::Action> Agent::Impl::MaybeReact(absl::Time now, bool news
     case ReactionKind::kInteract:
       spdlog::info("{}: {} {}: {}", config_.name, reaction.action, reaction.target,
                    reaction.reason);
+      interaction_ = Interaction{reaction.action, reaction.target, observation_.current_place()};
       return InteractAction(reaction, observation_);
     case ReactionKind::kConverse:
       break;

@@ -114,6 +114,8 @@ absl::StatusOr<Seed> SeedOf(const sim::v1::Character& c, const std::string& town
     doc["knowledge"].push_back(
         {{"subject", name}, {"predicate", kLocatedAt}, {"value", location}, {"text", text}});
     seed.facts.push_back(Fact(name, kLocatedAt, "", location, text));
+    seed.facts.push_back(Fact(name, "place_type", "", p.type,
+                              absl::StrCat(name, " is a place of type ", p.type, ".")));
     seed.places.push_back({name, p.x, p.y});
   }
   for (const std::string& other : c.familiar_agents()) {
@@ -131,8 +133,13 @@ absl::StatusOr<Seed> SeedOf(const sim::v1::Character& c, const std::string& town
         seed.facts.push_back(Fact(c.group(), "meets_at", place, "",
                                   absl::StrCat(c.group(), " meets at ", place, ".")));
       }
-      for (const json& m : it->second.value("members", json::array()))
-        if (m.get<std::string>() != self) group["members"].push_back(m);
+      for (const json& m : it->second.value("members", json::array())) {
+        const std::string member = m.get<std::string>();
+        if (member == self) continue;
+        group["members"].push_back(member);
+        seed.facts.push_back(Fact(member, "member_of", c.group(), "",
+                                  absl::StrCat(member, " is a member of ", c.group(), ".")));
+      }
     }
     doc["groups"].push_back(group);
     seed.facts.push_back(Fact(self, "member_of", c.group(), "",

@@ -145,6 +145,41 @@ TEST_F(AgentTest, WalksToABuildingAcrossATown) {
   EXPECT_EQ(agent->place(), goal);
 }
 
+/// The party town with a Leadership Quest instead: Ann leads Club, whose members are Ann and
+/// Bob, and must have tea and cake at Elm House by 07:40; both know Corner Market, which sells
+/// them.
+sim::Town QuestTown() {
+  sim::Town t = PartyTown();
+  t.characters[sim::testing::kAnn].community_goal =
+      "You lead Club. By 07:40, buy 1 tea, 1 cake from the town's stores and bring them to Elm "
+      "House. Only you know this list: ask your group's members to help.";
+  t.characters[sim::testing::kBob].community_goal =
+      "Help Ann, the leader of Club, with today's task.";
+  t.characters[sim::testing::kBob].group = "Club";
+  t.characters[sim::testing::kBob].known_places = {"Oak House", "Corner Market", "Elm House"};
+  t.groups[0].members = {"Ann", "Bob"};
+  return t;
+}
+
+TEST_F(AgentTest, ALeaderHandsOutAnErrandAndTheItemsAreBroughtToThePlace) {
+  StartSimulator(QuestTown());
+  Agent* ann = Join(ConfigFor("Ann"));
+  Agent* bob = Join(ConfigFor("Bob"));
+  ASSERT_TRUE(ann && bob);
+  RunAll(600);  // to 07:00
+  const std::vector<std::string> delivered = simulation_->Read([](const sim::World& w) {
+    std::vector<std::string> names;
+    const int elm = w.town().FindPlace("Elm House");
+    for (const sim::LyingItem& item : w.items()) {
+      if (item.place == elm) names.push_back(item.name);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+  });
+  EXPECT_EQ(delivered, (std::vector<std::string>{"cake", "tea"}));
+  EXPECT_GE(bob->stats().conversations, 1u);
+}
+
 class MemoryModeTest : public CommunityTest, public ::testing::WithParamInterface<MemoryMode> {};
 
 TEST_P(MemoryModeTest, RunsAShortDayEndToEnd) {

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "backbones/answer_parsing.h"
 #include "backbones/prompt_render.h"
+#include "backbones/rules_errands.h"
 #include "backbones/rules_phrases.h"
 #include "ella/agent/rules_backbone.h"
 
@@ -22,6 +23,13 @@ std::string Lookup(const Memories& m, const std::string& subject, const std::str
       return f.object.empty() ? f.value : f.object;
   }
   return "";
+}
+
+bool KnowsValue(const Memories& m, const std::string& subject, const std::string& predicate,
+                const std::string& value) {
+  return std::any_of(m.knowledge.begin(), m.knowledge.end(), [&](const KnownFact& f) {
+    return f.subject == subject && f.predicate == predicate && f.value == value;
+  });
 }
 
 bool Knows(const Memories& m, const std::string& subject, const std::string& predicate,
@@ -76,6 +84,7 @@ Memories Understood(const Memories& m, const Character& c) {
   Memories out;
   out.events = m.events;
   std::vector<ExtractedFact> goal = ReadGoal(c.community_goal, c.name);
+  for (ExtractedFact& f : ReadQuestGoal(c.community_goal, c.name)) goal.push_back(f);
   for (ExtractedFact& f : goal) {
     out.knowledge.push_back({f.subject, f.predicate, f.object, f.value, f.text});
   }
@@ -86,7 +95,9 @@ Memories Understood(const Memories& m, const Character& c) {
       newest.begin(), newest.end(),
       [](const RecalledEvent* a, const RecalledEvent* b) { return a->time > b->time; });
   for (const RecalledEvent* e : newest) {
-    for (ExtractedFact& f : ReadFacts(e->description, c.name)) {
+    std::vector<ExtractedFact> stated = ReadFacts(e->description, c.name);
+    for (ExtractedFact& f : ReadActionEvent(e->description, c.name)) stated.push_back(f);
+    for (ExtractedFact& f : stated) {
       out.knowledge.push_back({f.subject, f.predicate, f.object, f.value, f.text});
     }
   }
@@ -107,6 +118,7 @@ class RulesBackbone : public Backbone {
     ReactionRequest r = request;
     r.memories = Understood(request.memories, request.character);
     const std::string& self = r.character.name;
+    if (std::optional<Reaction> errand = ErrandReaction(r)) return *errand;
     // An organiser invites whoever it meets and has not invited yet (as far as it recalls).
     for (const std::string& other : r.agents_in_view) {
       if (other == self) continue;
@@ -151,7 +163,9 @@ class RulesBackbone : public Backbone {
     r.memories = Understood(request.memories, request.character);
     const std::string& self = r.character.name;
     const std::optional<Gathering> to_invite = Uninvited(r.memories, self, r.partner);
+    const std::optional<Errand> to_ask = ErrandFor(r.memories.knowledge, self, r.partner);
     if (r.conversation.empty()) {
+      if (to_ask) return Utterance{ErrandLine(*to_ask), false};
       if (to_invite) return Utterance{InvitationLine(*to_invite), false};
       return Utterance{absl::StrCat("Hello ", r.partner, ", nice to see you!"), false};
     }
@@ -160,6 +174,10 @@ class RulesBackbone : public Backbone {
       if (std::optional<Gathering> g = ReadInvitation(last.text)) {
         return Utterance{Busy(*g, r) ? RefusalLine(*g) : AcceptanceLine(*g), false};
       }
+      if (std::optional<Errand> e = ReadErrand(last.text)) {
+        return Utterance{ErrandAcceptanceLine(*e), false};
+      }
+      if (ReadErrandAcceptance(last.text)) return Utterance{"Thank you, see you there!", true};
       if (ReadAcceptance(last.text)) return Utterance{"Great, see you there!", true};
       if (ReadRefusal(last.text)) return Utterance{"Maybe next time, then!", true};
     }
@@ -210,7 +228,8 @@ class RulesBackbone : public Backbone {
 
   /// Home, work or free time, group meetings and the gatherings it is going to.
   std::vector<Activity> PlanDay(const Character& c, const Memories& m, absl::Time now,
-                                absl::TimeZone zone) const {
+                                absl::TimeZone zone,
+                                const std::vector<std::string>& held = {}) const {
     const absl::CivilMinute midnight(absl::ToCivilDay(now, zone));
     const auto hour = [&](int h) { return absl::FromCivil(midnight + h * 60, zone); };
     std::string home = !c.home.empty() ? c.home : Lookup(m, c.name, "lives_at");
@@ -237,6 +256,7 @@ class RulesBackbone : public Backbone {
       }
     }
     std::vector<Activity> fixed = InvitationRounds(c, m, now, zone);
+    for (Activity& a : ErrandRounds(c, m, now, zone, held)) fixed.push_back(std::move(a));
     for (const Gathering& g : GatheringsToAttend(m, c.name)) {
       if (std::optional<absl::Time> start = At(g.start, now, zone)) {
         fixed.push_back({*start, *start + config_.gathering_length,
@@ -288,6 +308,96 @@ class RulesBackbone : public Backbone {
       break;
     }
     return rounds;
+  }
+
+  /// An agent with errands visits a store for each item it still has to buy, 20 minutes each,
+  /// then waits at the place the items go to until they are due.
+  std::vector<Activity> ErrandRounds(const Character& c, const Memories& m, absl::Time now,
+                                     absl::TimeZone zone,
+                                     const std::vector<std::string>& held = {}) const {
+    std::vector<Activity> day;
+    absl::Time t = now;
+    for (const Errand& e : ErrandsOf(m.knowledge, c.name)) {
+      if (KnowsValue(m, c.name, "bought", e.item) ||
+          std::find(held.begin(), held.end(), e.item) != held.end()) {
+        continue;
+      }
+      const std::string store = StoreFor(m.knowledge, e.item);
+      if (store.empty()) continue;  // no store it knows may sell it
+      day.push_back({t, t + config_.errand_visit, absl::StrCat("buy ", e.item), store});
+      t += config_.errand_visit;
+    }
+    const std::vector<Errand> errands = ErrandsOf(m.knowledge, c.name);
+    if (!errands.empty() && !errands.front().place.empty()) {
+      const std::optional<absl::Time> due = At(errands.front().due, now, zone);
+      const absl::Time end = due && *due > t ? *due : t + config_.errand_visit;
+      day.push_back({t, end, absl::StrCat("bring the items to ", errands.front().place),
+                     errands.front().place});
+    }
+    return day;
+  }
+
+  /// Buy an errand's item in the store it is planned at, put down what it brought where it
+  /// goes, or hand a member of the group it leads an errand.
+  std::optional<Reaction> ErrandReaction(const ReactionRequest& r) const {
+    const std::string& self = r.character.name;
+    const auto holds = [&](const std::string& item) {
+      return std::find(r.held.begin(), r.held.end(), item) != r.held.end();
+    };
+    for (const Errand& e : ErrandsOf(r.memories.knowledge, self)) {
+      if (!r.place.empty() && r.place == e.place && holds(e.item)) {
+        return Reaction{ReactionKind::kInteract,
+                        absl::StrCat("bring ", e.item, " to ", e.place),
+                        {},
+                        "put",
+                        e.item};
+      }
+      const bool planned_here =
+          std::any_of(r.remaining.begin(), r.remaining.end(), [&](const Activity& a) {
+            return a.place == r.place && a.description == absl::StrCat("buy ", e.item);
+          });
+      if (!r.place.empty() && planned_here && !holds(e.item) &&
+          !KnowsValue(r.memories, self, "bought", e.item) &&
+          !KnowsValue(r.memories, r.place, "lacks", e.item)) {
+        return Reaction{ReactionKind::kInteract,
+                        absl::StrCat("buy ", e.item, " for the errand"),
+                        {},
+                        "buy",
+                        e.item};
+      }
+    }
+    for (const std::string& other : r.agents_in_view) {
+      if (std::optional<Errand> e = ErrandFor(r.memories.knowledge, self, other)) {
+        return Reaction{ReactionKind::kConverse,
+                        absl::StrCat("ask ", other, " to buy ", e->item),
+                        {},
+                        "",
+                        other};
+      }
+    }
+    // Errands the rest of the schedule lacks (one just taken on, a store that lacked the item).
+    std::vector<Activity> rounds = ErrandRounds(r.character, r.memories, r.now, r.zone, r.held);
+    if (!rounds.empty()) {
+      // Planned means planned no later than now: an item bought moves the next step forward.
+      const Activity& next = rounds.front();
+      const bool planned =
+          std::any_of(r.remaining.begin(), r.remaining.end(), [&](const Activity& a) {
+            return a.place == next.place && a.description == next.description &&
+                   a.start <= next.start + absl::Minutes(1);
+          });
+      if (!planned) {
+        std::vector<Activity> rest;
+        for (Activity a : PlanDay(r.character, r.memories, r.now, r.zone, r.held)) {
+          if (a.end <= r.now) continue;
+          a.start = std::max(a.start, r.now);
+          rest.push_back(std::move(a));
+        }
+        return Reaction{ReactionKind::kReviseSchedule,
+                        absl::StrCat("errand: ", next.description, " at ", next.place), rest, "",
+                        ""};
+      }
+    }
+    return std::nullopt;
   }
 
   /// The fixed activities (the earlier of two that overlap wins) and what remains of the base

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "backbones/rules_errands.h"
 
 namespace ella::agent {
 namespace {
@@ -107,6 +108,16 @@ std::vector<ExtractedFact> ReadFacts(const std::string& text, const std::string&
     }
     said.push_back(std::move(s));
   }
+  // The listeners of a line: everyone else in the conversation, or this agent for a line heard
+  // alone.
+  const auto Listeners = [&](const std::string& speaker) {
+    std::vector<std::string> out;
+    for (const std::string& p : speakers) {
+      if (p != speaker) out.push_back(p);
+    }
+    if (out.empty() && speaker != self) out.push_back(self);
+    return out;
+  };
   std::vector<ExtractedFact> facts;
   for (const Said& s : said) {
     if (std::optional<Gathering> g = ReadInvitation(s.line)) {
@@ -118,16 +129,20 @@ std::vector<ExtractedFact> ReadFacts(const std::string& text, const std::string&
       }
       facts.push_back(Fact(g->name, "starts_at", "", g->start,
                            absl::StrCat("The ", g->name, " starts at ", g->start, ".")));
-      // The listeners: everyone else in the conversation, or this agent for a line heard alone.
-      std::vector<std::string> listeners;
-      for (const std::string& p : speakers) {
-        if (p != s.speaker) listeners.push_back(p);
-      }
-      if (listeners.empty() && s.speaker != self) listeners.push_back(self);
+      const std::vector<std::string> listeners = Listeners(s.speaker);
       for (const std::string& who : listeners) {
         facts.push_back(Fact(who, "invited_to", g->name, "",
                              absl::StrCat(who, " is invited to the ", g->name, ".")));
       }
+    } else if (std::optional<Errand> e = ReadErrand(s.line)) {
+      const std::vector<std::string> listeners = Listeners(s.speaker);
+      for (const std::string& who : listeners) {
+        facts.push_back(Fact(who, "buys", "", e->item, absl::StrCat(who, " buys ", e->item, ".")));
+      }
+      facts.push_back(Fact(e->item, "deliver_to", e->place, "",
+                           absl::StrCat("The ", e->item, " goes to ", e->place, ".")));
+      facts.push_back(Fact(e->item, "due_at", "", e->due,
+                           absl::StrCat("The ", e->item, " is due at ", e->due, ".")));
     } else if (std::optional<Gathering> a = ReadAcceptance(s.line)) {
       const std::string who = s.speaker.empty() ? self : s.speaker;
       facts.push_back(

@@ -79,6 +79,7 @@ struct ReactionRequest {
   std::vector<Activity> remaining;  ///< the rest of today's schedule
   std::vector<std::string> agents_in_view;
   std::vector<std::string> objects_in_view;
+  std::vector<std::string> held;  ///< what the agent carries
 };
 
 struct Reaction {

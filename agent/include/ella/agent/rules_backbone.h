@@ -25,6 +25,8 @@ struct RulesConfig {
   int max_conversation_lines = 6;  ///< a conversation closes after this many lines
   /// An organiser visits each place it knows for this long, inviting whoever is there.
   absl::Duration invitation_visit = absl::Minutes(40);
+  /// An errand's visit to one store, to buy its item.
+  absl::Duration errand_visit = absl::Minutes(20);
 };
 
 std::unique_ptr<Backbone> MakeRulesBackbone(const RulesConfig& config = {});
