@@ -14,7 +14,11 @@ namespace ella::agent {
 /// Knowledge it understands (subject predicate object|value): `SELF lives_at PLACE`,
 /// `SELF works_at PLACE`, `SELF member_of GROUP`, `GROUP meets_at PLACE`,
 /// `GATHERING held_at PLACE`, `GATHERING starts_at HH:MM`, `SELF organizes GATHERING`,
-/// `NAME invited_to|attends|declines GATHERING`.
+/// `NAME invited_to|attends|declines GATHERING`, `PLACE located_at "X, Y"`,
+/// `PLACE place_type stores`; the errands of a quest (rules_errands.h): `NAME buys ITEM`,
+/// `ITEM deliver_to PLACE`, `ITEM due_at HH:MM`, `SELF leads GROUP`, `STORE lacks ITEM`,
+/// `SELF bought|delivered ITEM`. It also reads these facts from the community goal and from
+/// the texts of recalled events.
 struct RulesConfig {
   int wake_hour = 7;            ///< the day starts at home
   int work_start_hour = 9;      ///< work (or free time) from here
