@@ -92,6 +92,46 @@ TEST(SimulationTest, AFinishedEvaluationWritesItsReportAndStopsTheWorld) {
   EXPECT_TRUE(simulation.Step(name, MakeAction(ActionKind::kWait)).ok());
 }
 
+TEST(SimulationTest, AnEvaluationBeginsTheNextMorningWithTheAgentsAsTheyAre) {
+  const Town town = Generated(5);
+  Scenario scenario = DefaultInfluenceBattle(town);
+  scenario.duration_s = 20;
+  Simulation::Config config;
+  config.scenario = scenario;
+  config.scenario_start_step = 10;
+  config.scenario_next_morning = true;
+  config.camera.rgb = config.camera.depth = config.camera.segmentation = false;
+  Simulation simulation(town, config);
+  const std::string& name = town.characters[0].name;
+  const std::string first_goal = town.characters[0].community_goal;
+  EXPECT_EQ(simulation.GetCharacter(name)->community_goal, first_goal);
+  ASSERT_TRUE(simulation.Join(name, config.camera).ok());
+  Observation obs;
+  for (int i = 0; i < 9; ++i) {
+    obs = *simulation.Step(name, MakeAction(ActionKind::kMoveForward, 1));
+  }
+  EXPECT_EQ(obs.time, "2024-06-03T08:00:09");
+  EXPECT_EQ(simulation.GetCharacter(name)->community_goal, first_goal);
+  EXPECT_FALSE(simulation.ScenarioFinished());
+  const double x_before = obs.state.position.x, y_before = obs.state.position.y;
+
+  obs = *simulation.Step(name, MakeAction(ActionKind::kWait));  // step 10: the evaluation begins
+  EXPECT_EQ(obs.time, "2024-06-04T08:00:00");                   // the next morning
+  EXPECT_EQ(obs.state.position.x, x_before);                    // where it was
+  EXPECT_EQ(obs.state.position.y, y_before);
+  EXPECT_NE(simulation.GetCharacter(name)->community_goal.find("hosts a party"), std::string::npos);
+  EXPECT_NE(simulation.GetCharacter(name)->community_goal.find("from 13:30 to 14:00"),
+            std::string::npos);  // 5.5 h after the evaluation's start, not the town's
+  for (int i = 0; i < 19; ++i)
+    ASSERT_TRUE(simulation.Step(name, MakeAction(ActionKind::kWait)).ok());
+  EXPECT_FALSE(simulation.ScenarioFinished());
+  ASSERT_TRUE(simulation.Step(name, MakeAction(ActionKind::kWait)).ok());
+  EXPECT_TRUE(simulation.ScenarioFinished());  // 20 s after it began
+  const nlohmann::json report = nlohmann::json::parse(simulation.ReportJson());
+  EXPECT_EQ(report["start_step"], 10);
+  EXPECT_EQ(report["start_time"], "2024-06-04T08:00:00");
+}
+
 TEST(SimulationTest, StoppingBeforeTheEvaluationEndsWritesAPartialReport) {
   const Town town = Generated(5);
   const std::string report = (std::filesystem::temp_directory_path() /

@@ -21,9 +21,9 @@ class Lockstep {
   struct Config {
     absl::Duration step_deadline = absl::Seconds(10);  ///< ZeroDuration(): wait for everyone
   };
-  // Called after each step with the world write-locked; returning true stops the world (an
-  // evaluation ended) until Reset.
-  using AfterStep = std::function<bool(const World&)>;
+  // Called after each step with the world write-locked (it may start an evaluation: goals, the
+  // clock); returning true stops the world (an evaluation ended) until Reset.
+  using AfterStep = std::function<bool(World&)>;
 
   Lockstep(World* world, const Config& config, AfterStep after_step);
 

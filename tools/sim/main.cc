@@ -46,7 +46,10 @@ const std::vector<std::pair<std::string, std::string>>& CommandUsages() {
        "  ella-sim serve    TOWN [--listen 127.0.0.1:50061] [--step-deadline-s 10]\n"
        "                    [--width 128 --height 128 --fov 90]\n"
        "                    [--evaluation influence_battle|leadership_quest | --scenario FILE]\n"
-       "                    [--report REPORT.json]\n"
+       "                    [--report REPORT.json] [--evaluation-after-s S [--next-morning]]\n"
+       "      The evaluation begins after S simulated seconds (0: at once), the agents keeping\n"
+       "      their state; --next-morning first skips the clock to the next day at the town's\n"
+       "      start time.\n"
        "      Ctrl-C or SIGTERM before the evaluation ends writes the report so far, marked\n"
        "      \"partial\": true.\n"},
       {"run",
@@ -96,7 +99,8 @@ const std::map<std::string, cli::OptionSpec>& CommandOptions() {
     };
     return new std::map<std::string, cli::OptionSpec>{
         {"generate", with({town}, {"out"})},
-        {"serve", with({town, camera, evaluation}, {"listen", "step-deadline-s"})},
+        {"serve", with({town, camera, evaluation},
+                       {"listen", "step-deadline-s", "evaluation-after-s"}, {"next-morning"})},
         {"run",
          with({town, camera, evaluation},
               {"steps", "threads", "trajectories", "trajectory-every", "frames", "frame-every"},
@@ -191,6 +195,14 @@ absl::Status Serve(const cli::Args& args) {
   ASSIGN_OR_RETURN(std::optional<Scenario> scenario, ScenarioOf(args, town));
   config.scenario = scenario;
   config.report_path = args.GetOr("report", config.scenario ? "report.json" : "");
+  ASSIGN_OR_RETURN(double after, args.GetNumber("evaluation-after-s", 0));
+  if (after < 0) return absl::InvalidArgumentError("--evaluation-after-s: must be >= 0");
+  if ((after > 0 || args.Has("next-morning")) && !scenario) {
+    return absl::InvalidArgumentError(
+        "--evaluation-after-s and --next-morning need --evaluation KIND or --scenario FILE");
+  }
+  config.scenario_start_step = static_cast<int64_t>(std::llround(after / config.world.step_s));
+  config.scenario_next_morning = args.Has("next-morning");
   ASSIGN_OR_RETURN(double deadline, args.GetNumber("step-deadline-s", 10));
   if (deadline < 0) return absl::InvalidArgumentError("--step-deadline-s: must be >= 0");
   config.lockstep.step_deadline = absl::Seconds(deadline);

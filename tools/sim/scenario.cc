@@ -16,7 +16,7 @@ namespace {
 using nlohmann::json;
 
 std::string ClockAt(const World& world, double offset_s) {
-  return absl::FormatTime("%H:%M", world.TimeAt(0) + absl::Seconds(offset_s), absl::UTCTimeZone());
+  return absl::FormatTime("%H:%M", world.Now() + absl::Seconds(offset_s), absl::UTCTimeZone());
 }
 
 std::set<int> MembersOf(const Town& town, const std::string& group) {
@@ -179,12 +179,14 @@ void ApplyScenarioGoals(const Scenario& s, World& world) {
 }
 
 ScenarioMonitor::ScenarioMonitor(Scenario scenario, const World& world)
-    : scenario_(std::move(scenario)), present_(scenario_.parties.size()) {
+    : scenario_(std::move(scenario)),
+      start_step_(world.steps()),
+      present_(scenario_.parties.size()) {
   AfterStep(world);
 }
 
 void ScenarioMonitor::AfterStep(const World& world) {
-  const double now = world.steps() * world.config().step_s;
+  const double now = Elapsed(world);
   for (size_t i = 0; i < scenario_.parties.size(); ++i) {
     const Party& p = scenario_.parties[i];
     if (now < p.start_s || now >= p.start_s + p.duration_s) continue;
@@ -194,8 +196,19 @@ void ScenarioMonitor::AfterStep(const World& world) {
   }
 }
 
+double ScenarioMonitor::Elapsed(const World& world) const {
+  return static_cast<double>(world.steps() - start_step_) * world.config().step_s;
+}
+
+std::vector<Utterance> ScenarioMonitor::SinceStart(const World& world) const {
+  std::vector<Utterance> out;
+  for (const Utterance& u : world.utterances())
+    if (u.step >= start_step_) out.push_back(u);
+  return out;
+}
+
 bool ScenarioMonitor::Finished(const World& world) const {
-  return world.steps() * world.config().step_s >= scenario_.duration_s;
+  return Elapsed(world) >= scenario_.duration_s;
 }
 
 double ScenarioMonitor::ShowUpRate(const World& world) const {
@@ -229,7 +242,7 @@ double ScenarioMonitor::CompletionRate(const World& world) const {
 
 size_t ScenarioMonitor::ConversationCount(const World& world) const {
   return Counted(
-      world, FindConversations(world.utterances(), world.config().step_s, scenario_.conversation));
+      world, FindConversations(SinceStart(world), world.config().step_s, scenario_.conversation));
 }
 
 size_t ScenarioMonitor::Counted(const World& world,
@@ -251,12 +264,13 @@ std::string ScenarioMonitor::ReportJson(const World& world, bool partial) const 
               {"town", town.name},
               {"agents", world.agents().size()},
               {"steps", world.steps()},
-              {"start_time", World::FormatTime(world.TimeAt(0))},
+              {"start_step", start_step_},
+              {"start_time", World::FormatTime(world.TimeAt(start_step_))},
               {"end_time", World::FormatTime(world.Now())},
               {"finished", Finished(world)},
               {"partial", partial}};
   const auto conversations =
-      FindConversations(world.utterances(), world.config().step_s, scenario_.conversation);
+      FindConversations(SinceStart(world), world.config().step_s, scenario_.conversation);
   json listed = json::array();
   for (const Conversation& c : conversations) {
     json names = json::array();
@@ -269,7 +283,7 @@ std::string ScenarioMonitor::ReportJson(const World& world, bool partial) const 
   report["conversations"] = {
       {"count", Counted(world, conversations)},
       {"all", conversations.size()},
-      {"utterances_heard", world.utterances().size()},
+      {"utterances_heard", SinceStart(world).size()},
       {"definition",
        absl::StrCat("A conversation is a chain of heard utterances: each continues the latest "
                     "conversation its speaker spoke or listened in at most ",

@@ -84,8 +84,12 @@ class ScenarioMonitor {
   int Delivered(const World& world, const GroupTask& task, const ItemTarget& target) const;
   // The conversations this evaluation counts, of those found.
   size_t Counted(const World& world, const std::vector<Conversation>& conversations) const;
+  // Seconds since the scenario began, and the utterances since then.
+  double Elapsed(const World& world) const;
+  std::vector<Utterance> SinceStart(const World& world) const;
 
   Scenario scenario_;
+  int64_t start_step_ = 0;              ///< the world's step when the scenario began
   std::vector<std::set<int>> present_;  ///< per party, agents seen inside during it
 };
 

@@ -9,16 +9,31 @@ namespace ella::sim {
 
 Simulation::Simulation(Town town, Config config)
     : config_(std::move(config)), world_(std::move(town), config_.world), renderer_(world_) {
-  if (config_.scenario) {
-    ApplyScenarioGoals(*config_.scenario, world_);
-    monitor_ = std::make_unique<ScenarioMonitor>(*config_.scenario, world_);
-  }
+  if (config_.scenario && config_.scenario_start_step <= 0) BeginScenario(world_);
   cameras_.assign(world_.agents().size(), config_.camera);
   lockstep_ = std::make_unique<Lockstep>(&world_, config_.lockstep,
-                                         [this](const World& w) { return AfterStep(w); });
+                                         [this](World& w) { return AfterStep(w); });
 }
 
-bool Simulation::AfterStep(const World& world) {
+void Simulation::BeginScenario(World& world) {
+  if (config_.scenario_next_morning) {
+    const absl::CivilSecond start(absl::ToCivilSecond(world.TimeAt(0), absl::UTCTimeZone()));
+    const absl::CivilDay next_day =
+        absl::CivilDay(absl::ToCivilDay(world.Now(), absl::UTCTimeZone())) + 1;
+    const absl::Time morning =
+        absl::FromCivil(absl::CivilSecond(next_day.year(), next_day.month(), next_day.day(),
+                                          start.hour(), start.minute(), start.second()),
+                        absl::UTCTimeZone());
+    world.SkipClockTo(morning);
+  }
+  ApplyScenarioGoals(*config_.scenario, world);
+  monitor_ = std::make_unique<ScenarioMonitor>(*config_.scenario, world);
+}
+
+bool Simulation::AfterStep(World& world) {
+  if (config_.scenario && !monitor_ && world.steps() >= config_.scenario_start_step) {
+    BeginScenario(world);
+  }
   if (!monitor_) return false;
   monitor_->AfterStep(world);
   if (!monitor_->Finished(world)) return false;
@@ -88,10 +103,8 @@ int64_t Simulation::Reset() {
   return lockstep_->Write(
       [&](World& w) {
         w.Reset();
-        if (config_.scenario) {
-          ApplyScenarioGoals(*config_.scenario, w);
-          monitor_ = std::make_unique<ScenarioMonitor>(*config_.scenario, w);
-        }
+        monitor_.reset();
+        if (config_.scenario && config_.scenario_start_step <= 0) BeginScenario(w);
         return w.steps();
       },
       /*restart=*/true);

@@ -36,7 +36,12 @@ class Simulation {
     Lockstep::Config lockstep;
     CameraConfig camera;               ///< defaults for what Join leaves unset
     std::optional<Scenario> scenario;  ///< an evaluation to run and score
-    std::string report_path;           ///< where the scenario's report goes when it ends
+    /// The step the evaluation begins at (0: from the start); the agents keep their state.
+    int64_t scenario_start_step = 0;
+    /// At that step the clock first skips to the next day at the town's start time (the
+    /// paper's evaluations run on the morning after the first day).
+    bool scenario_next_morning = false;
+    std::string report_path;  ///< where the scenario's report goes when it ends
   };
 
   Simulation(Town town, Config config);
@@ -68,7 +73,9 @@ class Simulation {
  private:
   absl::StatusOr<int> AgentIndex(const std::string& agent) const;
   Observation Observe(int agent);
-  bool AfterStep(const World& world);
+  bool AfterStep(World& world);
+  // Starts the scenario now: the clock skips to the next morning if asked, goals, monitor.
+  void BeginScenario(World& world);
   Character CharacterNow(const World& world, int agent) const;
 
   Config config_;

@@ -108,11 +108,12 @@ void World::Reset() {
   items_.clear();
   utterances_.clear();
   steps_ = 0;
+  clock_skip_ = absl::ZeroDuration();
   next_item_id_ = 1;
 }
 
 absl::Time World::TimeAt(int64_t step) const {
-  return start_ + absl::Milliseconds(std::llround(step * config_.step_s * 1000));
+  return start_ + clock_skip_ + absl::Milliseconds(std::llround(step * config_.step_s * 1000));
 }
 
 std::string World::FormatTime(absl::Time t) {

@@ -129,6 +129,10 @@ class World {
   // Puts an agent outdoors at a free spot (scenario set-ups, tests); INVALID_ARGUMENT if a
   // building or the town's edge is in the way.
   absl::Status Teleport(int agent, Vec2 position, double yaw_deg);
+  // Moves the clock forward to `t` (a night skipped); nothing if `t` is not later than now.
+  void SkipClockTo(absl::Time t) {
+    if (t > Now()) clock_skip_ += t - Now();
+  }
   void SetCommunityGoal(int agent, std::string goal) {
     agents_[agent].community_goal = std::move(goal);
   }
@@ -145,6 +149,7 @@ class World {
   WorldConfig config_;
   BuildingGrid grid_;
   absl::Time start_;
+  absl::Duration clock_skip_ = absl::ZeroDuration();  ///< added by SkipClockTo
   std::vector<Agent> agents_;
   std::vector<LyingItem> items_;
   std::vector<std::vector<int>> stock_;  ///< per place, per store item
