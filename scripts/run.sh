@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# The main job: install what is missing, build, and serve Ella Memory on 127.0.0.1:50051 with its
-# data under ./ella-data. Extra arguments go to ella-memory-server (see --help).
+# The main job: install what is missing, build, and run a short community — a memory server, the
+# simulator and one Ella agent per character through a first stage and an Influence Battle —
+# leaving the report in a printed directory. Extra arguments go to ella-community (see --help),
+# e.g. --hours 9 for the paper's first stage. `scripts/serve.sh` runs the memory server alone.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$ROOT/scripts/common.sh"
@@ -9,5 +11,8 @@ bash "$ROOT/scripts/setup-deps.sh"
 mkdir -p "$ROOT/build"
 build_tree "$ROOT/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
-echo "built: $ROOT/build/server/ella-memory-server and $ROOT/build/tools/ellactl"
-exec "$ROOT/build/server/ella-memory-server" --listen=127.0.0.1:50051 --data-dir=./ella-data "$@"
+OUT="$ROOT/community-$(date +%Y%m%d-%H%M%S)"
+echo "built: $ROOT/build; running a short community into $OUT"
+"$ROOT/build/tools/ella-community" --out "$OUT" --preset dense_grid --seed 1 --agents 6 \
+  --groups 2 --size 300 --hours 0.5 --evaluation influence_battle --evaluation-hours 0.5 "$@"
+echo "results: $OUT/summary.md and $OUT/report.json"

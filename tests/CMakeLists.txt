@@ -110,6 +110,14 @@ add_test(NAME ella_bench_quick
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ella-bench-quick -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bench_quick.cmake)
 set_tests_properties(ella_bench_quick PROPERTIES TIMEOUT 300)
 
+# ella-community end to end: a memory server, the simulator and 4 agent processes; checks the
+# report's shape only.
+add_test(NAME ella_community_quick
+  COMMAND ${CMAKE_COMMAND} -DCOMMUNITY=$<TARGET_FILE:ella-community>
+    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ella-community-quick
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/community_quick.cmake)
+set_tests_properties(ella_community_quick PROPERTIES TIMEOUT 600)
+
 # The portable (non-SIMD) kernels through the same exactness tests.
 add_test(NAME exact_search_portable_kernels
   COMMAND ella_engine_tests --gtest_filter=ExactSearchTest.*:VectorCodeTest.*)

@@ -18,7 +18,7 @@ using ::ella::sim::PlaceType;
 
 /// TinyTown with Bob living across the street from Ann (they start outdoors facing each other,
 /// 18 m apart, and stay out until the rules backbone's day starts at 07:00), Ann knowing where
-/// Corner Market is and Bob not, and Ann's group hosting a party there at 07:00 (the clock
+/// Corner Market is and Bob not, and Ann's group hosting a party there at 06:54 (the clock
 /// starts at 06:50).
 sim::Town PartyTown() {
   sim::Town t = sim::testing::TinyTown();
@@ -28,7 +28,7 @@ sim::Town PartyTown() {
   t.places.push_back(Place{"Oak House", PlaceType::kAccommodation, 3, "a home", {}});
   t.characters[sim::testing::kAnn].known_places = {"Elm House", "Corner Market"};
   t.characters[sim::testing::kAnn].community_goal =
-      "Your group Club hosts a party at Corner Market from 07:00 to 07:30 today. Go around town "
+      "Your group Club hosts a party at Corner Market from 06:54 to 07:24 today. Go around town "
       "and invite as many people from outside your group as you can.";
   t.characters[sim::testing::kBob].residence = "Oak House";
   t.characters[sim::testing::kBob].group = "";
@@ -54,7 +54,7 @@ TEST_F(AgentTest, AHeardInvitationBecomesKnowledgeAScheduleEntryAndAWalkThere) {
   Agent* ann = Join(ann_config);
   Agent* bob = Join(ConfigFor("Bob"));
   ASSERT_TRUE(ann && bob);
-  EXPECT_FALSE(Plans(*bob, "Corner Market", "07:00"));
+  EXPECT_FALSE(Plans(*bob, "Corner Market", "06:54"));
 
   RunAll(60);
   EXPECT_GE(ann->stats().conversations, 1u);
@@ -71,9 +71,9 @@ TEST_F(AgentTest, AHeardInvitationBecomesKnowledgeAScheduleEntryAndAWalkThere) {
   EXPECT_EQ(held->items(0).source(), v1::KNOWLEDGE_SOURCE_CONVERSATION);
   EXPECT_NE(held->items(0).source_event_id(), 0u);
   // ... and in his schedule, with the place's location learned from what Ann said.
-  EXPECT_TRUE(Plans(*bob, "Corner Market", "07:00"));
+  EXPECT_TRUE(Plans(*bob, "Corner Market", "06:54"));
 
-  RunAll(660);  // to 07:02
+  RunAll(300);  // to 06:56
   EXPECT_EQ(bob->place(), "Corner Market");
   EXPECT_GT(bob->stats().path_plans, 0u);
 }
@@ -166,7 +166,7 @@ TEST_F(AgentTest, ALeaderHandsOutAnErrandAndTheItemsAreBroughtToThePlace) {
   Agent* ann = Join(ConfigFor("Ann"));
   Agent* bob = Join(ConfigFor("Bob"));
   ASSERT_TRUE(ann && bob);
-  RunAll(600);  // to 07:00
+  RunAll(450);
   const std::vector<std::string> delivered = simulation_->Read([](const sim::World& w) {
     std::vector<std::string> names;
     const int elm = w.town().FindPlace("Elm House");
@@ -189,10 +189,10 @@ TEST_P(MemoryModeTest, RunsAShortDayEndToEnd) {
   Agent* ann = Join(ann_config);
   Agent* bob = Join(bob_config);
   ASSERT_TRUE(ann && bob);
-  RunAll(760);
-  EXPECT_EQ(bob->stats().steps, 760);
+  RunAll(360);  // to 06:56
+  EXPECT_EQ(bob->stats().steps, 360);
   EXPECT_GE(bob->stats().conversations, 1u);
-  EXPECT_TRUE(Plans(*bob, "Corner Market", "07:00"));
+  EXPECT_TRUE(Plans(*bob, "Corner Market", "06:54"));
   EXPECT_EQ(bob->place(), "Corner Market");
 
   absl::StatusOr<v1::Agent> stored = client_->GetAgent("Bob");

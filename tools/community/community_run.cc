@@ -1,0 +1,285 @@
+#include "community_run.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
+#include "absl/time/clock.h"
+#include "child_process.h"
+#include "community_report.h"
+#include "ella/base/status_macros.h"
+#include "ella/client/memory_client.h"
+#include "ella/sim/v1/simulator.grpc.pb.h"
+#include "grpcpp/grpcpp.h"
+#include "scenario.h"
+
+namespace ella::community {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+/// Simulated seconds between progress lines.
+constexpr int64_t kProgressEvery = 600;
+
+/// The sibling binaries, found next to this one in the build tree or an install.
+struct Binaries {
+  std::string sim, agent, server;
+};
+
+absl::StatusOr<Binaries> FindBinaries(const std::string& bin_dir) {
+  fs::path here = bin_dir;
+  if (here.empty()) {
+    std::error_code error;
+    here = fs::read_symlink("/proc/self/exe", error).parent_path();
+  }
+  const auto first = [&](std::initializer_list<fs::path> candidates) -> std::string {
+    for (const fs::path& p : candidates)
+      if (::access(p.c_str(), X_OK) == 0) return p.lexically_normal().string();
+    return "";
+  };
+  Binaries b{first({here / "ella-sim", here / "sim" / "ella-sim"}), first({here / "ella-agent"}),
+             first({here / "ella-memory-server", here / ".." / "server" / "ella-memory-server"})};
+  if (b.sim.empty() || b.agent.empty() || b.server.empty()) {
+    return absl::NotFoundError(absl::StrCat(
+        "ella-sim, ella-agent and ella-memory-server must be next to ella-community (or give "
+        "--bin-dir); looked in ",
+        here.string()));
+  }
+  return b;
+}
+
+/// The town's default evaluation, its times scaled to `hours` when given.
+absl::StatusOr<sim::Scenario> EvaluationOf(const CommunityConfig& c, const sim::Town& town) {
+  sim::Scenario s;
+  if (c.evaluation == "influence_battle") {
+    s = sim::DefaultInfluenceBattle(town);
+  } else if (c.evaluation == "leadership_quest") {
+    s = sim::DefaultLeadershipQuest(town);
+  } else {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--evaluation: \"", c.evaluation, "\" is not one of influence_battle, leadership_quest"));
+  }
+  if (c.evaluation_hours > 0) {
+    const double f = c.evaluation_hours * 3600 / s.duration_s;
+    s.duration_s *= f;
+    for (sim::Party& p : s.parties) {
+      p.start_s *= f;
+      p.duration_s *= f;
+    }
+  }
+  RETURN_IF_ERROR(sim::ValidateScenario(s, town));
+  return s;
+}
+
+std::string FileName(const std::string& name) { return absl::StrReplaceAll(name, {{" ", "_"}}); }
+
+json ReadJson(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_discarded() ? json(nullptr) : j;
+}
+
+class Run {
+ public:
+  Run(const CommunityConfig& config, const std::atomic<bool>* stop)
+      : config_(config), stop_(stop), out_(config.out_dir) {}
+
+  absl::Status Go() {
+    const absl::Time started = absl::Now();
+    ASSIGN_OR_RETURN(Binaries bin, FindBinaries(config_.bin_dir));
+    std::error_code error;
+    fs::create_directories(out_ / "logs", error);
+    fs::create_directories(out_ / "agents", error);
+    if (error)
+      return absl::PermissionDeniedError(absl::StrCat(out_.string(), ": ", error.message()));
+    ASSIGN_OR_RETURN(sim::Town town, config_.town_path.empty() ? sim::GenerateTown(config_.generate)
+                                                               : sim::LoadTown(config_.town_path));
+    RETURN_IF_ERROR(sim::SaveTown(town, (out_ / "town.json").string()));
+    const int64_t stage1_steps = static_cast<int64_t>(config_.hours * 3600);
+    int64_t total_steps = stage1_steps;
+    std::vector<std::string> sim_args = {bin.sim,
+                                         "serve",
+                                         "--town",
+                                         (out_ / "town.json").string(),
+                                         "--width",
+                                         absl::StrCat(config_.width),
+                                         "--height",
+                                         absl::StrCat(config_.height),
+                                         "--step-deadline-s",
+                                         absl::StrCat(config_.step_deadline_s)};
+    if (!config_.evaluation.empty()) {
+      ASSIGN_OR_RETURN(sim::Scenario scenario, EvaluationOf(config_, town));
+      std::ofstream(out_ / "scenario.json") << sim::ScenarioToJson(scenario) << "\n";
+      total_steps += static_cast<int64_t>(scenario.duration_s);
+      for (const std::string& a :
+           {std::string("--scenario"), (out_ / "scenario.json").string(), std::string("--report"),
+            (out_ / "evaluation.json").string(), std::string("--evaluation-after-s"),
+            absl::StrCat(stage1_steps), std::string("--next-morning")}) {
+        sim_args.push_back(a);
+      }
+    }
+
+    // The memory server: the one given, or a fresh one here.
+    std::string memory = config_.memory_target;
+    if (memory.empty()) {
+      ASSIGN_OR_RETURN(const int port, FreeLoopbackPort());
+      memory = absl::StrCat("127.0.0.1:", port);
+      ASSIGN_OR_RETURN(memory_server_,
+                       ChildProcess::Spawn({bin.server, "--listen=" + memory,
+                                            "--data_dir=" + (out_ / "memory-data").string()},
+                                           (out_ / "logs" / "memory-server.log").string()));
+    }
+    client::ClientConfig client_config;
+    client_config.target = memory;
+    client_config.token = config_.token;
+    client::MemoryClient client(client_config);
+    RETURN_IF_ERROR(client.WaitForReady(std::chrono::seconds(30)));
+
+    ASSIGN_OR_RETURN(const int sim_port, FreeLoopbackPort());
+    const std::string sim_target = absl::StrCat("127.0.0.1:", sim_port);
+    sim_args.push_back("--listen");
+    sim_args.push_back(sim_target);
+    ASSIGN_OR_RETURN(simulator_,
+                     ChildProcess::Spawn(sim_args, (out_ / "logs" / "sim.log").string()));
+    auto channel = grpc::CreateChannel(sim_target, grpc::InsecureChannelCredentials());
+    if (!channel->WaitForConnected(absl::ToChronoTime(absl::Now() + absl::Seconds(30)))) {
+      return absl::UnavailableError(absl::StrCat("the simulator did not come up on ", sim_target,
+                                                 "; see ", (out_ / "logs" / "sim.log").string()));
+    }
+    auto sim_stub = sim::v1::Simulator::NewStub(channel);
+
+    for (const sim::Character& c : town.characters) {
+      std::vector<std::string> args = {bin.agent,
+                                       "--name",
+                                       c.name,
+                                       "--sim",
+                                       sim_target,
+                                       "--memory",
+                                       memory,
+                                       "--memory-mode",
+                                       config_.memory_mode,
+                                       "--width",
+                                       absl::StrCat(config_.width),
+                                       "--height",
+                                       absl::StrCat(config_.height),
+                                       "--stats",
+                                       (out_ / "agents" / (FileName(c.name) + ".json")).string()};
+      if (!config_.token.empty()) {
+        args.push_back("--token");
+        args.push_back(config_.token);
+      }
+      if (config_.evaluation.empty()) {
+        args.push_back("--steps");
+        args.push_back(absl::StrCat(stage1_steps));
+      }
+      ASSIGN_OR_RETURN(
+          ChildProcess agent,
+          ChildProcess::Spawn(args,
+                              (out_ / "logs" / ("agent-" + FileName(c.name) + ".log")).string()));
+      agents_.push_back(std::move(agent));
+    }
+    std::fprintf(stderr, "[ella-community] %zu agents on %s (%s memory), stage 1 %.2f h%s%s\n",
+                 agents_.size(), town.name.c_str(), config_.memory_mode.c_str(), config_.hours,
+                 config_.evaluation.empty() ? "" : ", then ", config_.evaluation.c_str());
+
+    // Progress until every agent has ended (the evaluation finished, or stage 1 did).
+    int64_t steps = 0, next_line = kProgressEvery;
+    std::string clock;
+    uint64_t utterances = 0;
+    bool stopped = false;
+    while (true) {
+      if (stop_ != nullptr && stop_->load()) {
+        stopped = true;
+        break;
+      }
+      size_t running = 0;
+      for (ChildProcess& a : agents_) running += !a.Exited();
+      if (running == 0) break;
+      grpc::ClientContext context;
+      context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+      sim::v1::WorldState state;
+      if (sim_stub->Observe(&context, sim::v1::ObserveRequest(), &state).ok()) {
+        steps = state.steps();
+        clock = state.current_time();
+        utterances = state.utterances();
+      }
+      if (steps >= next_line) {
+        const double elapsed = absl::ToDoubleSeconds(absl::Now() - started);
+        const double rate = steps / std::max(elapsed, 1e-3);
+        std::fprintf(stderr,
+                     "[ella-community] %s  step %lld/%lld (%s)  %.1f steps/s  ETA %.0f s  "
+                     "%llu utterances heard\n",
+                     clock.c_str(), static_cast<long long>(steps),
+                     static_cast<long long>(total_steps),
+                     steps < stage1_steps ? "stage 1" : "evaluation", rate,
+                     (total_steps - steps) / std::max(rate, 1e-3),
+                     static_cast<unsigned long long>(utterances));
+        next_line = (steps / kProgressEvery + 1) * kProgressEvery;
+      }
+      absl::SleepFor(absl::Milliseconds(200));
+    }
+
+    // Ending: agents first (they finish their step and leave), then the simulator (it writes
+    // the evaluation's report, marked partial if it did not finish), then the memory server.
+    for (ChildProcess& a : agents_) ::kill(a.pid(), SIGTERM);
+    for (ChildProcess& a : agents_) a.Stop(absl::Seconds(30));
+    json agents = json::object();
+    for (const sim::Character& c : town.characters) {
+      json entry = {{"stats", ReadJson(out_ / "agents" / (FileName(c.name) + ".json"))}};
+      absl::StatusOr<memory::v1::Agent> stored = client.GetAgent(c.name);
+      entry["events"] = stored.ok() ? stored->event_count() : 0;
+      agents[c.name] = entry;
+    }
+    simulator_.Stop(absl::Seconds(20));
+    if (memory_server_.pid() > 0) memory_server_.Stop(absl::Seconds(60));
+    RunFacts facts{town.name,
+                   config_.memory_mode,
+                   config_.evaluation,
+                   config_.hours,
+                   steps,
+                   absl::ToDoubleSeconds(absl::Now() - started),
+                   stopped};
+    json evaluation =
+        config_.evaluation.empty() ? json(nullptr) : ReadJson(out_ / "evaluation.json");
+    if (evaluation.is_object()) facts.partial |= evaluation.value("partial", false);
+    const json report = ReportOf(facts, evaluation, agents);
+    std::ofstream(out_ / "report.json") << report.dump(1) << "\n";
+    std::ofstream(out_ / "summary.md") << SummaryOf(report);
+    std::fprintf(stderr, "[ella-community] %s: wrote %s and %s\n", stopped ? "stopped" : "finished",
+                 (out_ / "report.json").c_str(), (out_ / "summary.md").c_str());
+    return absl::OkStatus();
+  }
+
+  ~Run() {
+    // Whatever happened, nothing is left running.
+    for (ChildProcess& a : agents_) a.Stop(absl::Seconds(5));
+    if (simulator_.pid() > 0) simulator_.Stop(absl::Seconds(5));
+    if (memory_server_.pid() > 0) memory_server_.Stop(absl::Seconds(30));
+  }
+
+ private:
+  const CommunityConfig& config_;
+  const std::atomic<bool>* stop_;
+  fs::path out_;
+  ChildProcess memory_server_, simulator_;
+  std::vector<ChildProcess> agents_;
+};
+
+}  // namespace
+
+absl::Status RunCommunity(const CommunityConfig& config, const std::atomic<bool>* stop) {
+  if (config.out_dir.empty()) return absl::InvalidArgumentError("--out: required");
+  if (!(config.hours >= 0)) return absl::InvalidArgumentError("--hours: must be >= 0");
+  Run run(config, stop);
+  return run.Go();
+}
+
+}  // namespace ella::community

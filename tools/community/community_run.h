@@ -1,0 +1,34 @@
+#pragma once
+
+// The paper's experiment as one run: a memory server (started here, or one already running), the
+// simulator on a town, one ella-agent process per character; stage 1 for `hours`, then the
+// evaluation on the next morning with the agents keeping their memory; a report and a summary.
+#include <atomic>
+#include <string>
+
+#include "absl/status/status.h"
+#include "town.h"
+#include "town_generator.h"
+
+namespace ella::community {
+
+struct CommunityConfig {
+  std::string out_dir;            ///< report.json, summary.md, town.json, logs/, agents/
+  std::string town_path;          ///< a town file; empty: generate one from `generate`
+  sim::GeneratorConfig generate;  ///< the town to generate when no file is given
+  double hours = 9;               ///< stage 1, simulated hours (the paper: 9)
+  std::string evaluation = "influence_battle";  ///< or leadership_quest; "" none
+  double evaluation_hours = 0;         ///< 0: the evaluation's own length (6 h or 3 h), else scaled
+  std::string memory_target;           ///< a running ella-memory-server; empty: start one
+  std::string token;                   ///< its bearer token, if any
+  std::string memory_mode = "ella";    ///< ella, generative-agents or coela
+  uint32_t width = 128, height = 128;  ///< every agent's camera
+  double step_deadline_s = 10;         ///< the simulator's per-step deadline
+  std::string bin_dir;                 ///< where ella-sim, ella-agent and the server are
+};
+
+/// Runs the community until the evaluation ends (or stage 1 does, without one), or `*stop` is
+/// set (Ctrl-C): then every process is ended and the partial results are written.
+absl::Status RunCommunity(const CommunityConfig& config, const std::atomic<bool>* stop);
+
+}  // namespace ella::community
