@@ -72,6 +72,7 @@ bool Navigator::Arrived(const sim::v1::Observation& o) const {
 
 void Navigator::Plan(double x, double y) {
   ++plans_;
+  steps_since_plan_ = 0;
   v1::PlanPathRequest request;
   request.set_agent_id(agent_id_);
   *request.mutable_start() = Point(x, y);
@@ -96,6 +97,7 @@ sim::v1::Action Navigator::Next(const sim::v1::Observation& o) {
     return exit;
   }
   const sim::v1::ActionStatus last = o.action_status();
+  ++steps_since_plan_;
   if (last == sim::v1::ONGOING) return {};  // a move under way: let it finish
   const double x = o.pose().position().x(), y = o.pose().position().y();
   const bool accessible = std::find(o.accessible_places().begin(), o.accessible_places().end(),
@@ -112,6 +114,9 @@ sim::v1::Action Navigator::Next(const sim::v1::Observation& o) {
     if (collisions_ % config_.sidestep_after_collisions == 0) {
       path_.clear();
       return Turn(collisions_ % 2 == 0 ? 60 : -60);  // then the next plan starts elsewhere
+    }
+    if (steps_since_plan_ < config_.min_steps_between_plans) {
+      return Turn(collisions_ % 2 == 0 ? 30 : -30);  // just planned: try around the obstacle
     }
     Plan(x, y);
   } else if (last == sim::v1::SUCCESS) {

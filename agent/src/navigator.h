@@ -22,7 +22,8 @@ struct NavigatorConfig {
   double waypoint_radius_m = 0.7;     ///< a waypoint this close is reached
   double max_leg_m = 8;               ///< longest move_forward, so the agent looks around often
   double turn_tolerance_deg = 8;      ///< smaller heading errors are walked off
-  double heuristic_weight = 3;        ///< PlanPath's weighted A* (1: exact)
+  double heuristic_weight = 5;        ///< PlanPath's weighted A* (1: exact)
+  int min_steps_between_plans = 10;   ///< after a collision, plan again at most this often
   double walk_speed_mps = 1;          ///< the simulator's walking speed, for commute estimates
   double detour_factor = 1.4;         ///< straight-line distance times this when no path is found
   int sidestep_after_collisions = 3;  ///< collisions in a row before stepping aside
@@ -63,6 +64,7 @@ class Navigator {
   size_t next_ = 0;
   int collisions_ = 0;
   int plans_ = 0;
+  int steps_since_plan_ = 0;
 };
 
 }  // namespace ella::agent

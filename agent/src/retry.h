@@ -21,11 +21,10 @@ struct RetryPolicy {
   absl::Duration give_up_after = absl::Minutes(2);           ///< then the last error is returned
 };
 
-/// What a server answers while it is down or restarting; anything else is the caller's.
-inline bool Retryable(const absl::Status& status) {
-  return absl::IsUnavailable(status) || absl::IsDeadlineExceeded(status) ||
-         absl::IsCancelled(status);
-}
+/// What a server answers while it is down or restarting; anything else is the caller's. A call
+/// that ran out of time (DEADLINE_EXCEEDED) is not asked again: a slow query would only be slow
+/// again, and the agent decides without its answer.
+inline bool Retryable(const absl::Status& status) { return absl::IsUnavailable(status); }
 
 /// Logs one failed attempt (spdlog, warning level).
 void LogRetry(const std::string& what, const absl::Status& status, int attempt,

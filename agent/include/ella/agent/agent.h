@@ -46,8 +46,10 @@ struct AgentConfig {
   int goal_check_every = 60;  ///< steps between looks at the community goal (GetCharacter)
   int silence_steps = 6;      ///< a conversation ends after this many steps without a reply
   absl::Duration commute_margin = absl::Minutes(2);  ///< leave this much before the walk needs
-  double heuristic_weight = 3;                       ///< PlanPath's weighted A*
-  absl::Duration give_up_after = absl::Minutes(2);   ///< retries of an unreachable server
+  /// PlanPath's weighted A*: above the unknown cells' cost (5) over the heuristic's 1.39 per
+  /// cell, so a path through unmapped parts of town does not flood the search.
+  double heuristic_weight = 5;
+  absl::Duration give_up_after = absl::Minutes(2);  ///< retries of an unreachable server
   bool images = true;  ///< attach the frame to visual events (ella mode)
 };
 
