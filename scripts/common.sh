@@ -1,4 +1,4 @@
-# Shared by run.sh and test.sh: configure and build one CMake tree with two jobs.
+# Shared by run.sh, serve.sh and test.sh: configure and build one CMake tree with two jobs.
 # Usage: build_tree DIR [cmake args...]
 build_tree() {
   local dir=$1
@@ -12,4 +12,11 @@ build_tree() {
     return 1
   }
   cmake --build "$dir" -j "${ELLA_JOBS:-2}"
+}
+
+# The release tree every script shares: missing packages installed, then build/ built.
+build_release() {
+  bash "$ROOT/scripts/setup-deps.sh"
+  build_tree "$ROOT/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 }

@@ -7,10 +7,7 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$ROOT/scripts/common.sh"
 
-bash "$ROOT/scripts/setup-deps.sh"
-mkdir -p "$ROOT/build"
-build_tree "$ROOT/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
+build_release
 OUT="$ROOT/community-$(date +%Y%m%d-%H%M%S)"
 echo "built: $ROOT/build; running a short community into $OUT"
 "$ROOT/build/tools/ella-community" --out "$OUT" --preset dense_grid --seed 1 --agents 6 \

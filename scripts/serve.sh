@@ -6,9 +6,6 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$ROOT/scripts/common.sh"
 
-bash "$ROOT/scripts/setup-deps.sh"
-mkdir -p "$ROOT/build"
-build_tree "$ROOT/build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
+build_release
 echo "built: $ROOT/build/server/ella-memory-server and $ROOT/build/tools/ellactl"
 exec "$ROOT/build/server/ella-memory-server" --listen=127.0.0.1:50051 --data-dir=./ella-data "$@"

@@ -5,7 +5,6 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_join.h"
 #include "agent_impl.h"
-#include "backbones/prompt_render.h"
 #include "backbones/rules_errands.h"
 #include "ella/base/status_macros.h"
 #include "ella/client/spatial_requests.h"
@@ -209,17 +208,21 @@ void Agent::Impl::CheckGoal(absl::Time now, StepTiming& timing) {
   character_.community_goal = c->community_goal();
   spdlog::info("{}: the community goal changed: \"{}\"; planning again", config_.name,
                character_.community_goal);
-  v1::Event e = writer_->ActionEvent(
-      absl::StrCat("new community goal: ", character_.community_goal), observation_, now);
-  std::vector<v1::Event> stored = recall_->Stored({e}, now);
-  stats_.events_written += stored.size();
-  if (!stored.empty()) {
-    v1::AddEventsRequest request;
-    request.set_agent_id(config_.name);
-    for (v1::Event& s : stored) *request.add_events() = std::move(s);
-    memory_.Write("AddEvents", [this, request] { return client_.AddEvents(request).status(); });
-  }
+  RecordAction(absl::StrCat("new community goal: ", character_.community_goal), now);
   PlanDay(now, timing);
+}
+
+void Agent::Impl::WriteEvents(std::vector<v1::Event> events) {
+  if (events.empty()) return;
+  stats_.events_written += events.size();
+  v1::AddEventsRequest request;
+  request.set_agent_id(config_.name);
+  for (v1::Event& e : events) *request.add_events() = std::move(e);
+  memory_.Write("AddEvents", [this, request] { return client_.AddEvents(request).status(); });
+}
+
+void Agent::Impl::RecordAction(const std::string& description, absl::Time now) {
+  WriteEvents(recall_->Stored({writer_->ActionEvent(description, observation_, now)}, now));
 }
 
 void Agent::Impl::RecordInteraction(absl::Time now) {
@@ -241,15 +244,7 @@ void Agent::Impl::RecordInteraction(absl::Time now) {
                      done ? "" : " failed: ", done ? "" : observation_.action_explanation());
   }
   spdlog::info("{}: {}", config_.name, description);
-  std::vector<v1::Event> stored =
-      recall_->Stored({writer_->ActionEvent(description, observation_, now)}, now);
-  stats_.events_written += stored.size();
-  if (!stored.empty()) {
-    v1::AddEventsRequest request;
-    request.set_agent_id(config_.name);
-    for (v1::Event& s : stored) *request.add_events() = std::move(s);
-    memory_.Write("AddEvents", [this, request] { return client_.AddEvents(request).status(); });
-  }
+  RecordAction(description, now);
   last_reaction_ = absl::InfinitePast();  // decide again with the outcome known
 }
 
@@ -314,13 +309,8 @@ void Agent::Impl::Perceive(absl::Time now, FramePerception* view, bool* news, St
     StopWatch watch(&timing.decision);  // generative-agents rates importance here
     stored = recall_->Stored(std::move(events), now);
   }
-  if (stored.empty()) return;
-  stats_.events_written += stored.size();
-  v1::AddEventsRequest request;
-  request.set_agent_id(config_.name);
-  for (v1::Event& e : stored) *request.add_events() = std::move(e);
   StopWatch watch(&timing.memory);
-  memory_.Write("AddEvents", [this, request] { return client_.AddEvents(request).status(); });
+  WriteEvents(std::move(stored));
 }
 
 sim::v1::Action Agent::Impl::Navigate(absl::Time now) {

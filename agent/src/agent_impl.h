@@ -61,6 +61,10 @@ class Agent::Impl {
   std::optional<PlaceLocation> Locate(const std::string& place, absl::Time now);
   sim::v1::Action Navigate(absl::Time now);
   void CheckGoal(absl::Time now, StepTiming& timing);
+  /// Queues events for AddEvents (counted as written).
+  void WriteEvents(std::vector<v1::Event> events);
+  /// An action event ("bought tea at Corner Market", "new community goal: ...").
+  void RecordAction(const std::string& description, absl::Time now);
   /// The action event of the interaction the last step ended (bought, could not buy, put).
   void RecordInteraction(absl::Time now);
   void Perceive(absl::Time now, FramePerception* view, bool* news, StepTiming& timing);

@@ -102,12 +102,10 @@ sim::v1::Action Navigator::Next(const sim::v1::Observation& o) {
   const double x = o.pose().position().x(), y = o.pose().position().y();
   const bool accessible = std::find(o.accessible_places().begin(), o.accessible_places().end(),
                                     goal_->name) != o.accessible_places().end();
-  if (accessible || std::hypot(goal_->x - x, goal_->y - y) <= config_.arrive_radius_m) {
-    if (accessible) {
-      sim::v1::Action enter;
-      enter.mutable_enter()->set_place(goal_->name);
-      return enter;
-    }
+  if (accessible) {
+    sim::v1::Action enter;
+    enter.mutable_enter()->set_place(goal_->name);
+    return enter;
   }
   if (last == sim::v1::COLLIDE) {
     ++collisions_;

@@ -18,7 +18,7 @@ namespace ella::agent {
 namespace v1 = ::ella::memory::v1;
 
 struct NavigatorConfig {
-  double arrive_radius_m = 3;         ///< enter from within this of the entrance (the sim: 5 m)
+  double arrive_radius_m = 3;         ///< this close to the entrance, no walk is estimated
   double waypoint_radius_m = 0.7;     ///< a waypoint this close is reached
   double max_leg_m = 8;               ///< longest move_forward, so the agent looks around often
   double turn_tolerance_deg = 8;      ///< smaller heading errors are walked off

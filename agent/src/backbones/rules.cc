@@ -138,12 +138,7 @@ class RulesBackbone : public Backbone {
           std::any_of(r.remaining.begin(), r.remaining.end(),
                       [&](const Activity& a) { return a.place == g.place && a.start == *start; });
       if (planned) continue;
-      std::vector<Activity> rest;
-      for (Activity a : PlanDay(r.character, r.memories, r.now, r.zone)) {
-        if (a.end <= r.now) continue;
-        a.start = std::max(a.start, r.now);
-        rest.push_back(std::move(a));
-      }
+      std::vector<Activity> rest = RestOfDay(r);
       // A gathering that loses to an earlier commitment at the same time changes nothing.
       if (std::none_of(rest.begin(), rest.end(), [&](const Activity& a) {
             return a.place == g.place && a.start == *start;
@@ -310,6 +305,17 @@ class RulesBackbone : public Backbone {
     return rounds;
   }
 
+  /// The day planned again from now: what has ended dropped, what is under way from now.
+  std::vector<Activity> RestOfDay(const ReactionRequest& r) const {
+    std::vector<Activity> rest;
+    for (Activity a : PlanDay(r.character, r.memories, r.now, r.zone, r.held)) {
+      if (a.end <= r.now) continue;
+      a.start = std::max(a.start, r.now);
+      rest.push_back(std::move(a));
+    }
+    return rest;
+  }
+
   /// An agent with errands visits a store for each item it still has to buy, 20 minutes each,
   /// then waits at the place the items go to until they are due.
   std::vector<Activity> ErrandRounds(const Character& c, const Memories& m, absl::Time now,
@@ -317,7 +323,8 @@ class RulesBackbone : public Backbone {
                                      const std::vector<std::string>& held = {}) const {
     std::vector<Activity> day;
     absl::Time t = now;
-    for (const Errand& e : ErrandsOf(m.knowledge, c.name)) {
+    const std::vector<Errand> errands = ErrandsOf(m.knowledge, c.name);
+    for (const Errand& e : errands) {
       if (KnowsValue(m, c.name, "bought", e.item) ||
           std::find(held.begin(), held.end(), e.item) != held.end()) {
         continue;
@@ -327,7 +334,6 @@ class RulesBackbone : public Backbone {
       day.push_back({t, t + config_.errand_visit, absl::StrCat("buy ", e.item), store});
       t += config_.errand_visit;
     }
-    const std::vector<Errand> errands = ErrandsOf(m.knowledge, c.name);
     if (!errands.empty() && !errands.front().place.empty()) {
       const std::optional<absl::Time> due = At(errands.front().due, now, zone);
       const absl::Time end = due && *due > t ? *due : t + config_.errand_visit;
@@ -386,15 +392,9 @@ class RulesBackbone : public Backbone {
                    a.start <= next.start + absl::Minutes(1);
           });
       if (!planned) {
-        std::vector<Activity> rest;
-        for (Activity a : PlanDay(r.character, r.memories, r.now, r.zone, r.held)) {
-          if (a.end <= r.now) continue;
-          a.start = std::max(a.start, r.now);
-          rest.push_back(std::move(a));
-        }
         return Reaction{ReactionKind::kReviseSchedule,
-                        absl::StrCat("errand: ", next.description, " at ", next.place), rest, "",
-                        ""};
+                        absl::StrCat("errand: ", next.description, " at ", next.place),
+                        RestOfDay(r), "", ""};
       }
     }
     return std::nullopt;
