@@ -9,6 +9,7 @@ target_link_libraries(ella_test_support PUBLIC ella::memory_engine GTest::gtest
   PRIVATE OpenCVLite::OpenCVLite)
 
 add_executable(ella_engine_tests
+  base/flat_key_index_test.cc
   engine/core/agent_registry_test.cc
   engine/episodic/episodic_store_test.cc
   engine/episodic/exact_search_test.cc
@@ -110,8 +111,8 @@ add_test(NAME ella_bench_quick
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ella-bench-quick -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bench_quick.cmake)
 set_tests_properties(ella_bench_quick PROPERTIES TIMEOUT 300)
 
-# ella-community end to end: a memory server, the simulator and 4 agent processes; checks the
-# report's shape only.
+# ella-community end to end, through the smallest results table: a memory server, the simulator
+# and 4 agent processes; checks the shape of the report, plots, maps and table only.
 add_test(NAME ella_community_quick
   COMMAND ${CMAKE_COMMAND} -DCOMMUNITY=$<TARGET_FILE:ella-community>
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ella-community-quick

@@ -55,13 +55,15 @@ add_subdirectory(sim)
 # ella-agent: one Ella agent per process (agent/).
 add_executable(ella-agent agent/main.cc)
 target_compile_options(ella-agent PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella-agent PRIVATE ella::agent ella_cli spdlog::spdlog)
+target_link_libraries(ella-agent PRIVATE ella::agent ella_cli spdlog::spdlog
+  nlohmann_json::nlohmann_json)
 
 # ella-community: the paper's experiment as one command (memory server, simulator, agents).
 add_executable(ella-community community/main.cc community/child_process.cc
-  community/community_report.cc community/community_run.cc)
+  community/community_plots.cc community/community_report.cc community/community_run.cc
+  community/community_table.cc)
 target_compile_options(ella-community PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella-community PRIVATE ella_sim_core ella::sim_proto ella::client ella_cli
-  nlohmann_json::nlohmann_json gRPC::grpc++)
+  nlohmann_json::nlohmann_json gRPC::grpc++ OpenCVLite::OpenCVLite)
 # It starts the other three: building it builds them.
 add_dependencies(ella-community ella-agent ella-sim ella-memory-server)

@@ -159,6 +159,7 @@ void Agent::Impl::Replan(std::vector<Activity> activities, absl::Time now) {
     if (p.activity.end <= now) day.push_back(p.activity);  // what is done stays done
   }
   day.insert(day.end(), activities.begin(), activities.end());
+  for (const Activity& a : activities) stats_.scheduled_places.insert(a.place);
   const v1::Vec3 here = Position();
   day_ = PlanDepartures(
       day, here.x(), here.y(), [&](const std::string& p) { return Locate(p, now); },

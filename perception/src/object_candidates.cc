@@ -48,38 +48,56 @@ absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
   if (frame.rgb.empty()) {
     return absl::InvalidArgumentError("frame.rgb: object candidates need the colour image");
   }
-  std::map<uint32_t, MaskExtent> extents;
-  for (const auto& [label, tag] : masks.tags) extents[label];
+  // Dense slots by ascending label; labels come in runs along rows, so each run costs one
+  // lookup (a map lookup per pixel was most of this function's time).
+  std::vector<uint32_t> tagged;
+  for (const auto& [label, tag] : masks.tags) tagged.push_back(label);
+  uint32_t last_label = 0;
+  int last_slot = -1;
+  const auto slot_of = [&](uint32_t label) {
+    if (label == last_label && last_slot >= 0) return last_slot;
+    auto it = std::lower_bound(tagged.begin(), tagged.end(), label);
+    last_label = label;
+    last_slot = it != tagged.end() && *it == label ? static_cast<int>(it - tagged.begin()) : -1;
+    return last_slot;
+  };
+  std::vector<MaskExtent> extents(tagged.size());
   for (uint32_t v = 0; v < frame.height; ++v) {
     for (uint32_t u = 0; u < frame.width; ++u) {
-      auto it = extents.find(masks.labels[static_cast<size_t>(v) * frame.width + u]);
-      if (it == extents.end()) continue;
-      MaskExtent& e = it->second;
+      const int slot = slot_of(masks.labels[static_cast<size_t>(v) * frame.width + u]);
+      if (slot < 0) continue;
+      MaskExtent& e = extents[slot];
       ++e.pixels;
       e.u_min = std::min(e.u_min, u), e.u_max = std::max(e.u_max, u);
       e.v_min = std::min(e.v_min, v), e.v_max = std::max(e.v_max, v);
     }
   }
-  for (const auto& [label, e] : extents) {
-    if (e.pixels == 0 && !config.allow_absent_labels) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "masks.tags[", label, "] (\"", masks.tags.at(label), "\"): the mask covers no pixel"));
+  std::vector<PointCloud> clouds(tagged.size());
+  for (size_t i = 0; i < tagged.size(); ++i) {
+    if (extents[i].pixels == 0 && !config.allow_absent_labels) {
+      return absl::InvalidArgumentError(absl::StrCat("masks.tags[", tagged[i], "] (\"",
+                                                     masks.tags.at(tagged[i]),
+                                                     "\"): the mask covers no pixel"));
     }
+    clouds[i].points.reserve(extents[i].pixels);
+    clouds[i].colors.reserve(extents[i].pixels);
+    clouds[i].pixels.reserve(extents[i].pixels);
   }
 
-  std::map<uint32_t, PointCloud> clouds;
   ForEachDepthPixel(frame, camera, config.depth, nullptr,
                     [&](uint32_t pixel, const Eigen::Vector3d& world, const uint8_t* rgb) {
-                      const uint32_t label = masks.labels[pixel];
-                      if (!extents.contains(label)) return;
-                      PointCloud& c = clouds[label];
+                      const int slot = slot_of(masks.labels[pixel]);
+                      if (slot < 0) return;
+                      PointCloud& c = clouds[slot];
                       c.points.push_back(world.cast<float>());
                       c.colors.push_back({rgb[0], rgb[1], rgb[2]});
                       c.pixels.push_back(pixel);
                     });
 
   std::vector<ObjectCandidate> out;
-  for (auto& [label, cloud] : clouds) {
+  for (size_t slot = 0; slot < clouds.size(); ++slot) {
+    const PointCloud& cloud = clouds[slot];
+    const uint32_t label = tagged[slot];
     if (cloud.points.size() < config.min_pixels) continue;
     ObjectCandidate c;
     c.label = label;
@@ -100,7 +118,7 @@ absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
     c.centroid = (sum / static_cast<double>(c.points.size())).cast<float>();
     try {
       ASSIGN_OR_RETURN(std::vector<float> feature,
-                       describe(CropBgr(frame, extents.at(label), config.crop_margin_px)));
+                       describe(CropBgr(frame, extents[slot], config.crop_margin_px)));
       c.feature = std::move(feature);
     } catch (const cv::Exception& e) {
       return absl::InternalError(

@@ -1,10 +1,10 @@
 #include "ella/perception/point_cloud.h"
 
 #include <cmath>
-#include <unordered_map>
 
 #include "absl/strings/str_cat.h"
 #include "depth_pixels.h"
+#include "ella/base/flat_key_index.h"
 #include "ella/base/status_macros.h"
 
 namespace ella::perception {
@@ -30,21 +30,23 @@ PointCloud DownsampleToVoxels(const PointCloud& cloud, double voxel_size_m) {
     uint32_t count = 0;
     uint32_t first_pixel = 0;
   };
-  std::unordered_map<uint64_t, size_t> slot_of;
+  FlatKeyIndex slot_of(cloud.points.size() / 4);
   std::vector<Accumulator> voxels;
   for (size_t i = 0; i < cloud.points.size(); ++i) {
     const std::optional<uint64_t> key =
         PackedVoxelKey(cloud.points[i].cast<double>(), voxel_size_m);
     if (!key) continue;
-    auto [it, inserted] = slot_of.try_emplace(*key, voxels.size());
+    const auto [slot, inserted] = slot_of.Insert(*key);
     if (inserted) voxels.push_back({.first_pixel = cloud.pixels[i]});
-    Accumulator& a = voxels[it->second];
+    Accumulator& a = voxels[slot];
     a.sum += cloud.points[i].cast<double>();
     for (int c = 0; c < 3; ++c) a.color[c] += cloud.colors[i][c];
     ++a.count;
   }
   PointCloud out;
   out.points.reserve(voxels.size());
+  out.colors.reserve(voxels.size());
+  out.pixels.reserve(voxels.size());
   for (const Accumulator& a : voxels) {
     out.points.push_back((a.sum / a.count).cast<float>());
     out.colors.push_back({static_cast<uint8_t>((a.color[0] + a.count / 2) / a.count),

@@ -77,23 +77,30 @@ absl::StatusOr<VoxelDelta> VolumeIntegrator::Integrate(const RgbdFrame& frame,
                       }
                     });
 
+  // Sorted by one integer: block x, y, z (18 bits each, offset to be non-negative) and the
+  // local index (9 bits) order exactly as (BlockIndex, index) do, and sort far faster.
   struct Entry {
+    uint64_t order;
     BlockIndex block;
     VoxelSample sample;
   };
+  static_assert(kMaxVoxelCoord / kBlockSide < (int64_t{1} << 17) && kVoxelsPerBlock <= 512);
+  const auto biased = [](int32_t c) { return static_cast<uint64_t>(c + (int64_t{1} << 17)); };
   last_voxels_ = used_.size();
   std::vector<Entry> entries;
   entries.reserve(used_.size());
   for (uint32_t slot : used_) {
     Slot& s = table_[slot];
     const VoxelCoord v = UnpackVoxel(s.key);
-    entries.push_back({BlockOf(v), VoxelSample{LocalIndex(v), s.hits, Mean(s.r, s.hits),
-                                               Mean(s.g, s.hits), Mean(s.b, s.hits)}});
+    const BlockIndex b = BlockOf(v);
+    const uint16_t index = LocalIndex(v);
+    entries.push_back(
+        {biased(b.x) << 45 | biased(b.y) << 27 | biased(b.z) << 9 | index, b,
+         VoxelSample{index, s.hits, Mean(s.r, s.hits), Mean(s.g, s.hits), Mean(s.b, s.hits)}});
     s = Slot{};  // leaves the table empty for the next frame
   }
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    return a.block != b.block ? a.block < b.block : a.sample.index < b.sample.index;
-  });
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.order < b.order; });
   VoxelDelta delta;
   delta.voxel_size_m = voxel;
   for (const Entry& e : entries) {

@@ -16,6 +16,7 @@
 #include "absl/flags/usage_config.h"
 #include "absl/strings/match.h"
 #include "ella/base/lock_order_checks.h"
+#include "ella/base/malloc_tuning.h"
 #include "ella/server/memory_server.h"
 
 namespace {
@@ -61,6 +62,7 @@ ABSL_FLAG(std::string, tls_client_ca, "",
 
 int main(int argc, char** argv) {
   ella::DisableLockOrderChecks();
+  ella::KeepFreedMemoryForReuse();
   absl::SetProgramUsageMessage(
       "Ella Memory server: episodic memory for embodied agents over gRPC.\n"
       "Usage: ella-memory-server [--listen=127.0.0.1:50051] [--data_dir=./ella-data] ...\n"

@@ -91,6 +91,9 @@ void ToProto(const engine::AgentInfo& info, v1::Agent& out) {
   out.set_image_dim(info.embedding.image_dim);
   *out.mutable_created_at() = ToTimestamp(info.created_at);
   out.set_event_count(info.event_count);
+  out.set_episodic_bytes(info.episodic_bytes);
+  out.set_semantic_bytes(info.semantic_bytes);
+  out.set_spatial_bytes(info.spatial_bytes);
 }
 
 absl::StatusOr<engine::Event> FromProto(const v1::Event& event, absl::string_view field) {

@@ -46,7 +46,9 @@ TEST(VolumeIntegratorTest, VoxelsLandOnTheTrueSurfacesWithinOneVoxel) {
       if (i > 0) {
         ASSERT_LT(delta.blocks[i - 1].block, delta.blocks[i].block);
       }
-      for (const VoxelSample& s : delta.blocks[i].voxels) {
+      const std::vector<VoxelSample>& voxels = delta.blocks[i].voxels;
+      for (size_t j = 1; j < voxels.size(); ++j) ASSERT_LT(voxels[j - 1].index, voxels[j].index);
+      for (const VoxelSample& s : voxels) {
         const VoxelCoord c = VoxelAt(delta.blocks[i].block, s.index);
         const Eigen::Vector3d centre((c.x + 0.5) * voxel, (c.y + 0.5) * voxel, (c.z + 0.5) * voxel);
         ASSERT_LE(world.DistanceToSurface(centre), voxel) << centre.transpose();

@@ -106,6 +106,48 @@ TEST_F(ServerIntegrationTest, ThousandEventsRetrieveTheSameAfterARestart) {
   EXPECT_EQ(client_->GetAgent("alice")->event_count(), 1000u);
 }
 
+TEST_F(ServerIntegrationTest, AnAgentReportsTheBytesOfEachMemoryThroughRestarts) {
+  CreateAgent("alice");
+  absl::StatusOr<v1::Agent> empty = client_->GetAgent("alice");
+  ASSERT_TRUE(empty.ok()) << empty.status();
+  EXPECT_EQ(empty->episodic_bytes() + empty->semantic_bytes() + empty->spatial_bytes(), 0u);
+
+  AddEvents("alice", 10);
+  v1::AddKnowledgeRequest knowledge;
+  knowledge.set_agent_id("alice");
+  knowledge.set_create_missing_nodes(true);
+  v1::KnowledgeItem* item = knowledge.add_items();
+  item->set_subject("Bob");
+  item->set_predicate("likes");
+  item->set_object("Old Cafe");
+  item->mutable_valid_from()->set_seconds(1746090000);
+  ASSERT_TRUE(client_->AddKnowledge(knowledge).ok());
+  v1::IntegrateVoxelsRequest voxels;
+  voxels.set_agent_id("alice");
+  voxels.set_voxel_size_m(0.1);
+  v1::VoxelBlock* block = voxels.add_blocks();
+  block->add_indices(0);
+  block->add_hits(1);
+  ASSERT_TRUE(client_->IntegrateVoxels(voxels).ok());
+
+  absl::StatusOr<v1::Agent> full = client_->GetAgent("alice");
+  ASSERT_TRUE(full.ok()) << full.status();
+  EXPECT_GT(full->episodic_bytes(), 0u);
+  EXPECT_GT(full->semantic_bytes(), 0u);
+  EXPECT_GT(full->spatial_bytes(), 0u);
+  // Recomputed from RocksDB at start-up: the same after a restart.
+  Restart();
+  absl::StatusOr<std::vector<v1::Agent>> listed = client_->ListAgents();
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->size(), 1u);
+  EXPECT_EQ((*listed)[0].episodic_bytes(), full->episodic_bytes());
+  EXPECT_EQ((*listed)[0].semantic_bytes(), full->semantic_bytes());
+  EXPECT_EQ((*listed)[0].spatial_bytes(), full->spatial_bytes());
+
+  ASSERT_TRUE(client_->DeleteEvents("alice", {1, 2, 3, 4, 5, 6, 7, 8, 9, 10}).ok());
+  EXPECT_EQ(client_->GetAgent("alice")->episodic_bytes(), 0u);
+}
+
 TEST_F(ServerIntegrationTest, RetrievalTouchesAreDurableAcrossRestart) {
   CreateAgent("alice");
   AddEvents("alice", 20);

@@ -15,6 +15,8 @@
 #include "ella/agent/openai_backbone.h"
 #include "ella/agent/rules_backbone.h"
 #include "ella/base/lock_order_checks.h"
+#include "ella/base/malloc_tuning.h"
+#include "nlohmann/json.hpp"
 
 namespace ella::agent {
 namespace {
@@ -58,7 +60,13 @@ std::string StatsJson(const Agent& agent, const AgentConfig& config) {
     first = false;
     total += n;
   }
-  absl::StrAppend(&out, "}, \"memory_calls_total\": ", total);
+  absl::StrAppend(&out, "}, \"memory_calls_total\": ", total, ", \"scheduled_places\": [");
+  first = true;
+  for (const std::string& place : s.scheduled_places) {
+    absl::StrAppend(&out, first ? "" : ", ", nlohmann::json(place).dump());
+    first = false;
+  }
+  out += "]";
   const auto series = [&](double StepTiming::*field) {
     std::vector<double> v;
     for (const StepTiming& t : s.timings) v.push_back(t.*field);
@@ -78,6 +86,7 @@ std::string StatsJson(const Agent& agent, const AgentConfig& config) {
 
 int Main(int argc, char** argv) {
   ::ella::DisableLockOrderChecks();
+  ::ella::KeepFreedMemoryForReuse();
   std::vector<std::string> words(argv + 1, argv + argc);
   absl::StatusOr<cli::Args> args = cli::Args::Parse(
       words, {{"name", "sim", "memory", "token", "backbone", "llm-url", "llm-model", "llm-key-env",

@@ -1,11 +1,20 @@
 #include "community_report.h"
 
+#include <fstream>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 
 namespace ella::community {
 
 using json = nlohmann::json;
+
+json ReadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return nullptr;
+  json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_discarded() ? json(nullptr) : j;
+}
 
 json ReportOf(const RunFacts& run, const json& evaluation, const json& agents) {
   return {{"town", run.town},
@@ -48,16 +57,21 @@ std::string SummaryOf(const json& report) {
                     e.value("finished", false) ? "" : " (not finished)", ", from ",
                     e.value("start_time", ""), " to ", e.value("end_time", ""), ".\n\n");
   }
-  md += "| Agent | Steps | Events | Conversations | Memory calls | Step p50 / p99 (ms) |\n";
-  md += "|---|---|---|---|---|---|\n";
+  md +=
+      "| Agent | Steps | Events | Episodic KB | Semantic KB | Spatial KB | Conversations | "
+      "Memory calls | Step p50 / p99 (ms) |\n";
+  md += "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, a] : report["agents"].items()) {
     const json stats = a.value("stats", json::object());
     const json total = stats.value("total_ms", json::object());
     absl::StrAppend(
-        &md, absl::StrFormat("| %s | %d | %d | %d | %d | %.1f / %.1f |\n", name,
-                             stats.value("steps", 0), a.value("events", 0),
-                             stats.value("conversations", 0), stats.value("memory_calls_total", 0),
-                             total.value("p50", 0.0), total.value("p99", 0.0)));
+        &md,
+        absl::StrFormat("| %s | %d | %d | %.0f | %.0f | %.0f | %d | %d | %.1f / %.1f |\n", name,
+                        stats.value("steps", 0), a.value("events", 0),
+                        a.value("episodic_bytes", 0.0) / 1024,
+                        a.value("semantic_bytes", 0.0) / 1024, a.value("spatial_bytes", 0.0) / 1024,
+                        stats.value("conversations", 0), stats.value("memory_calls_total", 0),
+                        total.value("p50", 0.0), total.value("p99", 0.0)));
   }
   return md;
 }

@@ -21,6 +21,8 @@ struct RunFacts {
 /// its stats file and its memory server sizes.
 nlohmann::json ReportOf(const RunFacts& run, const nlohmann::json& evaluation,
                         const nlohmann::json& agents);
+/// A JSON file's document; null when it is missing or not JSON (a run stopped before writing it).
+nlohmann::json ReadJsonFile(const std::string& path);
 /// summary.md: the evaluation's metrics in the layout of the paper's Table 1, then per agent.
 std::string SummaryOf(const nlohmann::json& report);
 

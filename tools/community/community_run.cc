@@ -12,6 +12,7 @@
 #include "absl/strings/str_replace.h"
 #include "absl/time/clock.h"
 #include "child_process.h"
+#include "community_plots.h"
 #include "community_report.h"
 #include "ella/base/status_macros.h"
 #include "ella/client/memory_client.h"
@@ -79,13 +80,6 @@ absl::StatusOr<sim::Scenario> EvaluationOf(const CommunityConfig& c, const sim::
 }
 
 std::string FileName(const std::string& name) { return absl::StrReplaceAll(name, {{" ", "_"}}); }
-
-json ReadJson(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) return nullptr;
-  json j = json::parse(in, nullptr, /*allow_exceptions=*/false);
-  return j.is_discarded() ? json(nullptr) : j;
-}
 
 class Run {
  public:
@@ -212,6 +206,7 @@ class Run {
         utterances = state.utterances();
       }
       if (steps >= next_line) {
+        timeline_.push_back(Sample(client, steps, clock));
         const double elapsed = absl::ToDoubleSeconds(absl::Now() - started);
         const double rate = steps / std::max(elapsed, 1e-3);
         std::fprintf(stderr,
@@ -231,13 +226,17 @@ class Run {
     // the evaluation's report, marked partial if it did not finish), then the memory server.
     for (ChildProcess& a : agents_) ::kill(a.pid(), SIGTERM);
     for (ChildProcess& a : agents_) a.Stop(absl::Seconds(30));
+    timeline_.push_back(Sample(client, steps, clock));
     json agents = json::object();
+    const json& last = timeline_.back()["agents"];
     for (const sim::Character& c : town.characters) {
-      json entry = {{"stats", ReadJson(out_ / "agents" / (FileName(c.name) + ".json"))}};
-      absl::StatusOr<memory::v1::Agent> stored = client.GetAgent(c.name);
-      entry["events"] = stored.ok() ? stored->event_count() : 0;
+      json entry = {{"stats", ReadJsonFile(out_ / "agents" / (FileName(c.name) + ".json"))}};
+      const json stored = last.contains(c.name) ? last[c.name] : json::object();
+      for (const char* key : {"events", "episodic_bytes", "semantic_bytes", "spatial_bytes"})
+        entry[key] = stored.value(key, 0);
       agents[c.name] = entry;
     }
+    WriteMaps(client, town, agents);
     simulator_.Stop(absl::Seconds(20));
     if (memory_server_.pid() > 0) memory_server_.Stop(absl::Seconds(60));
     RunFacts facts{town.name,
@@ -248,14 +247,72 @@ class Run {
                    absl::ToDoubleSeconds(absl::Now() - started),
                    stopped};
     json evaluation =
-        config_.evaluation.empty() ? json(nullptr) : ReadJson(out_ / "evaluation.json");
+        config_.evaluation.empty() ? json(nullptr) : ReadJsonFile(out_ / "evaluation.json");
     if (evaluation.is_object()) facts.partial |= evaluation.value("partial", false);
-    const json report = ReportOf(facts, evaluation, agents);
+    json report = ReportOf(facts, evaluation, agents);
+    report["memory_timeline"] = timeline_;
     std::ofstream(out_ / "report.json") << report.dump(1) << "\n";
     std::ofstream(out_ / "summary.md") << SummaryOf(report);
-    std::fprintf(stderr, "[ella-community] %s: wrote %s and %s\n", stopped ? "stopped" : "finished",
-                 (out_ / "report.json").c_str(), (out_ / "summary.md").c_str());
+    for (const auto& [file, charts] : {std::pair{"news.png", NewsCharts(report)},
+                                       std::pair{"memory.png", MemoryCharts(report)}}) {
+      if (absl::Status s = WriteCharts(charts, (out_ / file).string()); !s.ok())
+        std::fprintf(stderr, "[ella-community] %s\n", s.ToString().c_str());
+    }
+    std::fprintf(stderr, "[ella-community] %s: wrote %s (report.json, summary.md, plots, maps/)\n",
+                 stopped ? "stopped" : "finished", out_.c_str());
     return absl::OkStatus();
+  }
+
+  /// Every agent's stored bytes now, as one memory_timeline entry.
+  json Sample(client::MemoryClient& client, int64_t steps, const std::string& clock) const {
+    json agents = json::object();
+    absl::StatusOr<std::vector<memory::v1::Agent>> listed = client.ListAgents();
+    if (listed.ok()) {
+      for (const memory::v1::Agent& a : *listed) {
+        agents[a.agent_id()] = {{"events", a.event_count()},
+                                {"episodic_bytes", a.episodic_bytes()},
+                                {"semantic_bytes", a.semantic_bytes()},
+                                {"spatial_bytes", a.spatial_bytes()}};
+      }
+    }
+    return {{"step", steps}, {"time", clock}, {"agents", agents}};
+  }
+
+  /// Each agent's explored map of the town with the buildings of its schedules drawn on it,
+  /// rendered by the memory server (the paper's coverage figure).
+  void WriteMaps(client::MemoryClient& client, const sim::Town& town, const json& agents) const {
+    std::error_code error;
+    fs::create_directories(out_ / "maps", error);
+    for (const sim::Character& c : town.characters) {
+      memory::v1::GetOccupancyMapRequest request;
+      request.set_agent_id(c.name);
+      request.set_render_png(true);
+      request.set_max_side(600);
+      memory::v1::Rect* bounds = request.mutable_bounds();
+      bounds->set_max_x(town.size_m);
+      bounds->set_max_y(town.size_m);
+      const json stats = agents.contains(c.name) ? agents[c.name].value("stats", json()) : json();
+      const json places =
+          stats.is_object() ? stats.value("scheduled_places", json::array()) : json::array();
+      for (const json& place : places) {
+        const int p = town.FindPlace(place.get<std::string>());
+        if (p < 0 || town.places[p].building < 0) continue;
+        const sim::Building& b = town.buildings[town.places[p].building];
+        memory::v1::Building* drawn = request.add_buildings();
+        drawn->set_name(b.name);
+        drawn->mutable_footprint()->set_min_x(b.footprint.min.x);
+        drawn->mutable_footprint()->set_min_y(b.footprint.min.y);
+        drawn->mutable_footprint()->set_max_x(b.footprint.max.x);
+        drawn->mutable_footprint()->set_max_y(b.footprint.max.y);
+      }
+      absl::StatusOr<memory::v1::GetOccupancyMapResponse> map = client.GetOccupancyMap(request);
+      if (!map.ok()) {
+        std::fprintf(stderr, "[ella-community] no map of %s: %s\n", c.name.c_str(),
+                     map.status().ToString().c_str());
+        continue;
+      }
+      std::ofstream(out_ / "maps" / (FileName(c.name) + ".png"), std::ios::binary) << map->png();
+    }
   }
 
   ~Run() {
@@ -271,6 +328,7 @@ class Run {
   fs::path out_;
   ChildProcess memory_server_, simulator_;
   std::vector<ChildProcess> agents_;
+  json timeline_ = json::array();  ///< memory bytes per agent, a sample per progress line
 };
 
 }  // namespace

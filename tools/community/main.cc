@@ -1,12 +1,16 @@
 // ella-community: the paper's experiment as one command. See `ella-community --help`.
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "args.h"
 #include "community_run.h"
+#include "community_table.h"
 #include "ella/base/lock_order_checks.h"
+#include "ella/base/status_macros.h"
 
 namespace {
 
@@ -14,50 +18,36 @@ constexpr const char* kUsage =
     "ella-community: the paper's experiment as one command\n\n"
     "  ella-community --out DIR [--town FILE | --preset dense_grid|old_town|sprawl --seed 1\n"
     "                 --agents 15 --groups 4 --size 600] [--hours 9]\n"
-    "                 [--evaluation influence_battle|leadership_quest|none]\n"
+    "                 [--evaluation influence_battle|leadership_quest|both|none]\n"
     "                 [--evaluation-hours H] [--memory-mode ella|generative-agents|coela]\n"
     "                 [--memory HOST:PORT [--token T]] [--width 128 --height 128]\n"
-    "                 [--step-deadline-s 10] [--bin-dir DIR]\n\n"
+    "                 [--step-deadline-s 10] [--bin-dir DIR]\n"
+    "  ella-community table --out DIR [--towns dense_grid,old_town,sprawl] [--seeds 1]\n"
+    "                 [--memory-modes ella,generative-agents,coela]\n"
+    "                 [--evaluation both|influence_battle|leadership_quest] [run options]\n\n"
     "Starts a memory server (a fresh one in DIR/memory-data unless --memory names a running\n"
     "one), ella-sim serve on the town, and one ella-agent per character; runs stage 1 for\n"
     "--hours simulated hours, then the evaluation on the next morning (its own length, or\n"
     "--evaluation-hours with its times scaled), the agents keeping their memory. Writes\n"
-    "DIR/report.json, DIR/summary.md, DIR/town.json, DIR/agents/*.json and DIR/logs/. A line per\n"
-    "simulated 10 minutes on stderr. Ctrl-C ends every process and writes the partial results.\n";
+    "DIR/report.json, DIR/summary.md, DIR/news.png, DIR/memory.png, DIR/maps/*.png,\n"
+    "DIR/town.json, DIR/agents/*.json and DIR/logs/. A line per simulated 10 minutes on stderr.\n"
+    "Ctrl-C ends every process and writes the partial results. --evaluation both runs two\n"
+    "communities, DIR/influence_battle and DIR/leadership_quest, each with its own stage 1.\n\n"
+    "table runs every town x seed x memory mode x evaluation in turn under DIR/runs/ and writes\n"
+    "DIR/table.md, DIR/table.csv (means over seeds) and DIR/runs.csv (each run, wall and CPU).\n";
 
 std::atomic<bool> g_stop{false};
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  ella::DisableLockOrderChecks();
-  using ella::cli::Args;
-  absl::StatusOr<Args> args =
-      Args::Parse(std::vector<std::string>(argv + 1, argv + argc),
-                  {{"out", "town", "preset", "seed", "agents", "groups", "size", "hours",
-                    "evaluation", "evaluation-hours", "memory-mode", "memory", "token", "width",
-                    "height", "step-deadline-s", "bin-dir"},
-                   {"help"}});
-  if (!args.ok()) {
-    std::cerr << "ella-community: " << args.status().message() << "\n\n" << kUsage;
-    return 2;
-  }
-  if (args->Has("help")) {
-    std::cout << kUsage;
-    return 0;
-  }
-  const auto fail = [](const absl::Status& s) {
-    std::cerr << "ella-community: " << s.message() << "\n";
-    return 2;
-  };
+/// The options of one run, shared by a single run and the table's runs.
+absl::StatusOr<ella::community::CommunityConfig> RunConfigOf(const ella::cli::Args& args) {
   ella::community::CommunityConfig config;
-  config.out_dir = args->GetOr("out", "");
-  config.town_path = args->GetOr("town", "");
-  const std::string preset = args->GetOr("preset", "dense_grid");
+  config.out_dir = args.GetOr("out", "");
+  config.town_path = args.GetOr("town", "");
+  const std::string preset = args.GetOr("preset", "dense_grid");
   std::optional<ella::sim::TownPreset> parsed = ella::sim::ParseTownPreset(preset);
   if (!parsed) {
-    return fail(absl::InvalidArgumentError(
-        absl::StrCat("--preset: \"", preset, "\" is not one of dense_grid, old_town, sprawl")));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--preset: \"", preset, "\" is not one of dense_grid, old_town, sprawl"));
   }
   config.generate.preset = *parsed;
   struct Number {
@@ -75,8 +65,8 @@ int main(int argc, char** argv) {
                       {"step-deadline-s", 10},
                       {"evaluation-hours", 0}};
   for (Number& n : numbers) {
-    absl::StatusOr<double> v = args->GetNumber(n.name, n.fallback);
-    if (!v.ok()) return fail(v.status());
+    absl::StatusOr<double> v = args.GetNumber(n.name, n.fallback);
+    if (!v.ok()) return v.status();
     n.value = *v;
   }
   config.generate.seed = static_cast<uint64_t>(numbers[0].value);
@@ -88,15 +78,111 @@ int main(int argc, char** argv) {
   config.height = static_cast<uint32_t>(numbers[6].value);
   config.step_deadline_s = numbers[7].value;
   config.evaluation_hours = numbers[8].value;
-  config.evaluation = args->GetOr("evaluation", "influence_battle");
-  if (config.evaluation == "none") config.evaluation.clear();
-  config.memory_mode = args->GetOr("memory-mode", "ella");
-  config.memory_target = args->GetOr("memory", "");
-  config.token = args->GetOr("token", "");
-  config.bin_dir = args->GetOr("bin-dir", "");
+  config.memory_mode = args.GetOr("memory-mode", "ella");
+  config.memory_target = args.GetOr("memory", "");
+  config.token = args.GetOr("token", "");
+  config.bin_dir = args.GetOr("bin-dir", "");
+  return config;
+}
+
+/// "both" is the two evaluations, one run each; "none" is stage 1 alone.
+absl::StatusOr<std::vector<std::string>> EvaluationsOf(const std::string& evaluation) {
+  if (evaluation == "both") return std::vector<std::string>{"influence_battle", "leadership_quest"};
+  if (evaluation == "none") return std::vector<std::string>{""};
+  if (evaluation == "influence_battle" || evaluation == "leadership_quest")
+    return std::vector<std::string>{evaluation};
+  return absl::InvalidArgumentError(
+      absl::StrCat("--evaluation: \"", evaluation,
+                   "\" is not one of influence_battle, leadership_quest, both, none"));
+}
+
+absl::Status Table(const ella::cli::Args& args) {
+  ella::community::TableConfig table;
+  ASSIGN_OR_RETURN(table.run, RunConfigOf(args));
+  table.out_dir = table.run.out_dir;
+  for (absl::string_view town :
+       absl::StrSplit(args.GetOr("towns", "dense_grid,old_town,sprawl"), ',', absl::SkipEmpty())) {
+    std::optional<ella::sim::TownPreset> preset = ella::sim::ParseTownPreset(std::string(town));
+    if (!preset) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--towns: \"", town, "\" is not one of dense_grid, old_town, sprawl"));
+    }
+    table.towns.push_back(*preset);
+  }
+  for (absl::string_view mode : absl::StrSplit(
+           args.GetOr("memory-modes", "ella,generative-agents,coela"), ',', absl::SkipEmpty())) {
+    if (mode != "ella" && mode != "generative-agents" && mode != "coela") {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--memory-modes: \"", mode, "\" is not one of ella, generative-agents, coela"));
+    }
+    table.memory_modes.emplace_back(mode);
+  }
+  ASSIGN_OR_RETURN(const double seeds, args.GetNumber("seeds", 1));
+  table.seeds = static_cast<int>(seeds);
+  ASSIGN_OR_RETURN(table.evaluations, EvaluationsOf(args.GetOr("evaluation", "both")));
+  if (table.evaluations.front().empty())
+    return absl::InvalidArgumentError("--evaluation: the table needs an evaluation, not none");
+  return ella::community::RunTable(table, &g_stop);
+}
+
+absl::Status Single(const ella::cli::Args& args) {
+  ASSIGN_OR_RETURN(ella::community::CommunityConfig config, RunConfigOf(args));
+  ASSIGN_OR_RETURN(const std::vector<std::string> evaluations,
+                   EvaluationsOf(args.GetOr("evaluation", "influence_battle")));
+  if (config.memory_mode != "ella" && config.memory_mode != "generative-agents" &&
+      config.memory_mode != "coela") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--memory-mode: \"", config.memory_mode,
+                     "\" is not one of ella, generative-agents, coela"));
+  }
+  const std::string out = config.out_dir;
+  for (const std::string& evaluation : evaluations) {
+    if (g_stop) break;
+    config.evaluation = evaluation;
+    if (evaluations.size() > 1) config.out_dir = (std::filesystem::path(out) / evaluation).string();
+    RETURN_IF_ERROR(ella::community::RunCommunity(config, &g_stop));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ella::DisableLockOrderChecks();
+  using ella::cli::Args;
+  absl::StatusOr<Args> args = Args::Parse(std::vector<std::string>(argv + 1, argv + argc),
+                                          {{"out",         "town",
+                                            "preset",      "seed",
+                                            "agents",      "groups",
+                                            "size",        "hours",
+                                            "evaluation",  "evaluation-hours",
+                                            "memory-mode", "memory",
+                                            "token",       "width",
+                                            "height",      "step-deadline-s",
+                                            "bin-dir",     "towns",
+                                            "seeds",       "memory-modes"},
+                                           {"help"}});
+  if (!args.ok()) {
+    std::cerr << "ella-community: " << args.status().message() << "\n\n" << kUsage;
+    return 2;
+  }
+  if (args->Has("help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  const std::vector<std::string>& words = args->positional();
+  if (words.size() > 1 || (words.size() == 1 && words[0] != "table")) {
+    std::cerr << "ella-community: unknown command \"" << words[0] << "\" (the one command is "
+              << "table)\n\n"
+              << kUsage;
+    return 2;
+  }
   std::signal(SIGINT, [](int) { g_stop = true; });
   std::signal(SIGTERM, [](int) { g_stop = true; });
-  if (absl::Status ran = ella::community::RunCommunity(config, &g_stop); !ran.ok())
-    return fail(ran);
+  const absl::Status ran = words.empty() ? Single(*args) : Table(*args);
+  if (!ran.ok()) {
+    std::cerr << "ella-community: " << ran.message() << "\n";
+    return 2;
+  }
   return 0;
 }

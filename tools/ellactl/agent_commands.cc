@@ -19,10 +19,13 @@ void PrintAgents(const std::vector<v1::Agent>& agents, CommandContext& ctx) {
     for (const v1::Agent& agent : agents) *ctx.out << ToJsonLine(agent) << '\n';
     return;
   }
-  Table table({"AGENT_ID", "DISPLAY_NAME", "EVENTS", "TEXT_MODEL", "IMAGE_MODEL", "CREATED"});
+  Table table(
+      {"AGENT_ID", "DISPLAY_NAME", "EVENTS", "STORED_KB", "TEXT_MODEL", "IMAGE_MODEL", "CREATED"});
   for (const v1::Agent& a : agents) {
+    // Episodic, semantic and spatial bytes together, as the byte quota counts them.
+    const uint64_t stored = a.episodic_bytes() + a.semantic_bytes() + a.spatial_bytes();
     table.AddRow({a.agent_id(), a.display_name(), std::to_string(a.event_count()),
-                  ModelColumn(a.text_model(), a.text_dim()),
+                  std::to_string((stored + 1023) / 1024), ModelColumn(a.text_model(), a.text_dim()),
                   ModelColumn(a.image_model(), a.image_dim()), FormatTime(a.created_at())});
   }
   table.Print(*ctx.out);

@@ -18,8 +18,8 @@ add_library(ella::sim_core ALIAS ella_sim_core)
 target_include_directories(ella_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ella_sim_core PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_sim_core PUBLIC ella::base absl::status absl::statusor absl::strings
-  absl::str_format absl::time Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json OpenCVLite::OpenCVLite)
+  absl::str_format absl::time Threads::Threads nlohmann_json::nlohmann_json
+  PRIVATE OpenCVLite::OpenCVLite)
 
 add_library(ella_sim sim_service.cc runner.cc)
 add_library(ella::sim ALIAS ella_sim)

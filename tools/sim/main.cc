@@ -19,6 +19,7 @@
 #include "absl/strings/str_split.h"
 #include "args.h"
 #include "ella/base/lock_order_checks.h"
+#include "ella/base/malloc_tuning.h"
 #include "ella/base/status_macros.h"
 #include "nearest_word.h"
 #include "runner.h"
@@ -398,5 +399,6 @@ int Main(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   ella::DisableLockOrderChecks();
+  ella::KeepFreedMemoryForReuse();
   return ella::sim::Main(argc, argv);
 }

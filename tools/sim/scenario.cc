@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "ella/base/file.h"
@@ -24,6 +26,11 @@ std::set<int> MembersOf(const Town& town, const std::string& group) {
   for (size_t i = 0; i < town.characters.size(); ++i)
     if (town.characters[i].group == group) out.insert(static_cast<int>(i));
   return out;
+}
+
+/// Whether an utterance names the place, in any letter case.
+bool Names(const std::string& content, const std::string& place) {
+  return absl::StrContains(absl::AsciiStrToLower(content), absl::AsciiStrToLower(place));
 }
 
 }  // namespace
@@ -196,6 +203,25 @@ void ScenarioMonitor::AfterStep(const World& world) {
   }
 }
 
+json ScenarioMonitor::Informed(const World& world, const Party& party) const {
+  const Town& town = world.town();
+  std::set<int> known;
+  json out = json::array();
+  const auto learn = [&](int agent, int64_t step) {
+    if (!known.insert(agent).second) return;
+    out.push_back({{"agent", town.characters[agent].name},
+                   {"time", World::FormatTime(world.TimeAt(step))},
+                   {"elapsed_s", static_cast<double>(step - start_step_) * world.config().step_s}});
+  };
+  for (int m : MembersOf(town, party.group)) learn(m, start_step_);
+  for (const Utterance& u : SinceStart(world)) {
+    if (!Names(u.content, party.place)) continue;
+    learn(u.speaker, u.step);
+    for (int l : u.listeners) learn(l, u.step);
+  }
+  return out;
+}
+
 double ScenarioMonitor::Elapsed(const World& world) const {
   return static_cast<double>(world.steps() - start_step_) * world.config().step_s;
 }
@@ -267,6 +293,7 @@ std::string ScenarioMonitor::ReportJson(const World& world, bool partial) const 
               {"start_step", start_step_},
               {"start_time", World::FormatTime(world.TimeAt(start_step_))},
               {"end_time", World::FormatTime(world.Now())},
+              {"elapsed_s", Elapsed(world)},
               {"finished", Finished(world)},
               {"partial", partial}};
   const auto conversations =
@@ -300,14 +327,19 @@ std::string ScenarioMonitor::ReportJson(const World& world, bool partial) const 
       const Party& p = scenario_.parties[i];
       json present = json::array();
       for (int a : present_[i]) present.push_back(town.characters[a].name);
+      const absl::Time begun = world.TimeAt(start_step_);
       parties.push_back(
           {{"group", p.group},
            {"place", p.place},
-           {"start", World::FormatTime(world.TimeAt(0) + absl::Seconds(p.start_s))},
-           {"end", World::FormatTime(world.TimeAt(0) + absl::Seconds(p.start_s + p.duration_s))},
-           {"present", present}});
+           {"start", World::FormatTime(begun + absl::Seconds(p.start_s))},
+           {"end", World::FormatTime(begun + absl::Seconds(p.start_s + p.duration_s))},
+           {"present", present},
+           {"informed", Informed(world, p)}});
     }
     report["parties"] = parties;
+    report["informed_definition"] =
+        "An agent knows of a party from the evaluation's start if it is one of the organisers, "
+        "else from the first utterance it says or hears that names the party's place.";
   } else {
     report["completion_rate"] = CompletionRate(world);
     json groups = json::array();

@@ -16,6 +16,7 @@
 
 #include "absl/status/statusor.h"
 #include "conversations.h"
+#include "nlohmann/json.hpp"
 #include "world.h"
 
 namespace ella::sim {
@@ -84,6 +85,8 @@ class ScenarioMonitor {
   int Delivered(const World& world, const GroupTask& task, const ItemTarget& target) const;
   // The conversations this evaluation counts, of those found.
   size_t Counted(const World& world, const std::vector<Conversation>& conversations) const;
+  // Who knew of the party when (report["parties"][i]["informed"]), in the order they learnt.
+  nlohmann::json Informed(const World& world, const Party& party) const;
   // Seconds since the scenario began, and the utterances since then.
   double Elapsed(const World& world) const;
   std::vector<Utterance> SinceStart(const World& world) const;

@@ -47,6 +47,14 @@ AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record) {
   return info;
 }
 
+AgentInfo InfoOf(const AgentState& agent) {
+  AgentInfo info = ToAgentInfo(agent.record);
+  info.episodic_bytes = agent.stored_bytes;
+  info.semantic_bytes = agent.semantic_bytes;
+  info.spatial_bytes = agent.spatial_bytes;
+  return info;
+}
+
 AgentRegistry::AgentRegistry(RocksStorage* storage, const EngineLimits* limits,
                              FamilyFactories families)
     : storage_(storage), limits_(limits), families_(std::move(families)) {}
@@ -144,7 +152,7 @@ absl::StatusOr<AgentInfo> AgentRegistry::Get(absl::string_view agent_id) const {
   ASSIGN_OR_RETURN(std::shared_ptr<AgentState> state, Find(agent_id));
   absl::MutexLock agent_lock(&state->mu);
   if (state->deleted) return AgentNotFound(agent_id);
-  return ToAgentInfo(state->record);
+  return InfoOf(*state);
 }
 
 std::vector<std::shared_ptr<AgentState>> AgentRegistry::States() const {
@@ -160,7 +168,7 @@ std::vector<AgentInfo> AgentRegistry::List() const {
   infos.reserve(states.size());
   for (const auto& state : states) {
     absl::MutexLock agent_lock(&state->mu);
-    if (!state->deleted) infos.push_back(ToAgentInfo(state->record));
+    if (!state->deleted) infos.push_back(InfoOf(*state));
   }
   return infos;
 }

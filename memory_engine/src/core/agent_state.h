@@ -74,7 +74,9 @@ absl::Status AgentNotFound(absl::string_view agent_id);
 absl::Status CheckByteQuota(const AgentState& agent, uint64_t max_bytes_per_agent, int64_t delta,
                             absl::string_view field) ABSL_EXCLUSIVE_LOCKS_REQUIRED(agent.mu);
 
-/// Reports an agent in the public form.
+/// Reports an agent in the public form (without its byte counts).
 AgentInfo ToAgentInfo(const ella::memory::storage::AgentRecord& record);
+/// The same with the byte counts.
+AgentInfo InfoOf(const AgentState& agent) ABSL_EXCLUSIVE_LOCKS_REQUIRED(agent.mu);
 
 }  // namespace ella::engine

@@ -69,18 +69,17 @@ void SummarizePoints(SpatialObject& o) {
   o.bbox_max = hi;
 }
 
-std::unordered_set<uint64_t> ObjectLayer::VoxelSet(const std::vector<Vec3>& points) const {
-  std::unordered_set<uint64_t> voxels;
-  voxels.reserve(points.size());
+FlatKeyIndex ObjectLayer::VoxelSet(const std::vector<Vec3>& points) const {
+  FlatKeyIndex voxels(points.size());
   for (const Vec3& p : points) {
     const auto v = VoxelOf(p, config_.voxel_size_m);
-    voxels.insert(PackVoxel(v[0], v[1], v[2]));
+    voxels.Insert(PackVoxel(v[0], v[1], v[2]));
   }
   return voxels;
 }
 
 double ObjectLayer::Overlap(const ObjectObservation& observation,
-                            const std::unordered_set<uint64_t>& voxels) const {
+                            const FlatKeyIndex& voxels) const {
   size_t near = 0;
   for (const Vec3& p : observation.points) {
     const auto v = VoxelOf(p, config_.voxel_size_m);
@@ -88,7 +87,7 @@ double ObjectLayer::Overlap(const ObjectObservation& observation,
     for (int64_t dz = -1; dz <= 1 && !found; ++dz) {
       for (int64_t dy = -1; dy <= 1 && !found; ++dy) {
         for (int64_t dx = -1; dx <= 1 && !found; ++dx) {
-          found = voxels.contains(PackVoxel(v[0] + dx, v[1] + dy, v[2] + dz));
+          found = voxels.Contains(PackVoxel(v[0] + dx, v[1] + dy, v[2] + dz));
         }
       }
     }
@@ -103,7 +102,7 @@ std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
   const bool dynamic = IsDynamic(observation);
   std::optional<uint64_t> best;
   double best_score = -1.0;
-  const auto consider = [&](const SpatialObject& o, const std::unordered_set<uint64_t>* voxels) {
+  const auto consider = [&](const SpatialObject& o, const FlatKeyIndex* voxels) {
     if (o.place != place || o.tag != observation.tag || o.dynamic != dynamic) return;
     const double visual = FeatureCosine(o.feature, observation.feature);
     double score = visual;
@@ -112,7 +111,7 @@ std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
     } else {
       if (visual < config_.min_static_visual) return;
       if (!BoxesTouch(o, observation.points, config_.voxel_size_m)) return;
-      std::unordered_set<uint64_t> own;
+      FlatKeyIndex own;
       if (voxels == nullptr) own = VoxelSet(o.points), voxels = &own;
       const double overlap = Overlap(observation, *voxels);
       if (overlap < config_.min_overlap) return;
@@ -155,10 +154,10 @@ SpatialObject ObjectLayer::Merge(const SpatialObject* existing, uint64_t object_
     if (o.dynamic) {
       o.points = observation.points;
     } else {
-      const std::unordered_set<uint64_t> have = VoxelSet(o.points);
+      const FlatKeyIndex have = VoxelSet(o.points);
       for (const Vec3& p : observation.points) {
         const auto v = VoxelOf(p, config_.voxel_size_m);
-        if (!have.contains(PackVoxel(v[0], v[1], v[2]))) o.points.push_back(p);
+        if (!have.Contains(PackVoxel(v[0], v[1], v[2]))) o.points.push_back(p);
       }
     }
   }

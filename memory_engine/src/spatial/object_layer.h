@@ -3,9 +3,9 @@
 #include <cstdint>
 #include <map>
 #include <optional>
-#include <unordered_set>
 #include <vector>
 
+#include "ella/base/flat_key_index.h"
 #include "ella/engine/spatial/spatial_types.h"
 
 namespace ella::engine {
@@ -42,11 +42,10 @@ class ObjectLayer {
  private:
   struct Entry {
     SpatialObject object;
-    std::unordered_set<uint64_t> voxels;  ///< packed voxel keys of the points
+    FlatKeyIndex voxels;  ///< packed voxel keys of the points
   };
-  std::unordered_set<uint64_t> VoxelSet(const std::vector<Vec3>& points) const;
-  double Overlap(const ObjectObservation& observation,
-                 const std::unordered_set<uint64_t>& voxels) const;
+  FlatKeyIndex VoxelSet(const std::vector<Vec3>& points) const;
+  double Overlap(const ObjectObservation& observation, const FlatKeyIndex& voxels) const;
 
   ObjectLayerConfig config_;
   std::map<uint64_t, Entry> objects_;

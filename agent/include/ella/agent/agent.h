@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,7 @@ struct AgentStats {
   uint64_t invalid_actions = 0;                  ///< FAIL answers from the simulator
   uint64_t pending_writes = 0;                   ///< writes waiting for the memory server to answer
   std::map<std::string, uint64_t> memory_calls;  ///< by RPC
+  std::set<std::string> scheduled_places;        ///< every place a schedule named, all days
   std::vector<StepTiming> timings;               ///< one per step
   BackboneStats backbone;
 };

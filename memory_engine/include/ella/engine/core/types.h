@@ -45,6 +45,9 @@ struct AgentInfo {
   EmbeddingSpec embedding;    ///< resolved: models named, dimensions non-zero
   TimeMicros created_at = 0;  ///< wall-clock time of creation
   uint64_t event_count = 0;   ///< episodic events currently stored
+  /// Bytes the agent's records take in RocksDB before compression, per family (the byte quota
+  /// counts their sum): events with their vectors and images, semantic records, spatial ones.
+  uint64_t episodic_bytes = 0, semantic_bytes = 0, spatial_bytes = 0;
 };
 
 /// One episodic event (paper section 4.2): when, where, what.
