@@ -58,6 +58,7 @@ void Navigator::SetGoal(const PlaceLocation& goal) {
   path_.clear();
   next_ = 0;
   collisions_ = 0;
+  plan_wait_steps_ = 0;
 }
 
 void Navigator::Clear() {
@@ -73,6 +74,7 @@ bool Navigator::Arrived(const sim::v1::Observation& o) const {
 void Navigator::Plan(double x, double y) {
   ++plans_;
   steps_since_plan_ = 0;
+  plan_x_ = x, plan_y_ = y;
   v1::PlanPathRequest request;
   request.set_agent_id(agent_id_);
   *request.mutable_start() = Point(x, y);
@@ -113,9 +115,12 @@ sim::v1::Action Navigator::Next(const sim::v1::Observation& o) {
       path_.clear();
       return Turn(collisions_ % 2 == 0 ? 60 : -60);  // then the next plan starts elsewhere
     }
-    if (steps_since_plan_ < config_.min_steps_between_plans) {
+    if (std::hypot(x - plan_x_, y - plan_y_) > config_.progress_m) plan_wait_steps_ = 0;
+    if (steps_since_plan_ < std::max(plan_wait_steps_, config_.min_steps_between_plans)) {
       return Turn(collisions_ % 2 == 0 ? 30 : -30);  // just planned: try around the obstacle
     }
+    plan_wait_steps_ = std::min(2 * std::max(plan_wait_steps_, config_.min_steps_between_plans),
+                                config_.max_steps_between_plans);
     Plan(x, y);
   } else if (last == sim::v1::SUCCESS) {
     collisions_ = 0;

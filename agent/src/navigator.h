@@ -18,12 +18,17 @@ namespace ella::agent {
 namespace v1 = ::ella::memory::v1;
 
 struct NavigatorConfig {
-  double arrive_radius_m = 3;         ///< this close to the entrance, no walk is estimated
-  double waypoint_radius_m = 0.7;     ///< a waypoint this close is reached
-  double max_leg_m = 8;               ///< longest move_forward, so the agent looks around often
-  double turn_tolerance_deg = 8;      ///< smaller heading errors are walked off
-  double heuristic_weight = 5;        ///< PlanPath's weighted A* (1: exact)
-  int min_steps_between_plans = 10;   ///< after a collision, plan again at most this often
+  double arrive_radius_m = 3;        ///< this close to the entrance, no walk is estimated
+  double waypoint_radius_m = 0.7;    ///< a waypoint this close is reached
+  double max_leg_m = 8;              ///< longest move_forward, so the agent looks around often
+  double turn_tolerance_deg = 8;     ///< smaller heading errors are walked off
+  double heuristic_weight = 5;       ///< PlanPath's weighted A* (1: exact)
+  int min_steps_between_plans = 10;  ///< after a collision, plan again at most this often
+  /// An agent that collides again and again near where it last planned waits twice as long
+  /// before each further plan, up to this (plans over a whole town's window are the costly
+  /// call); moving away resets the wait.
+  int max_steps_between_plans = 160;
+  double progress_m = 5;              ///< this far from the last plan's start counts as moving away
   double walk_speed_mps = 1;          ///< the simulator's walking speed, for commute estimates
   double detour_factor = 1.4;         ///< straight-line distance times this when no path is found
   int sidestep_after_collisions = 3;  ///< collisions in a row before stepping aside
@@ -65,6 +70,8 @@ class Navigator {
   int collisions_ = 0;
   int plans_ = 0;
   int steps_since_plan_ = 0;
+  int plan_wait_steps_ = 0;         ///< steps a collision waits for a new plan; 0: the minimum
+  double plan_x_ = 0, plan_y_ = 0;  ///< where the last plan started
 };
 
 }  // namespace ella::agent

@@ -187,7 +187,7 @@ class Run {
     // Progress until every agent has ended (the evaluation finished, or stage 1 did).
     int64_t steps = 0, next_line = kProgressEvery;
     std::string clock;
-    uint64_t utterances = 0;
+    uint64_t conversations = 0;
     bool stopped = false;
     while (true) {
       if (stop_ != nullptr && stop_->load()) {
@@ -203,7 +203,7 @@ class Run {
       if (sim_stub->Observe(&context, sim::v1::ObserveRequest(), &state).ok()) {
         steps = state.steps();
         clock = state.current_time();
-        utterances = state.utterances();
+        conversations = state.conversations();
       }
       if (steps >= next_line) {
         timeline_.push_back(Sample(client, steps, clock));
@@ -211,15 +211,15 @@ class Run {
         const double rate = steps / std::max(elapsed, 1e-3);
         std::fprintf(stderr,
                      "[ella-community] %s  step %lld/%lld (%s)  %.1f steps/s  ETA %.0f s  "
-                     "%llu utterances heard\n",
+                     "%llu conversations\n",
                      clock.c_str(), static_cast<long long>(steps),
                      static_cast<long long>(total_steps),
                      steps < stage1_steps ? "stage 1" : "evaluation", rate,
                      (total_steps - steps) / std::max(rate, 1e-3),
-                     static_cast<unsigned long long>(utterances));
+                     static_cast<unsigned long long>(conversations));
         next_line = (steps / kProgressEvery + 1) * kProgressEvery;
       }
-      absl::SleepFor(absl::Milliseconds(200));
+      absl::SleepFor(absl::Milliseconds(500));
     }
 
     // Ending: agents first (they finish their step and leave), then the simulator (it writes

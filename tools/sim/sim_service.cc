@@ -234,6 +234,8 @@ grpc::Status SimulatorService::Observe(grpc::ServerContext*, const v1::ObserveRe
       placed->set_place(item.place >= 0 ? w.town().places[item.place].name : "");
     }
     out->set_utterances(w.utterances().size());
+    out->set_conversations(
+        FindConversations(w.utterances(), w.config().step_s, ConversationConfig{}).size());
     return 0;
   });
   if (simulation_->config().scenario) {

@@ -21,15 +21,23 @@ std::array<int64_t, 3> VoxelOf(const Vec3& p, double voxel) {
           static_cast<int64_t>(std::floor(p.z / voxel))};
 }
 
-bool BoxesTouch(const SpatialObject& o, const std::vector<Vec3>& points, double slack) {
-  Vec3 lo = points.front(), hi = points.front();
+struct Box {
+  Vec3 lo, hi;
+};
+
+Box BoundsOf(const std::vector<Vec3>& points) {
+  Box b{points.front(), points.front()};
   for (const Vec3& p : points) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    b.lo = {std::min(b.lo.x, p.x), std::min(b.lo.y, p.y), std::min(b.lo.z, p.z)};
+    b.hi = {std::max(b.hi.x, p.x), std::max(b.hi.y, p.y), std::max(b.hi.z, p.z)};
   }
-  return lo.x <= o.bbox_max.x + slack && hi.x >= o.bbox_min.x - slack &&
-         lo.y <= o.bbox_max.y + slack && hi.y >= o.bbox_min.y - slack &&
-         lo.z <= o.bbox_max.z + slack && hi.z >= o.bbox_min.z - slack;
+  return b;
+}
+
+bool BoxesTouch(const SpatialObject& o, const Box& b, double slack) {
+  return b.lo.x <= o.bbox_max.x + slack && b.hi.x >= o.bbox_min.x - slack &&
+         b.lo.y <= o.bbox_max.y + slack && b.hi.y >= o.bbox_min.y - slack &&
+         b.lo.z <= o.bbox_max.z + slack && b.hi.z >= o.bbox_min.z - slack;
 }
 
 std::vector<float> Normalized(std::vector<float> v) {
@@ -57,16 +65,13 @@ double FeatureCosine(const std::vector<float>& a, const std::vector<float>& b) {
 
 void SummarizePoints(SpatialObject& o) {
   if (o.points.empty()) return;
-  Vec3 sum, lo = o.points.front(), hi = o.points.front();
-  for (const Vec3& p : o.points) {
-    sum = {sum.x + p.x, sum.y + p.y, sum.z + p.z};
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  }
+  Vec3 sum;
+  for (const Vec3& p : o.points) sum = {sum.x + p.x, sum.y + p.y, sum.z + p.z};
   const double n = static_cast<double>(o.points.size());
   o.centroid = {sum.x / n, sum.y / n, sum.z / n};
-  o.bbox_min = lo;
-  o.bbox_max = hi;
+  const Box box = BoundsOf(o.points);
+  o.bbox_min = box.lo;
+  o.bbox_max = box.hi;
 }
 
 FlatKeyIndex ObjectLayer::VoxelSet(const std::vector<Vec3>& points) const {
@@ -80,10 +85,22 @@ FlatKeyIndex ObjectLayer::VoxelSet(const std::vector<Vec3>& points) const {
 
 double ObjectLayer::Overlap(const ObjectObservation& observation,
                             const FlatKeyIndex& voxels) const {
-  size_t near = 0;
-  for (const Vec3& p : observation.points) {
-    const auto v = VoxelOf(p, config_.voxel_size_m);
-    bool found = false;
+  // The share is estimated from at most kOverlapSamples evenly spaced points: an observation of
+  // a building has thousands, and the exact share of each against every nearby building was
+  // most of a community's memory-server time.
+  constexpr size_t kOverlapSamples = 512;
+  const size_t n = observation.points.size();
+  if (n == 0) return 0.0;
+  const size_t stride = (n + kOverlapSamples - 1) / kOverlapSamples;
+  const size_t samples = (n + stride - 1) / stride;
+  // Below min_overlap the value no longer matters (no merge): stop once it cannot be reached.
+  const double needed = config_.min_overlap * static_cast<double>(samples);
+  size_t near = 0, seen = 0;
+  for (size_t i = 0; i < n; i += stride, ++seen) {
+    if (static_cast<double>(near + (samples - seen)) < needed) break;
+    const auto v = VoxelOf(observation.points[i], config_.voxel_size_m);
+    // The point's own voxel first: where an observation overlaps, most points hit it.
+    bool found = voxels.Contains(PackVoxel(v[0], v[1], v[2]));
     for (int64_t dz = -1; dz <= 1 && !found; ++dz) {
       for (int64_t dy = -1; dy <= 1 && !found; ++dy) {
         for (int64_t dx = -1; dx <= 1 && !found; ++dx) {
@@ -93,13 +110,15 @@ double ObjectLayer::Overlap(const ObjectObservation& observation,
     }
     near += found;
   }
-  return observation.points.empty() ? 0.0 : static_cast<double>(near) / observation.points.size();
+  return static_cast<double>(near) / static_cast<double>(samples);
 }
 
 std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
                                            const ObjectObservation& observation,
                                            const std::map<uint64_t, SpatialObject>& staged) const {
   const bool dynamic = IsDynamic(observation);
+  const std::optional<Box> seen =
+      observation.points.empty() ? std::nullopt : std::optional<Box>(BoundsOf(observation.points));
   std::optional<uint64_t> best;
   double best_score = -1.0;
   const auto consider = [&](const SpatialObject& o, const FlatKeyIndex* voxels) {
@@ -110,7 +129,8 @@ std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
       if (visual < config_.min_dynamic_visual) return;
     } else {
       if (visual < config_.min_static_visual) return;
-      if (!BoxesTouch(o, observation.points, config_.voxel_size_m)) return;
+      if (!seen || !BoxesTouch(o, *seen, config_.voxel_size_m)) return;
+      if (1.0 + visual <= best_score) return;  // even a full overlap would not win
       FlatKeyIndex own;
       if (voxels == nullptr) own = VoxelSet(o.points), voxels = &own;
       const double overlap = Overlap(observation, *voxels);

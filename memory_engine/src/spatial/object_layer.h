@@ -45,6 +45,8 @@ class ObjectLayer {
     FlatKeyIndex voxels;  ///< packed voxel keys of the points
   };
   FlatKeyIndex VoxelSet(const std::vector<Vec3>& points) const;
+  /// Share of the observation's points within one voxel of `voxels` (estimated from at most
+  /// 512 of them); any value below min_overlap stands for "too little".
   double Overlap(const ObjectObservation& observation, const FlatKeyIndex& voxels) const;
 
   ObjectLayerConfig config_;

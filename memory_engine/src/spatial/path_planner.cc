@@ -118,26 +118,36 @@ void WindowSearch::ComputeObstacleDistance() {
   for (size_t i = 0; i < states_.size(); ++i) {
     if (states_[i] == CellState::kObstacle) distance_[i] = 0;
   }
-  const auto relax = [&](size_t i, int64_t x, int64_t y, uint16_t step) {
-    if (x < 0 || y < 0 || x >= width_ || y >= height_) return;
-    const uint16_t via = static_cast<uint16_t>(
-        std::min<uint32_t>(distance_[static_cast<size_t>(y) * width_ + x] + step, cap));
-    distance_[i] = std::min(distance_[i], via);
+  // Two raster passes of the 5-7 chamfer mask, each row in two parts: the terms from the row
+  // before (independent across the row, so they vectorise), then the running term along the
+  // row. This is the classic recurrence reordered, with the same result; it was four fifths of
+  // a plan's time written cell by cell with bounds checks. Values stay below 2^16: cap + 7.
+  const size_t w = width_, h = height_;
+  const auto relax = [](uint16_t& d, uint32_t via) {
+    d = static_cast<uint16_t>(std::min<uint32_t>(d, via));
   };
-  // Two raster passes of the 5-7 chamfer mask.
-  for (int64_t y = 0; y < height_; ++y) {
-    for (int64_t x = 0; x < width_; ++x) {
-      const size_t i = static_cast<size_t>(y) * width_ + x;
-      relax(i, x - 1, y, kStraight), relax(i, x, y - 1, kStraight);
-      relax(i, x - 1, y - 1, kDiagonal), relax(i, x + 1, y - 1, kDiagonal);
+  const auto from_row = [&](uint16_t* row, const uint16_t* other) {
+    relax(row[0], other[0] + kStraight);
+    if (w > 1) relax(row[0], other[1] + kDiagonal);
+    for (size_t x = 1; x + 1 < w; ++x) {
+      const uint32_t via = std::min<uint32_t>(
+          other[x] + kStraight, std::min<uint32_t>(other[x - 1], other[x + 1]) + kDiagonal);
+      relax(row[x], via);
     }
+    if (w > 1) {
+      relax(row[w - 1], other[w - 1] + kStraight);
+      relax(row[w - 1], other[w - 2] + kDiagonal);
+    }
+  };
+  for (size_t y = 0; y < h; ++y) {
+    uint16_t* row = distance_.data() + y * w;
+    if (y > 0) from_row(row, row - w);
+    for (size_t x = 1; x < w; ++x) relax(row[x], row[x - 1] + kStraight);
   }
-  for (int64_t y = height_ - 1; y >= 0; --y) {
-    for (int64_t x = width_ - 1; x >= 0; --x) {
-      const size_t i = static_cast<size_t>(y) * width_ + x;
-      relax(i, x + 1, y, kStraight), relax(i, x, y + 1, kStraight);
-      relax(i, x + 1, y + 1, kDiagonal), relax(i, x - 1, y + 1, kDiagonal);
-    }
+  for (size_t y = h; y-- > 0;) {
+    uint16_t* row = distance_.data() + y * w;
+    if (y + 1 < h) from_row(row, row + w);
+    for (size_t x = w - 1; x-- > 0;) relax(row[x], row[x + 1] + kStraight);
   }
 }
 
