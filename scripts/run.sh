@@ -12,5 +12,5 @@ build_release
 OUT="$ROOT/community-$(date +%Y%m%d-%H%M%S)"
 echo "built: $ROOT/build; running a short community into $OUT"
 "$ROOT/build/tools/ella-community" --out "$OUT" --preset dense_grid --seed 1 --agents 6 \
-  --groups 2 --size 300 --hours 0.5 --evaluation influence_battle --evaluation-hours 0.5 "$@"
+  --groups 3 --size 300 --hours 0.5 --evaluation influence_battle --evaluation-hours 0.5 "$@"
 echo "results: $OUT/summary.md, $OUT/report.json, plots $OUT/news.png and $OUT/memory.png, maps $OUT/maps/"

@@ -62,7 +62,9 @@ std::string SummaryOf(const json& report) {
       "Memory calls | Step p50 / p99 (ms) |\n";
   md += "|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, a] : report["agents"].items()) {
-    const json stats = a.value("stats", json::object());
+    // An agent that ended before writing its stats file has null stats.
+    json stats = a.value("stats", json());
+    if (!stats.is_object()) stats = json::object();
     const json total = stats.value("total_ms", json::object());
     absl::StrAppend(
         &md,

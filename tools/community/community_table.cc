@@ -113,6 +113,20 @@ absl::Status RunTable(const TableConfig& config, const std::atomic<bool>* stop) 
   fs::create_directories(fs::path(config.out_dir) / "runs", error);
   if (error)
     return absl::PermissionDeniedError(absl::StrCat(config.out_dir, ": ", error.message()));
+  // Every town of the grid is generated once first: a preset that cannot be built at this size
+  // fails now, not hours into the grid.
+  for (sim::TownPreset town : config.towns) {
+    for (int seed = 1; seed <= config.seeds; ++seed) {
+      sim::GeneratorConfig generate = config.run.generate;
+      generate.preset = town;
+      generate.seed = static_cast<uint64_t>(seed);
+      if (absl::StatusOr<sim::Town> built = sim::GenerateTown(generate); !built.ok()) {
+        return absl::InvalidArgumentError(absl::StrCat("--towns ", sim::TownPresetName(town),
+                                                       ", seed ", seed, ": ",
+                                                       built.status().message()));
+      }
+    }
+  }
   std::vector<RunRow> rows;
   const size_t total =
       config.towns.size() * config.seeds * config.memory_modes.size() * config.evaluations.size();
