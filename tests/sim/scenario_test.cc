@@ -64,13 +64,14 @@ TEST(ScenarioTest, InfluenceBattleCountsAgentsAtThePartyAndOrganiserConversation
   const std::string party_place = town.groups[0].meeting_place;
   s.parties.push_back({town.groups[0].name, party_place, 1800, 600});
   ASSERT_TRUE(ValidateScenario(s, town).ok());
-  ScenarioMonitor monitor = RunScripted(
-      world, s,
-      {{Go(party_place), Enter(party_place), Until(1700), Simple(ScriptStep::kSay, "welcome!")},
-       {Go(party_place), Enter(party_place), Until(1710),
-        Simple(ScriptStep::kSay, "thanks, nice party")},
-       {},
-       {}});
+  ScenarioMonitor monitor =
+      RunScripted(world, s,
+                  {{Go(party_place), Enter(party_place), Until(1700),
+                    Simple(ScriptStep::kSay, "welcome to " + party_place + "!")},
+                   {Go(party_place), Enter(party_place), Until(1710),
+                    Simple(ScriptStep::kSay, "thanks, nice party")},
+                   {},
+                   {}});
   EXPECT_NE(world.agents()[0].community_goal.find("hosts a party at " + party_place),
             std::string::npos);
   EXPECT_EQ(world.agents()[0].place, town.FindPlace(party_place));
@@ -84,6 +85,13 @@ TEST(ScenarioTest, InfluenceBattleCountsAgentsAtThePartyAndOrganiserConversation
   EXPECT_EQ(report["conversations"]["count"], 1);
   EXPECT_TRUE(report["finished"]);
   EXPECT_EQ(report["steps"], 2400);
+  // The organisers know from the start; agent 1 from the line naming the place it heard.
+  const nlohmann::json& informed = report["parties"][0]["informed"];
+  ASSERT_EQ(informed.size(), 3u) << informed.dump();
+  EXPECT_EQ(informed[0]["elapsed_s"], 0.0);
+  EXPECT_EQ(informed[1]["elapsed_s"], 0.0);
+  EXPECT_EQ(informed[2]["agent"], town.characters[1].name);
+  EXPECT_GE(informed[2]["elapsed_s"].get<double>(), 1700.0);
 }
 
 TEST(ScenarioTest, LeadershipQuestCountsItemsBroughtToTheGroupsPlace) {

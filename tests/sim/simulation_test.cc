@@ -130,6 +130,10 @@ TEST(SimulationTest, AnEvaluationBeginsTheNextMorningWithTheAgentsAsTheyAre) {
   const nlohmann::json report = nlohmann::json::parse(simulation.ReportJson());
   EXPECT_EQ(report["start_step"], 10);
   EXPECT_EQ(report["start_time"], "2024-06-04T08:00:00");
+  // Party times count from the evaluation's start, on its day.
+  for (const nlohmann::json& party : report["parties"]) {
+    EXPECT_EQ(party["start"].get<std::string>().substr(0, 10), "2024-06-04") << party.dump();
+  }
 }
 
 TEST(SimulationTest, StoppingBeforeTheEvaluationEndsWritesAPartialReport) {
