@@ -1,7 +1,11 @@
 #include "backbones/rules_errands.h"
 
 #include <algorithm>
+// GCC 12 with ASan reports a false -Wmaybe-uninitialized inside libstdc++'s <regex>.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <regex>
+#pragma GCC diagnostic pop
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
