@@ -32,7 +32,7 @@ std::string SummaryOf(const json& report) {
   std::string md = absl::StrCat("# Community run: ", report.value("town", ""), ", ",
                                 report.value("memory_mode", ""), " memory\n\n");
   absl::StrAppend(
-      &md, absl::StrFormat("Stage 1: %.2f simulated hours; %d steps in %.0f s%s.\n\n",
+      &md, absl::StrFormat("Stage 1: %.2f simulated hours; %d steps in all in %.0f s%s.\n\n",
                            report.value("stage1_hours", 0.0), report.value("steps", int64_t{0}),
                            report.value("wall_s", 0.0),
                            report.value("partial", false) ? " (stopped early: partial)" : ""));
