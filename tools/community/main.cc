@@ -85,6 +85,13 @@ absl::StatusOr<ella::community::CommunityConfig> RunConfigOf(const ella::cli::Ar
   return config;
 }
 
+/// INVALID_ARGUMENT naming `flag` unless `mode` is one of the agents' memory modes.
+absl::Status CheckMemoryMode(absl::string_view mode, absl::string_view flag) {
+  if (mode == "ella" || mode == "generative-agents" || mode == "coela") return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat(flag, ": \"", mode, "\" is not one of ella, generative-agents, coela"));
+}
+
 /// "both" is the two evaluations, one run each; "none" is stage 1 alone.
 absl::StatusOr<std::vector<std::string>> EvaluationsOf(const std::string& evaluation) {
   if (evaluation == "both") return std::vector<std::string>{"influence_battle", "leadership_quest"};
@@ -111,10 +118,7 @@ absl::Status Table(const ella::cli::Args& args) {
   }
   for (absl::string_view mode : absl::StrSplit(
            args.GetOr("memory-modes", "ella,generative-agents,coela"), ',', absl::SkipEmpty())) {
-    if (mode != "ella" && mode != "generative-agents" && mode != "coela") {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "--memory-modes: \"", mode, "\" is not one of ella, generative-agents, coela"));
-    }
+    RETURN_IF_ERROR(CheckMemoryMode(mode, "--memory-modes"));
     table.memory_modes.emplace_back(mode);
   }
   ASSIGN_OR_RETURN(const double seeds, args.GetNumber("seeds", 1));
@@ -129,12 +133,7 @@ absl::Status Single(const ella::cli::Args& args) {
   ASSIGN_OR_RETURN(ella::community::CommunityConfig config, RunConfigOf(args));
   ASSIGN_OR_RETURN(const std::vector<std::string> evaluations,
                    EvaluationsOf(args.GetOr("evaluation", "influence_battle")));
-  if (config.memory_mode != "ella" && config.memory_mode != "generative-agents" &&
-      config.memory_mode != "coela") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--memory-mode: \"", config.memory_mode,
-                     "\" is not one of ella, generative-agents, coela"));
-  }
+  RETURN_IF_ERROR(CheckMemoryMode(config.memory_mode, "--memory-mode"));
   const std::string out = config.out_dir;
   for (const std::string& evaluation : evaluations) {
     if (g_stop) break;
