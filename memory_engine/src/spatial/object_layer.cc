@@ -87,7 +87,7 @@ double ObjectLayer::Overlap(const ObjectObservation& observation,
                             const FlatKeyIndex& voxels) const {
   // The share is estimated from at most kOverlapSamples evenly spaced points: an observation of
   // a building has thousands, and the exact share of each against every nearby building was
-  // most of a community's memory-server time.
+  // an eighth of a walking community's memory-server time.
   constexpr size_t kOverlapSamples = 512;
   const size_t n = observation.points.size();
   if (n == 0) return 0.0;
