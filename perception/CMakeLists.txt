@@ -5,6 +5,7 @@ add_library(ella_perception
   src/image_descriptor.cc
   src/object_candidates.cc
   src/point_cloud.cc
+  src/voxel_merge.cc
   src/volume_integrator.cc)
 add_library(ella::perception ALIAS ella_perception)
 target_include_directories(ella_perception PUBLIC include PRIVATE src)

@@ -63,7 +63,8 @@ add_executable(ella_perception_tests
   perception/camera_test.cc
   perception/image_descriptor_test.cc
   perception/object_candidates_test.cc
-  perception/volume_integrator_test.cc)
+  perception/volume_integrator_test.cc
+  perception/voxel_merge_test.cc)
 target_compile_options(ella_perception_tests PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_perception_tests PRIVATE ella::perception ella_test_support
   GTest::gtest_main)

@@ -8,6 +8,7 @@
 #include "backbones/rules_errands.h"
 #include "ella/base/status_macros.h"
 #include "ella/client/spatial_requests.h"
+#include "ella/perception/voxel_merge.h"
 #include "memory_views.h"
 
 namespace ella::agent {
@@ -63,6 +64,7 @@ Agent::Impl::Impl(const AgentConfig& config, std::unique_ptr<Backbone> backbone,
       navigator_(
           config.name,
           [this](const v1::PlanPathRequest& r) {
+            SendVoxels();  // the plan sees every frame so far
             return memory_.Call("PlanPath", &client::MemoryClient::PlanPath, r);
           },
           NavigatorConfig{.heuristic_weight = config.heuristic_weight}) {}
@@ -261,17 +263,13 @@ void Agent::Impl::Perceive(absl::Time now, FramePerception* view, bool* news, St
     if (seen.ok()) {
       *view = *std::move(seen);
       StopWatch watch(&timing.memory);
-      if (!view->delta.blocks.empty()) {
-        v1::IntegrateVoxelsRequest voxels =
-            client::IntegrateVoxelsRequestOf(config_.name, view->place, view->delta);
-        memory_.Write("IntegrateVoxels",
-                      [this, voxels] { return client_.IntegrateVoxels(voxels).status(); });
-      }
+      if (!view->delta.blocks.empty()) BatchVoxels(view->place, view->delta);
       if (!view->objects.empty()) {
         v1::ObserveObjectsRequest objects = client::ObserveObjectsRequestOf(
             config_.name, view->place, absl::ToUnixSeconds(now), view->objects);
-        memory_.Write("ObserveObjects",
-                      [this, objects] { return client_.ObserveObjects(objects).status(); });
+        memory_.Write("ObserveObjects", [this, objects = std::move(objects)] {
+          return client_.ObserveObjects(objects).status();
+        });
       }
     } else {
       spdlog::warn("{}: perception failed: {}", config_.name, seen.status().ToString());
@@ -312,6 +310,30 @@ void Agent::Impl::Perceive(absl::Time now, FramePerception* view, bool* news, St
   }
   StopWatch watch(&timing.memory);
   WriteEvents(std::move(stored));
+}
+
+void Agent::Impl::BatchVoxels(const std::string& place, const perception::VoxelDelta& delta) {
+  if (voxel_batch_.frames > 0 &&
+      (voxel_batch_.place != place || voxel_batch_.voxels.voxel_size_m != delta.voxel_size_m)) {
+    SendVoxels();
+  }
+  voxel_batch_.place = place;
+  perception::MergeVoxelDelta(voxel_batch_.voxels, delta);
+  ++voxel_batch_.frames;
+  if (voxel_batch_.frames >= config_.voxel_batch_frames ||
+      voxel_batch_.voxels.blocks.size() >= config_.voxel_batch_max_blocks) {
+    SendVoxels();
+  }
+}
+
+void Agent::Impl::SendVoxels() {
+  if (voxel_batch_.frames == 0) return;
+  v1::IntegrateVoxelsRequest voxels =
+      client::IntegrateVoxelsRequestOf(config_.name, voxel_batch_.place, voxel_batch_.voxels);
+  voxel_batch_ = VoxelBatch{};
+  memory_.Write("IntegrateVoxels", [this, voxels = std::move(voxels)] {
+    return client_.IntegrateVoxels(voxels).status();
+  });
 }
 
 sim::v1::Action Agent::Impl::Navigate(absl::Time now) {
@@ -390,6 +412,12 @@ absl::StatusOr<std::unique_ptr<Agent>> Agent::Start(const AgentConfig& config,
   if (config.integrate_every < 1) {
     return absl::InvalidArgumentError("integrate_every: must be >= 1");
   }
+  if (config.voxel_batch_frames < 1) {
+    return absl::InvalidArgumentError("voxel_batch_frames: must be >= 1");
+  }
+  if (config.voxel_batch_max_blocks < 1) {
+    return absl::InvalidArgumentError("voxel_batch_max_blocks: must be >= 1");
+  }
   if (config.react_interval <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("react_interval: must be > 0");
   }
@@ -409,7 +437,10 @@ absl::Status Agent::Run(int64_t max_steps) {
   return absl::OkStatus();
 }
 
-absl::Status Agent::Flush() { return impl_->memory_.Flush(); }
+absl::Status Agent::Flush() {
+  impl_->SendVoxels();
+  return impl_->memory_.Flush();
+}
 
 absl::Status Agent::Leave() { return impl_->sim_.Leave(); }
 

@@ -68,6 +68,11 @@ class Agent::Impl {
   /// The action event of the interaction the last step ended (bought, could not buy, put).
   void RecordInteraction(absl::Time now);
   void Perceive(absl::Time now, FramePerception* view, bool* news, StepTiming& timing);
+  /// Adds a frame's voxels to the batch, sending the batch first if it is of another place and
+  /// afterwards once it is full.
+  void BatchVoxels(const std::string& place, const perception::VoxelDelta& delta);
+  /// Sends the batched voxels (a queued write, like every other).
+  void SendVoxels();
   std::vector<Activity> Remaining(absl::Time now) const;
   v1::Vec3 Position() const;
 
@@ -86,6 +91,13 @@ class Agent::Impl {
   std::map<std::string, PlaceLocation> places_;       ///< entrances the agent knows
   std::map<std::string, absl::Time> unknown_places_;  ///< asked memory, it did not know; when
   sim::v1::Observation observation_;
+  /// Voxels of the frames not sent yet, all of one place.
+  struct VoxelBatch {
+    std::string place;
+    perception::VoxelDelta voxels;
+    int frames = 0;
+  };
+  VoxelBatch voxel_batch_;
   std::vector<PlannedActivity> day_;
   std::optional<absl::CivilDay> planned_day_;
   absl::Time last_reaction_ = absl::InfinitePast();

@@ -145,6 +145,54 @@ TEST_F(AgentTest, WalksToABuildingAcrossATown) {
   EXPECT_EQ(agent->place(), goal);
 }
 
+TEST_F(AgentTest, BatchingFramesChangesTheCallsNotTheMap) {
+  sim::GeneratorConfig generate;
+  generate.agents = 1;
+  generate.groups = 1;
+  generate.size_m = 200;
+  generate.start_time = "2024-06-03T08:59:00";  // it sets off for 09:00 within the first steps
+  absl::StatusOr<sim::Town> town = sim::GenerateTown(generate);
+  ASSERT_TRUE(town.ok()) << town.status();
+  const std::string name = town->characters[0].name;
+  // The same walk twice, a voxel call per frame and then one per 5 frames.
+  std::vector<v1::ListPlacesResponse> maps;
+  std::vector<uint64_t> voxel_calls;
+  for (int batch : {1, 5}) {
+    StartSimulator(*town);
+    AgentConfig config = ConfigFor(name);
+    config.voxel_batch_frames = batch;
+    Agent* agent = Join(config);
+    ASSERT_TRUE(agent);
+    RunAll(93);  // not a multiple of 5: the last frames wait in the batch
+    ASSERT_TRUE(agent->Flush().ok());
+    EXPECT_GT(agent->stats().path_plans, 0u);
+    voxel_calls.push_back(agent->stats().memory_calls.at("IntegrateVoxels"));
+    v1::ListPlacesRequest list;
+    list.set_agent_id(name);
+    absl::StatusOr<v1::ListPlacesResponse> places = client_->ListPlaces(list);
+    ASSERT_TRUE(places.ok()) << places.status();
+    ASSERT_GE(places->places_size(), 1);
+    maps.push_back(*places);
+    agents_.clear();
+    sim_server_->Shutdown();
+    ASSERT_TRUE(client_->DeleteAgent(name).ok());
+  }
+  EXPECT_LT(voxel_calls[1] * 3, voxel_calls[0]);
+  ASSERT_EQ(maps[1].places_size(), maps[0].places_size());
+  for (int i = 0; i < maps[0].places_size(); ++i) {
+    const v1::Place& once = maps[0].places(i);
+    const v1::Place& batched = maps[1].places(i);
+    SCOPED_TRACE(once.place());
+    EXPECT_GT(once.voxels(), 0u);
+    EXPECT_EQ(batched.place(), once.place());
+    EXPECT_EQ(batched.blocks(), once.blocks());
+    EXPECT_EQ(batched.voxels(), once.voxels());
+    EXPECT_EQ(batched.known_cells(), once.known_cells());
+    EXPECT_EQ(batched.free_cells(), once.free_cells());
+    EXPECT_EQ(batched.obstacle_cells(), once.obstacle_cells());
+  }
+}
+
 /// The party town with a Leadership Quest instead: Ann leads Club, whose members are Ann and
 /// Bob, and must have tea and cake at Elm House by 07:40; both know Corner Market, which sells
 /// them.

@@ -27,8 +27,11 @@ constexpr const char* kUsage =
     "             [--backbone rules|openai] [--llm-url URL --llm-model M]\n"
     "             [--llm-key-env OPENAI_API_KEY] [--llm-trace FILE.jsonl]\n"
     "             [--memory-mode ella|generative-agents|coela] [--coela-window 20]\n"
-    "             [--react-interval-s 300] [--integrate-every 1] [--width 128 --height 128]\n"
+    "             [--react-interval-s 300] [--integrate-every 1] [--voxel-batch-frames 5]\n"
+    "             [--width 128 --height 128]\n"
     "             [--steps N] [--stats FILE.json] [--log-level info|warn|debug]\n\n"
+    "Every frame's voxels are integrated; --voxel-batch-frames sums that many frames into one\n"
+    "IntegrateVoxels call (sent early before each path plan and on entering a place).\n"
     "Runs the character until the simulation ends, --steps have run, or SIGTERM/Ctrl-C (the\n"
     "step in progress finishes, the agent leaves, exit 0). One log line per decision.\n"
     "--stats writes the step times (p50/p99), memory calls by RPC and the backbone's counts.\n";
@@ -91,7 +94,7 @@ int Main(int argc, char** argv) {
   absl::StatusOr<cli::Args> args = cli::Args::Parse(
       words, {{"name", "sim", "memory", "token", "backbone", "llm-url", "llm-model", "llm-key-env",
                "llm-trace", "memory-mode", "coela-window", "react-interval-s", "integrate-every",
-               "width", "height", "steps", "stats", "log-level"},
+               "voxel-batch-frames", "width", "height", "steps", "stats", "log-level"},
               {"help"}});
   if (!args.ok()) {
     std::cerr << "ella-agent: " << args.status().message() << "\n\n" << kUsage;
@@ -117,15 +120,17 @@ int Main(int argc, char** argv) {
   absl::StatusOr<double> window = args->GetNumber("coela-window", 20);
   absl::StatusOr<double> react = args->GetNumber("react-interval-s", 300);
   absl::StatusOr<double> every = args->GetNumber("integrate-every", 1);
+  absl::StatusOr<double> batch = args->GetNumber("voxel-batch-frames", config.voxel_batch_frames);
   absl::StatusOr<double> width = args->GetNumber("width", 128);
   absl::StatusOr<double> height = args->GetNumber("height", 128);
   absl::StatusOr<double> steps = args->GetNumber("steps", -1);
-  for (const auto* n : {&window, &react, &every, &width, &height, &steps}) {
+  for (const auto* n : {&window, &react, &every, &batch, &width, &height, &steps}) {
     if (!n->ok()) return fail(n->status());
   }
   config.recall.window = static_cast<size_t>(std::max(1.0, *window));
   config.react_interval = absl::Seconds(*react);
   config.integrate_every = static_cast<int>(*every);
+  config.voxel_batch_frames = static_cast<int>(*batch);
   config.camera_width = static_cast<uint32_t>(*width);
   config.camera_height = static_cast<uint32_t>(*height);
   spdlog::set_level(spdlog::level::from_str(args->GetOr("log-level", "info")));

@@ -128,35 +128,6 @@ absl::StatusOr<std::vector<perception::VoxelSample>> DecodeVoxelBlock(std::strin
   return voxels;
 }
 
-size_t MergeVoxelSamples(std::vector<perception::VoxelSample>& stored,
-                         const std::vector<perception::VoxelSample>& delta) {
-  std::vector<perception::VoxelSample> merged;
-  merged.reserve(stored.size() + delta.size());
-  size_t added = 0;
-  auto s = stored.begin();
-  for (const perception::VoxelSample& d : delta) {
-    while (s != stored.end() && s->index < d.index) merged.push_back(*s++);
-    if (s != stored.end() && s->index == d.index) {
-      perception::VoxelSample m = *s++;
-      const uint64_t total = static_cast<uint64_t>(m.hits) + d.hits;
-      const auto mix = [&](uint8_t a, uint8_t b) {
-        return static_cast<uint8_t>(
-            (static_cast<uint64_t>(a) * m.hits + static_cast<uint64_t>(b) * d.hits + total / 2) /
-            total);
-      };
-      m.r = mix(m.r, d.r), m.g = mix(m.g, d.g), m.b = mix(m.b, d.b);
-      m.hits = static_cast<uint32_t>(std::min<uint64_t>(total, 65535));
-      merged.push_back(m);
-    } else {
-      merged.push_back(d);
-      ++added;
-    }
-  }
-  merged.insert(merged.end(), s, stored.end());
-  stored = std::move(merged);
-  return added;
-}
-
 ella::memory::storage::SpatialObjectRecord ToObjectRecord(const SpatialObject& object) {
   ella::memory::storage::SpatialObjectRecord r;
   r.set_place(object.place);

@@ -36,11 +36,6 @@ bool ParseVoxelBlock(std::string_view rest, uint32_t& place_id, perception::Bloc
 std::string EncodeVoxelBlock(const std::vector<perception::VoxelSample>& voxels);
 absl::StatusOr<std::vector<perception::VoxelSample>> DecodeVoxelBlock(std::string_view value);
 
-/// Adds a frame's samples to stored ones: hits add (saturating), colours average by hits.
-/// Returns how many voxels were new.
-size_t MergeVoxelSamples(std::vector<perception::VoxelSample>& stored,
-                         const std::vector<perception::VoxelSample>& delta);
-
 ella::memory::storage::SpatialObjectRecord ToObjectRecord(const SpatialObject& object);
 SpatialObject FromObjectRecord(const ella::memory::storage::SpatialObjectRecord& record,
                                uint64_t object_id);

@@ -13,6 +13,7 @@
 #include "core/validation.h"
 #include "ella/base/status_macros.h"
 #include "ella/engine/core/agent_registry.h"
+#include "ella/perception/voxel_merge.h"
 #include "spatial/spatial_codec.h"
 #include "spatial/spatial_support.h"
 
@@ -249,7 +250,7 @@ absl::StatusOr<IntegrateStats> SpatialStore::IntegrateVoxels(absl::string_view a
     } else {
       bytes += static_cast<int64_t>(key.size());
     }
-    stats.voxels_added += MergeVoxelSamples(stored, b.voxels);
+    stats.voxels_added += perception::MergeVoxelSamples(stored, b.voxels);
     const std::string value = EncodeVoxelBlock(stored);
     bytes += static_cast<int64_t>(value.size());
     batch.Put(storage_->handle(Family::kSpatial), key, value);

@@ -43,6 +43,13 @@ struct AgentConfig {
   RecallConfig recall;
   absl::Duration react_interval = absl::Seconds(300);  ///< θ_react: react at least this often
   int integrate_every = 1;  ///< integrate every N-th frame into spatial memory (1: the paper)
+  /// Frames whose voxels are summed into one IntegrateVoxels call (1: a call per frame).
+  /// Consecutive frames see mostly the same blocks, so the server reads and rewrites each block
+  /// once per batch instead of once per frame; the batch is sent early before every path plan,
+  /// on entering another place and at Flush, so nothing is lost and plans see every frame.
+  int voxel_batch_frames = 5;
+  /// A batch is also sent once it holds this many blocks (below the server's per-call limit).
+  size_t voxel_batch_max_blocks = 8192;
   uint32_t camera_width = 128, camera_height = 128;
   int goal_check_every = 60;  ///< steps between looks at the community goal (GetCharacter)
   int silence_steps = 6;      ///< a conversation ends after this many steps without a reply
