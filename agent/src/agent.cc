@@ -356,10 +356,6 @@ sim::v1::Action Agent::Impl::Navigate(absl::Time now) {
 absl::StatusOr<bool> Agent::Impl::Step() {
   const auto started = std::chrono::steady_clock::now();
   StepTiming timing;
-  if (memory_.queued() > 0) {
-    StopWatch watch(&timing.memory);
-    (void)memory_.Flush();
-  }
   ASSIGN_OR_RETURN(const absl::Time now, SimTimeOf(observation_));
   RecordInteraction(now);
   FramePerception view;

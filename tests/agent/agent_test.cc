@@ -57,6 +57,7 @@ TEST_F(AgentTest, AHeardInvitationBecomesKnowledgeAScheduleEntryAndAWalkThere) {
   EXPECT_FALSE(Plans(*bob, "Corner Market", "06:54"));
 
   RunAll(60);
+  FlushAll();  // writes are sent behind the agents' steps
   EXPECT_GE(ann->stats().conversations, 1u);
   EXPECT_GE(bob->stats().conversations, 1u);
   // The invitation is in Bob's semantic memory, from the conversation's summary event.
@@ -243,6 +244,7 @@ TEST_P(MemoryModeTest, RunsAShortDayEndToEnd) {
   EXPECT_TRUE(Plans(*bob, "Corner Market", "06:54"));
   EXPECT_EQ(bob->place(), "Corner Market");
 
+  FlushAll();
   absl::StatusOr<v1::Agent> stored = client_->GetAgent("Bob");
   ASSERT_TRUE(stored.ok()) << stored.status();
   v1::ListEventsRequest list;

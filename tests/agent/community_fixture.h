@@ -64,6 +64,11 @@ class CommunityTest : public ::ella::testing::ServerTest {
     for (const absl::Status& s : results) EXPECT_TRUE(s.ok()) << s;
   }
 
+  /// Waits until every agent's writes are on the memory server.
+  void FlushAll() {
+    for (auto& agent : agents_) EXPECT_TRUE(agent->Flush().ok());
+  }
+
   std::unique_ptr<sim::Simulation> simulation_;
   std::unique_ptr<sim::SimServer> sim_server_;
   std::vector<std::unique_ptr<Agent>> agents_;
