@@ -122,14 +122,15 @@ std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
   std::optional<uint64_t> best;
   double best_score = -1.0;
   const auto consider = [&](const SpatialObject& o, const FlatKeyIndex* voxels) {
-    if (o.place != place || o.tag != observation.tag || o.dynamic != dynamic) return;
+    if (o.dynamic != dynamic || o.tag != observation.tag || o.place != place) return;
+    // The box test first: it is cheap and rules out almost every static object of the town.
+    if (!dynamic && (!seen || !BoxesTouch(o, *seen, config_.voxel_size_m))) return;
     const double visual = FeatureCosine(o.feature, observation.feature);
     double score = visual;
     if (dynamic) {
       if (visual < config_.min_dynamic_visual) return;
     } else {
       if (visual < config_.min_static_visual) return;
-      if (!seen || !BoxesTouch(o, *seen, config_.voxel_size_m)) return;
       if (1.0 + visual <= best_score) return;  // even a full overlap would not win
       FlatKeyIndex own;
       if (voxels == nullptr) own = VoxelSet(o.points), voxels = &own;
