@@ -31,7 +31,8 @@ ella_engine_layer(ella_engine_core
   PRIVATE_DEPS OpenSSL::Crypto)
 
 ella_engine_layer(ella_engine_index
-  SOURCES src/index/code_kernels.cc src/index/search_pool.cc src/index/vector_code.cc
+  SOURCES src/index/code_kernels.cc src/index/code_kernels_vnni.cc src/index/search_pool.cc
+    src/index/vector_code.cc
   PUBLIC_DEPS absl::status absl::synchronization Threads::Threads)
 
 ella_engine_layer(ella_engine_episodic

@@ -120,10 +120,14 @@ add_test(NAME ella_community_quick
     -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/community_quick.cmake)
 set_tests_properties(ella_community_quick PROPERTIES TIMEOUT 600)
 
-# The portable (non-SIMD) kernels through the same exactness tests.
-add_test(NAME exact_search_portable_kernels
-  COMMAND ella_engine_tests --gtest_filter=ExactSearchTest.*:VectorCodeTest.*)
-set_tests_properties(exact_search_portable_kernels PROPERTIES ENVIRONMENT ELLA_DISABLE_SIMD=1)
+# Each kernel path below the strongest through the same exactness tests (the default run uses
+# the strongest the CPU has; a path the CPU lacks falls back to the one below it).
+foreach(path portable avx2 avx-vnni)
+  add_test(NAME exact_search_${path}_kernels
+    COMMAND ella_engine_tests
+      --gtest_filter=ExactSearchTest.*:VectorCodeTest.*:RelevanceClustersTest.*:SemanticStoreTest.*)
+  set_tests_properties(exact_search_${path}_kernels PROPERTIES ENVIRONMENT ELLA_SIMD=${path})
+endforeach()
 
 # Crash consistency, short: a few SIGKILLs under load, each followed by a full verification of
 # the recovered data against what was acknowledged (the long run is in the README).

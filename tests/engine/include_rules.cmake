@@ -8,7 +8,7 @@ endif()
 # Engine-internal and public prefixes each layer may include, besides system and other
 # modules' headers (absl/, rocksdb/, ella/perception/, ...).
 set(allowed_core "core/;ella/engine/core/")
-set(allowed_index "index/")
+set(allowed_index "index/;ella/engine/index/")
 set(allowed_episodic "core/;index/;episodic/;ella/engine/core/;ella/engine/episodic/")
 set(allowed_semantic
   "core/;index/;semantic/;ella/engine/core/;ella/engine/semantic/;ella/engine/episodic/")

@@ -1,12 +1,12 @@
 #include "episodic/exact_search.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <queue>
-#include <unordered_map>
-#include <unordered_set>
 
+#include "absl/synchronization/mutex.h"
 #include "ella/base/status_macros.h"
 #include "episodic/criteria.h"
 #include "index/interruption.h"
@@ -45,6 +45,9 @@ struct Part {
   std::vector<double> proximity, recency;
   std::vector<double> lo, hi;              ///< relevance brackets (lo == hi when exact)
   std::vector<double> score_lo, score_hi;  ///< score brackets
+  /// How far each candidate's relevance bracket was taken: kLevel1 (the scan), kLevel2 (the
+  /// codes with the float query) or kExact (lo == hi, from the full vectors).
+  std::vector<uint8_t> refined;
   criteria::Extremes proximity_range, recency_range;
   double max_lo = -INFINITY, min_hi = INFINITY;
   // Level-1 scratch.
@@ -59,6 +62,7 @@ struct Part {
     }
     if (slot.size() < capacity) slot.resize(capacity);
     if (shared.size() < capacity) shared.resize(capacity);
+    if (refined.size() < capacity) refined.resize(capacity);
     proximity_range = {};
     recency_range = {};
     max_lo = -INFINITY;
@@ -71,12 +75,18 @@ std::vector<Part>& ThreadParts() {
   return parts;
 }
 
+enum Refined : uint8_t { kLevel1 = 0, kLevel2 = 1, kExact = 2 };
+
 /// A candidate: its chunk (= part) and position within the part.
 struct Ref {
   uint32_t part = 0;
   uint32_t pos = 0;
-  uint64_t Key() const { return (uint64_t{part} << 32) | pos; }
 };
+
+/// Candidates per task when refinement is split across the search threads, and the fewest
+/// worth splitting: below that, waking the helpers costs more than the work.
+constexpr size_t kRefsPerTask = 256;
+constexpr size_t kMinRefsForHelpers = 1024;
 
 /// Normalisation as multiply-adds, for bounds only: (v - min) / (max - min), or 0.5.
 struct Linear {
@@ -116,11 +126,14 @@ class Search {
   void ScanChunk(size_t c) ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
   void Level1(Part& part, const EventIndex::Codes& codes, const std::vector<uint32_t>& rows_of,
               const CodeQuery& query, const CodeLayout& layout);
-  /// Narrows a candidate's relevance bracket with level 2 (once).
+  /// Narrows a candidate's relevance bracket with level 2 (once). Candidates are independent:
+  /// distinct ones may be refined on different threads.
   void RefineLevel2(Ref ref) ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
-  /// The exact relevances from the full vectors, read in one batch (once per candidate).
+  /// The exact relevances from the full vectors (once per candidate), read in batches split
+  /// across the search threads.
   absl::Status RefineExact(const std::vector<Ref>& refs) ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
   void SetExact(Ref ref, double value);
+  double ExactRelevance(Ref ref) const { return parts_[ref.part].lo[ref.pos]; }
   absl::Status FindRelevanceExtremes() ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
   void ScoreBounds(Part& part, uint32_t j) const;
   void ParallelFor(size_t count, const std::function<void(size_t)>& task) {
@@ -147,6 +160,22 @@ class Search {
   void ForEachPart(Fn&& fn) {
     ParallelFor(num_parts_, [&](size_t i) { fn(parts_[i], static_cast<uint32_t>(i)); });
   }
+  /// fn(begin, end) over slices of [0, count), on the search threads when there is enough.
+  void ForEachSlice(size_t count, const std::function<void(size_t, size_t)>& fn) {
+    if (count < kMinRefsForHelpers || pool_ == nullptr) {
+      if (count > 0) fn(0, count);
+      return;
+    }
+    pool_->ParallelFor((count + kRefsPerTask - 1) / kRefsPerTask, [&](size_t task) {
+      fn(task * kRefsPerTask, std::min(count, (task + 1) * kRefsPerTask));
+    });
+  }
+  void RefineLevel2All(const std::vector<Ref>& refs) ABSL_SHARED_LOCKS_REQUIRED(index_.mutex()) {
+    ForEachSlice(refs.size(), [&](size_t begin, size_t end) {
+      index_.mutex().AssertReaderHeld();  // by the search's caller
+      for (size_t i = begin; i < end; ++i) RefineLevel2(refs[i]);
+    });
+  }
 
   const EventIndex& index_;
   const IndexQuery& q_;
@@ -159,8 +188,7 @@ class Search {
   criteria::Ranges ranges_;
   std::optional<Linear> proximity_linear_, relevance_linear_, recency_linear_;
   Interruption interruption_;
-  std::unordered_set<uint64_t> narrowed_;  ///< candidates whose level-2 codes were read
-  std::unordered_map<uint64_t, double> exact_;
+  std::atomic<uint64_t> level2_count_{0}, exact_count_{0};  ///< for SearchStats
 };
 
 void Search::Level1(Part& part, const EventIndex::Codes& codes,
@@ -218,6 +246,7 @@ void Search::ScanChunk(size_t c) {
     part.recency[j] = rec;
     part.recency_range.Add(rec);
   }
+  std::fill_n(part.refined.begin(), n, kLevel1);
   std::fill_n(part.lo.begin(), n, 0.0);
   std::fill_n(part.hi.begin(), n, 0.0);
   if (!combination_.relevance_used || n == 0) return;
@@ -236,9 +265,11 @@ void Search::ScanChunk(size_t c) {
 }
 
 void Search::RefineLevel2(Ref ref) {
-  // Once exact, or once narrowed, there is nothing left to narrow.
-  if (exact_.contains(ref.Key()) || !narrowed_.insert(ref.Key()).second) return;
   Part& part = parts_[ref.part];
+  // Once exact, or once narrowed, there is nothing left to narrow.
+  if (part.refined[ref.pos] != kLevel1) return;
+  part.refined[ref.pos] = kLevel2;
+  level2_count_.fetch_add(1, std::memory_order_relaxed);
   const std::optional<Bounds> level2 = Level2Relevance(
       index_, ref.part, part.slot[ref.pos], text_ ? &*text_ : nullptr, image_ ? &*image_ : nullptr);
   if (!level2) return;
@@ -251,7 +282,7 @@ absl::Status Search::RefineExact(const std::vector<Ref>& refs) {
   std::vector<Ref> pending;
   std::vector<VectorRequest> requests;
   for (Ref ref : refs) {
-    if (exact_.contains(ref.Key())) continue;
+    if (parts_[ref.part].refined[ref.pos] == kExact) continue;
     const EventIndex::Chunk& chunk = index_.chunk(ref.part);
     const uint32_t s = parts_[ref.part].slot[ref.pos];
     const bool text = text_ && chunk.text_row[s] != EventIndex::kNoRow;
@@ -263,19 +294,31 @@ absl::Status Search::RefineExact(const std::vector<Ref>& refs) {
     pending.push_back(ref);
     requests.push_back(VectorRequest{chunk.ids[s], text, image});
   }
-  if (requests.empty()) return absl::OkStatus();
-  std::vector<FullVectors> vectors;
-  RETURN_IF_ERROR(read_(requests, vectors));
-  for (size_t i = 0; i < pending.size(); ++i) {
-    SetExact(pending[i], criteria::Relevance(q_.text_embedding, vectors[i].text, q_.image_embedding,
-                                             vectors[i].image));
-  }
-  return absl::OkStatus();
+  // Reading and the full cosines are the slow part: each slice reads its own batch.
+  absl::Mutex failure_mu;
+  absl::Status failure;
+  ForEachSlice(pending.size(), [&](size_t begin, size_t end) {
+    std::vector<FullVectors> vectors;
+    if (absl::Status read = read_(std::span(requests).subspan(begin, end - begin), vectors);
+        !read.ok()) {
+      absl::MutexLock lock(&failure_mu);
+      failure.Update(read);
+      return;
+    }
+    for (size_t i = begin; i < end; ++i) {
+      const FullVectors& v = vectors[i - begin];
+      SetExact(pending[i],
+               criteria::Relevance(q_.text_embedding, v.text, q_.image_embedding, v.image));
+    }
+  });
+  return failure;
 }
 
 void Search::SetExact(Ref ref, double value) {
-  exact_.emplace(ref.Key(), value);
-  parts_[ref.part].lo[ref.pos] = parts_[ref.part].hi[ref.pos] = value;
+  Part& part = parts_[ref.part];
+  part.refined[ref.pos] = kExact;
+  part.lo[ref.pos] = part.hi[ref.pos] = value;
+  exact_count_.fetch_add(1, std::memory_order_relaxed);
 }
 
 absl::Status Search::FindRelevanceExtremes() {
@@ -289,8 +332,8 @@ absl::Status Search::FindRelevanceExtremes() {
     const std::vector<Ref> reach = Collect([&](const Part& part, uint32_t j) {
       return want_max ? part.hi[j] >= bound : part.lo[j] <= bound;
     });
+    RefineLevel2All(reach);
     for (Ref ref : reach) {
-      RefineLevel2(ref);
       const Part& part = parts_[ref.part];
       bound = want_max ? std::max(bound, part.lo[ref.pos]) : std::min(bound, part.hi[ref.pos]);
     }
@@ -302,7 +345,7 @@ absl::Status Search::FindRelevanceExtremes() {
     RETURN_IF_ERROR(RefineExact(still));
     double extreme = want_max ? -INFINITY : INFINITY;
     for (Ref ref : still) {
-      const double exact = exact_.at(ref.Key());
+      const double exact = ExactRelevance(ref);
       extreme = want_max ? std::max(extreme, exact) : std::min(extreme, exact);
     }
     (want_max ? ranges_.relevance.max : ranges_.relevance.min) = extreme;
@@ -379,12 +422,15 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   const double threshold = *std::max_element(part_threshold.begin(), part_threshold.end());
   const std::vector<Ref> survivors =
       Collect([&](const Part& part, uint32_t j) { return part.score_hi[j] >= threshold; });
+  ForEachSlice(survivors.size(), [&](size_t begin, size_t end) {
+    index_.mutex().AssertReaderHeld();  // by the search's caller
+    for (size_t i = begin; i < end; ++i) {
+      if (combination_.relevance_used) RefineLevel2(survivors[i]);
+      ScoreBounds(parts_[survivors[i].part], survivors[i].pos);
+    }
+  });
   KthLargest narrowed(k);
-  for (Ref ref : survivors) {
-    if (combination_.relevance_used) RefineLevel2(ref);
-    ScoreBounds(parts_[ref.part], ref.pos);
-    narrowed.Push(parts_[ref.part].score_lo[ref.pos]);
-  }
+  for (Ref ref : survivors) narrowed.Push(parts_[ref.part].score_lo[ref.pos]);
   const double threshold2 = std::max(threshold, narrowed.Value());
   struct Finalist {
     uint64_t id = 0;
@@ -405,7 +451,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
     f.id = index_.chunk(ref.part).ids[part.slot[ref.pos]];
     if (combination_.proximity_used) f.raw.proximity = part.proximity[ref.pos];
     f.raw.recency = part.recency[ref.pos];
-    if (combination_.relevance_used) f.raw.relevance = exact_.at(ref.Key());
+    if (combination_.relevance_used) f.raw.relevance = ExactRelevance(ref);
     f.score = criteria::ScoreOf(p, combination_, ranges_, f.raw);
     finalists.push_back(f);
   }
@@ -419,8 +465,8 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
         0, criteria::MakeScored(finalists[r].id, p, combination_, ranges_, finalists[r].raw)});
   }
   if (stats) {
-    stats->level2 = narrowed_.size();
-    stats->exact = exact_.size();
+    stats->level2 = level2_count_.load();
+    stats->exact = exact_count_.load();
   }
   return ranking;
 }

@@ -3,6 +3,9 @@
 #include <immintrin.h>
 
 #include <cstdlib>
+#include <cstring>
+
+#include "ella/engine/index/kernel_path.h"
 
 namespace ella::engine::kernels {
 
@@ -29,18 +32,15 @@ double FloatDotPortable(const int8_t* codes, const float* query, uint32_t padded
   return sum;
 }
 
-bool HasAvx2() {
-  static const bool has = [] {
-    if (const char* off = std::getenv("ELLA_DISABLE_SIMD"); off != nullptr && off[0] == '1') {
-      return false;
-    }
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  }();
-  return has;
-}
-
 namespace {
+
+/// An unknown name means the strongest path.
+KernelPath ParsePath(const char* name) {
+  for (const KernelPath path : {KernelPath::kPortable, KernelPath::kAvx2, KernelPath::kAvxVnni}) {
+    if (std::strcmp(name, KernelPathName(path)) == 0) return path;
+  }
+  return KernelPath::kAvx512Vnni;
+}
 
 /// |c| times q with c's sign, summed in pairs: maddubs wants one unsigned operand. |values| <=
 /// 127, so a 16-bit pair sum is at most 32258 and never saturates.
@@ -114,8 +114,74 @@ __attribute__((target("avx2,fma"))) double FloatDotAvx2(const int8_t* codes, con
   return _mm_cvtss_f32(_mm_add_ss(s2, _mm_shuffle_ps(s2, s2, 1)));
 }
 
-Int8DotBatchFn Int8DotBatch() { return HasAvx2() ? &Int8DotBatchAvx2 : &Int8DotBatchPortable; }
+const char* KernelPathName(KernelPath path) {
+  switch (path) {
+    case KernelPath::kPortable:
+      return "portable";
+    case KernelPath::kAvx2:
+      return "avx2";
+    case KernelPath::kAvxVnni:
+      return "avx-vnni";
+    case KernelPath::kAvx512Vnni:
+      return "avx512-vnni";
+  }
+  return "unknown";
+}
 
-FloatDotFn FloatDot() { return HasAvx2() ? &FloatDotAvx2 : &FloatDotPortable; }
+std::vector<KernelPath> AvailablePaths() {
+  __builtin_cpu_init();
+  std::vector<KernelPath> paths = {KernelPath::kPortable};
+  const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (avx2) paths.push_back(KernelPath::kAvx2);
+  if (avx2 && __builtin_cpu_supports("avxvnni")) paths.push_back(KernelPath::kAvxVnni);
+  if (avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512vnni")) {
+    paths.push_back(KernelPath::kAvx512Vnni);
+  }
+  return paths;
+}
+
+KernelPath ActivePath() {
+  static const KernelPath active = [] {
+    const std::vector<KernelPath> paths = AvailablePaths();
+    if (const char* off = std::getenv("ELLA_DISABLE_SIMD"); off != nullptr && off[0] == '1') {
+      return KernelPath::kPortable;
+    }
+    const char* wanted = std::getenv("ELLA_SIMD");
+    if (wanted == nullptr || wanted[0] == '\0') return paths.back();
+    KernelPath chosen = KernelPath::kPortable;
+    for (const KernelPath path : paths) {
+      if (path <= ParsePath(wanted)) chosen = path;
+    }
+    return chosen;
+  }();
+  return active;
+}
+
+Int8DotBatchFn Int8DotBatchFor(KernelPath path) {
+  switch (path) {
+    case KernelPath::kPortable:
+      return &Int8DotBatchPortable;
+    case KernelPath::kAvx2:
+      return &Int8DotBatchAvx2;
+    case KernelPath::kAvxVnni:
+      return &Int8DotBatchAvxVnni;
+    case KernelPath::kAvx512Vnni:
+      return &Int8DotBatchAvx512Vnni;
+  }
+  return &Int8DotBatchPortable;
+}
+
+Int8DotBatchFn Int8DotBatch() { return Int8DotBatchFor(ActivePath()); }
+
+FloatDotFn FloatDot() {
+  return ActivePath() == KernelPath::kPortable ? &FloatDotPortable : &FloatDotAvx2;
+}
 
 }  // namespace ella::engine::kernels
+
+namespace ella::engine {
+
+const char* ActiveKernelPathName() { return kernels::KernelPathName(kernels::ActivePath()); }
+
+}  // namespace ella::engine

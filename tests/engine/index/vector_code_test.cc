@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "ella/engine/episodic/retrieval.h"
@@ -81,10 +82,13 @@ TEST(VectorCodeTest, BracketsAreNarrowForUnitGaussians) {
   EXPECT_LT(width2, width1 * 0.75);
 }
 
-TEST(CodeKernelsTest, Avx2MatchesPortable) {
-  if (!kernels::HasAvx2()) GTEST_SKIP() << "no AVX2 on this CPU";
+TEST(CodeKernelsTest, EveryPathOfThisCpuMatchesPortable) {
+  const std::vector<kernels::KernelPath> paths = kernels::AvailablePaths();
+  ASSERT_EQ(paths.front(), kernels::KernelPath::kPortable);
   std::mt19937 rng(3);
-  for (uint32_t dim : {32u, 64u, 1536u}) {
+  // 96 and 1568 leave a half-width block for the 64-byte path; 5 and 9 rows leave rows after
+  // the groups of four.
+  for (uint32_t dim : {32u, 64u, 96u, 1536u, 1568u}) {
     constexpr size_t kRows = 9;
     std::vector<int8_t> codes(kRows * dim);
     std::vector<int8_t> query(dim);
@@ -97,19 +101,32 @@ TEST(CodeKernelsTest, Avx2MatchesPortable) {
     query[0] = -127;
     std::normal_distribution<float> gauss;
     for (float& f : fquery) f = gauss(rng);
-    const std::vector<uint32_t> rows = {8, 0, 1, 3, 3};
-    std::vector<int32_t> portable(rows.size()), avx2(rows.size());
-    kernels::Int8DotBatchPortable(codes.data(), dim, rows.data(), rows.size(), query.data(), dim,
-                                  portable.data());
-    kernels::Int8DotBatchAvx2(codes.data(), dim, rows.data(), rows.size(), query.data(), dim,
-                              avx2.data());
-    EXPECT_EQ(portable, avx2);
-    double magnitude = 0;
-    for (uint32_t i = 0; i < dim; ++i) magnitude += std::abs(codes[i] * fquery[i]);
-    EXPECT_NEAR(kernels::FloatDotPortable(codes.data(), fquery.data(), dim),
-                kernels::FloatDotAvx2(codes.data(), fquery.data(), dim),
-                kernels::FloatDotErrorFactor(dim) * magnitude);
+    for (const std::vector<uint32_t>& rows :
+         {std::vector<uint32_t>{8, 0, 1, 3, 3}, std::vector<uint32_t>{0, 1, 2, 3, 4, 5, 6, 7, 8}}) {
+      std::vector<int32_t> portable(rows.size());
+      kernels::Int8DotBatchPortable(codes.data(), dim, rows.data(), rows.size(), query.data(), dim,
+                                    portable.data());
+      for (const kernels::KernelPath path : paths) {
+        std::vector<int32_t> out(rows.size());
+        kernels::Int8DotBatchFor(path)(codes.data(), dim, rows.data(), rows.size(), query.data(),
+                                       dim, out.data());
+        EXPECT_EQ(portable, out) << kernels::KernelPathName(path) << " dim " << dim;
+      }
+    }
+    if (paths.size() > 1) {
+      double magnitude = 0;
+      for (uint32_t i = 0; i < dim; ++i) magnitude += std::abs(codes[i] * fquery[i]);
+      EXPECT_NEAR(kernels::FloatDotPortable(codes.data(), fquery.data(), dim),
+                  kernels::FloatDotAvx2(codes.data(), fquery.data(), dim),
+                  kernels::FloatDotErrorFactor(dim) * magnitude);
+    }
   }
+}
+
+TEST(CodeKernelsTest, TheActivePathIsOneThisCpuRuns) {
+  const std::vector<kernels::KernelPath> paths = kernels::AvailablePaths();
+  EXPECT_NE(std::find(paths.begin(), paths.end(), kernels::ActivePath()), paths.end())
+      << kernels::KernelPathName(kernels::ActivePath());
 }
 
 }  // namespace
