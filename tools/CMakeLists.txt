@@ -32,13 +32,13 @@ target_compile_options(ellactl PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ellactl PRIVATE ella::tools)
 
 # ella-bench: retrieval latency as memory grows (in-process and over loopback gRPC).
-add_library(ella_bench bench/bench_runner.cc bench/bench_util.cc bench/float_scan.cc
-  bench/knowledge_runner.cc bench/load_runner.cc bench/report.cc bench/spatial_runner.cc
-  bench/street_town.cc bench/synthetic_town.cc)
+add_library(ella_bench bench/bandwidth.cc bench/bench_runner.cc bench/bench_util.cc
+  bench/float_scan.cc bench/knowledge_runner.cc bench/load_runner.cc bench/report.cc
+  bench/spatial_runner.cc bench/street_town.cc bench/synthetic_town.cc)
 target_include_directories(ella_bench PUBLIC bench)
 target_compile_options(ella_bench PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_bench PUBLIC ella::tools ella::server ella::client ella::proto
-  PRIVATE OpenCVLite::OpenCVLite)
+  PRIVATE OpenCVLite::OpenCVLite Eigen3::Eigen)
 
 add_executable(ella-bench bench/main.cc)
 target_compile_options(ella-bench PRIVATE ${ELLA_WARNINGS})

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -10,6 +11,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "bandwidth.h"
 #include "bench_util.h"
 #include "ella/base/status_macros.h"
 #include "ella/client/memory_client.h"
@@ -87,10 +89,18 @@ std::vector<uint64_t> Ids(const v1::RetrieveResponse& response) {
 
 }  // namespace
 
-absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
+absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
   std::vector<size_t> sizes = config.sizes;
   std::sort(sizes.begin(), sizes.end());
   if (sizes.empty() || sizes.front() == 0) return absl::InvalidArgumentError("sizes: need N > 0");
+  BenchResult result;
+  BenchMachine& machine = result.machine;
+  machine.cores = std::max<size_t>(1, std::thread::hardware_concurrency());
+  machine.search_threads = config.search_threads != 0 ? config.search_threads : machine.cores;
+  if (double load[1]; ::getloadavg(load, 1) == 1) machine.load_average = load[0];
+  Progress("measuring the read bandwidth");
+  machine.read_gb_per_s_1_thread = MeasureReadBandwidth(1, config.bandwidth_bytes);
+  machine.read_gb_per_s_all_threads = MeasureReadBandwidth(machine.cores, config.bandwidth_bytes);
   std::string work = config.work_dir;
   if (work.empty()) work = (std::filesystem::temp_directory_path() / "ella-bench-XXXXXX").string();
   if (config.work_dir.empty() && ::mkdtemp(work.data()) == nullptr) {
@@ -132,7 +142,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
   }
   RETURN_IF_ERROR(client->CreateAgent(create).status());
 
-  std::vector<BenchRow> rows;
+  std::vector<BenchRow>& rows = result.rows;
   size_t stored = 0;
   const uint64_t rss_before = ResidentBytes();
   for (size_t n : sizes) {
@@ -180,10 +190,10 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
     const auto in_process = [&](v1::RetrieveMode mode) -> Method {
       return [&, mode](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
         ASSIGN_OR_RETURN(engine::RetrievalQuery query, server::FromProto(with_mode(q, mode)));
-        ASSIGN_OR_RETURN(engine::RetrievalResult result,
+        ASSIGN_OR_RETURN(engine::RetrievalResult retrieved,
                          engine.episodic().Retrieve(kRetrievalAgent, query));
         std::vector<uint64_t> ids;
-        for (const engine::ScoredEvent& s : result.results) ids.push_back(s.event.event_id);
+        for (const engine::ScoredEvent& s : retrieved.results) ids.push_back(s.event.event_id);
         return ids;
       };
     };
@@ -203,17 +213,29 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
         return float_scan.Retrieve(query, threads);
       };
     };
-    const size_t cores = config.search_threads != 0
-                             ? config.search_threads
-                             : std::max<size_t>(1, std::thread::hardware_concurrency());
-    const std::vector<std::pair<std::string, Method>> methods = {
-        {"reference in-process", in_process(v1::RETRIEVE_MODE_REFERENCE)},
-        {"exact in-process", in_process(v1::RETRIEVE_MODE_EXACT)},
-        {"exact gRPC", over_grpc(v1::RETRIEVE_MODE_EXACT)},
-        {"approximate in-process", in_process(v1::RETRIEVE_MODE_APPROXIMATE)},
-        {"approximate gRPC", over_grpc(v1::RETRIEVE_MODE_APPROXIMATE)},
-        {"float32 full scan, 1 thread", full_scan(1)},
-        {absl::StrCat("float32 full scan, ", cores, " threads"), full_scan(cores)}};
+    const size_t cores = machine.search_threads;
+    // What a full scan reads: exact mode the codes of the modalities events have, the float
+    // scan every row of both matrices; both the location and last access of every event.
+    constexpr uint64_t kCriteriaBytes = 4 * sizeof(double);
+    const auto padded = [](uint64_t dim) { return (dim + 31) / 32 * 32; };
+    const uint64_t code_bytes = float_scan.with_text() * padded(float_scan.text_dim()) +
+                                float_scan.with_image() * padded(float_scan.image_dim()) +
+                                float_scan.size() * kCriteriaBytes;
+    struct Candidate {
+      std::string name;
+      Method method;
+      uint64_t bytes_per_query;  ///< 0: not a full scan
+      size_t threads;
+    };
+    const std::vector<Candidate> methods = {
+        {"reference in-process", in_process(v1::RETRIEVE_MODE_REFERENCE), 0, 1},
+        {"exact in-process", in_process(v1::RETRIEVE_MODE_EXACT), code_bytes, cores},
+        {"exact gRPC", over_grpc(v1::RETRIEVE_MODE_EXACT), code_bytes, cores},
+        {"approximate in-process", in_process(v1::RETRIEVE_MODE_APPROXIMATE), 0, cores},
+        {"approximate gRPC", over_grpc(v1::RETRIEVE_MODE_APPROXIMATE), 0, cores},
+        {"float32 full scan, 1 thread", full_scan(1), float_scan.bytes_per_query(), 1},
+        {absl::StrCat("float32 full scan, ", cores, " threads"), full_scan(cores),
+         float_scan.bytes_per_query(), cores}};
     // Every method's results are compared with exact mode's, which the tests prove equal to
     // the reference scorer's: recall@k and the share of identical rankings (order included).
     std::vector<std::vector<uint64_t>> expected;
@@ -221,7 +243,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       ASSIGN_OR_RETURN(std::vector<uint64_t> ids, in_process(v1::RETRIEVE_MODE_EXACT)(q));
       expected.push_back(std::move(ids));
     }
-    for (const auto& [name, method] : methods) {
+    for (const auto& [name, method, bytes_per_query, threads] : methods) {
       if (!config.methods.empty() &&
           std::none_of(config.methods.begin(), config.methods.end(),
                        [&](const std::string& word) { return name.find(word) != name.npos; })) {
@@ -259,6 +281,13 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
       row.rss_bytes_per_event = rss_per_event;
       row.disk_bytes_per_event = disk_per_event;
       row.startup_ms = startup_ms;
+      if (bytes_per_query != 0 && row.p50_ms > 0) {
+        row.bytes_per_query = bytes_per_query;
+        row.read_gb_per_s = static_cast<double>(bytes_per_query) / (row.p50_ms / 1000) / 1e9;
+        const double floor =
+            threads == 1 ? machine.read_gb_per_s_1_thread : machine.read_gb_per_s_all_threads;
+        row.bandwidth_share = floor > 0 ? row.read_gb_per_s / floor : 0;
+      }
       rows.push_back(row);
     }
     Progress(absl::StrCat("N=", n, " done\n"));
@@ -266,7 +295,7 @@ absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config) {
   client.reset();
   server->reset();
   if (config.work_dir.empty()) std::filesystem::remove_all(work);
-  return rows;
+  return result;
 }
 
 }  // namespace ella::tools::bench

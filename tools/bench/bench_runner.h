@@ -20,6 +20,8 @@ struct BenchConfig {
   uint32_t seed = 1;
   std::string work_dir;       ///< data directory parent; a temp dir when empty
   size_t search_threads = 0;  ///< the server's threads per retrieval; 0 = one per core
+  /// The buffer MeasureReadBandwidth sums; far beyond the caches.
+  size_t bandwidth_bytes = size_t{1} << 30;
   /// Run only the methods whose name contains one of these words (all when empty).
   std::vector<std::string> methods;
 };
@@ -38,10 +40,30 @@ struct BenchRow {
   double rss_bytes_per_event = 0;
   double disk_bytes_per_event = 0;
   double startup_ms = 0;
+  /// Full scans only (0 otherwise): the vector bytes (codes or float32) plus location and last
+  /// access one query reads, that over the p50 latency, and the share of the machine's read
+  /// bandwidth with as many threads as the method uses.
+  uint64_t bytes_per_query = 0;
+  double read_gb_per_s = 0;
+  double bandwidth_share = 0;
+};
+
+/// The machine the run measured, in the same run.
+struct BenchMachine {
+  size_t cores = 0;
+  double read_gb_per_s_1_thread = 0;  ///< MeasureReadBandwidth (bandwidth.h)
+  double read_gb_per_s_all_threads = 0;
+  size_t search_threads = 0;  ///< the server's threads per retrieval
+  double load_average = 0;    ///< 1-minute, before the run
+};
+
+struct BenchResult {
+  BenchMachine machine;
+  std::vector<BenchRow> rows;
 };
 
 /// Loads a synthetic town memory through a real in-process server over loopback gRPC, growing
 /// it to each N in turn, and measures every method at every N. Progress goes to stderr.
-absl::StatusOr<std::vector<BenchRow>> RunBench(const BenchConfig& config);
+absl::StatusOr<BenchResult> RunBench(const BenchConfig& config);
 
 }  // namespace ella::tools::bench

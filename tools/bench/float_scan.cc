@@ -13,24 +13,26 @@ namespace {
 
 constexpr size_t kListPage = 4096;
 
-/// Eight independent partial sums so the compiler can keep them in SIMD lanes.
-float Dot(const float* a, const float* b, size_t n) {
-  float partial[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-  size_t i = 0;
-  for (; i + 8 <= n; i += 8) {
-    for (size_t j = 0; j < 8; ++j) partial[j] += a[i + j] * b[i + j];
-  }
-  float sum = 0;
-  for (; i < n; ++i) sum += a[i] * b[i];
-  for (float p : partial) sum += p;
-  return sum;
+/// `v` scaled to unit length and padded or cut to `dim` (zeros when `v` is empty or zero).
+Eigen::VectorXf Unit(const std::vector<float>& v, size_t dim) {
+  Eigen::VectorXf out = Eigen::VectorXf::Zero(static_cast<Eigen::Index>(dim));
+  for (size_t i = 0; i < std::min(dim, v.size()); ++i) out[static_cast<Eigen::Index>(i)] = v[i];
+  const float norm = out.norm();
+  if (norm > 0) out /= norm;
+  return out;
 }
 
-void AppendNormalised(const std::vector<float>& v, size_t dim, std::vector<float>& out) {
-  double norm = 0;
-  for (float x : v) norm += static_cast<double>(x) * x;
-  const float inv = norm > 0 ? static_cast<float>(1.0 / std::sqrt(norm)) : 0.0f;
-  for (size_t i = 0; i < dim; ++i) out.push_back(i < v.size() ? v[i] * inv : 0.0f);
+/// Runs body(begin, end) over `threads` contiguous slices of [0, n).
+template <typename Body>
+void Split(size_t n, size_t threads, const Body& body) {
+  threads = std::max<size_t>(1, std::min(threads, n));
+  const size_t per = (n + threads - 1) / threads;
+  std::vector<std::thread> helpers;
+  for (size_t t = 1; t < threads; ++t) {
+    helpers.emplace_back(body, t, std::min(n, t * per), std::min(n, (t + 1) * per));
+  }
+  body(size_t{0}, size_t{0}, std::min(n, per));
+  for (std::thread& h : helpers) h.join();
 }
 
 }  // namespace
@@ -38,109 +40,158 @@ void AppendNormalised(const std::vector<float>& v, size_t dim, std::vector<float
 absl::StatusOr<FloatScanBaseline> FloatScanBaseline::Load(engine::Engine& engine,
                                                           const std::string& agent) {
   ASSIGN_OR_RETURN(engine::AgentInfo info, engine.agents().Get(agent));
-  FloatScanBaseline scan;
-  scan.text_dim_ = info.embedding.text_dim;
-  scan.image_dim_ = info.embedding.image_dim;
+  std::vector<engine::Event> events;
   uint64_t after = 0;
   while (true) {
     ASSIGN_OR_RETURN(engine::EpisodicStore::ListPage page,
                      engine.episodic().ListEvents(agent, {}, after, kListPage));
-    for (const engine::Event& e : page.events) {
-      scan.ids_.push_back(e.event_id);
-      scan.last_accessed_.push_back(e.last_accessed_at);
-      scan.has_location_.push_back(e.location.has_value());
-      scan.x_.push_back(e.location ? e.location->x : 0);
-      scan.y_.push_back(e.location ? e.location->y : 0);
-      scan.z_.push_back(e.location ? e.location->z : 0);
-      scan.has_text_.push_back(!e.text_embedding.empty());
-      scan.has_image_.push_back(!e.image_embedding.empty());
-      AppendNormalised(e.text_embedding, scan.text_dim_, scan.text_);
-      AppendNormalised(e.image_embedding, scan.image_dim_, scan.image_);
-    }
+    for (engine::Event& e : page.events) events.push_back(std::move(e));
     if (!page.resume_after) break;
     after = *page.resume_after;
+  }
+  FloatScanBaseline scan;
+  scan.text_dim_ = info.embedding.text_dim;
+  scan.image_dim_ = info.embedding.image_dim;
+  const auto n = static_cast<Eigen::Index>(events.size());
+  scan.x_.resize(n), scan.y_.resize(n), scan.z_.resize(n);
+  scan.last_accessed_hours_.resize(n), scan.has_location_.resize(n);
+  scan.has_text_.resize(n), scan.has_image_.resize(n);
+  scan.text_.resize(n, scan.text_dim_);
+  scan.image_.resize(n, scan.image_dim_);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const engine::Event& e = events[static_cast<size_t>(i)];
+    scan.ids_.push_back(e.event_id);
+    scan.last_accessed_hours_[i] =
+        static_cast<double>(e.last_accessed_at) / static_cast<double>(engine::kMicrosPerHour);
+    scan.has_location_[i] = e.location.has_value() ? 1.0 : 0.0;
+    scan.x_[i] = e.location ? e.location->x : 0;
+    scan.y_[i] = e.location ? e.location->y : 0;
+    scan.z_[i] = e.location ? e.location->z : 0;
+    scan.has_text_[i] = e.text_embedding.empty() ? 0.0f : 1.0f;
+    scan.has_image_[i] = e.image_embedding.empty() ? 0.0f : 1.0f;
+    scan.text_.row(i) = Unit(e.text_embedding, scan.text_dim_).transpose();
+    scan.image_.row(i) = Unit(e.image_embedding, scan.image_dim_).transpose();
   }
   return scan;
 }
 
+uint64_t FloatScanBaseline::bytes_per_query() const {
+  // The matrices of the modalities some event has (a query of both reads both), then x, y, z,
+  // last access and the three presence columns.
+  const uint64_t dims = (with_text() > 0 ? text_dim_ : 0) + (with_image() > 0 ? image_dim_ : 0);
+  return static_cast<uint64_t>(ids_.size()) *
+         (dims * sizeof(float) + 5 * sizeof(double) + 2 * sizeof(float));
+}
+
 absl::StatusOr<std::vector<uint64_t>> FloatScanBaseline::Retrieve(
     const engine::RetrievalQuery& query, size_t threads) const {
-  std::vector<float> text_query, image_query;
+  Eigen::VectorXf text_query, image_query;
   if (!query.text_embedding.empty()) {
-    AppendNormalised(query.text_embedding, text_dim_, text_query);
+    text_query = Unit(query.text_embedding, text_dim_);
   } else if (!query.text.empty()) {
-    AppendNormalised(engine::HashedTextEmbedder(text_dim_).Embed(query.text), text_dim_,
-                     text_query);
+    text_query = Unit(engine::HashedTextEmbedder(text_dim_).Embed(query.text), text_dim_);
   }
   if (!query.image_embedding.empty()) {
-    AppendNormalised(query.image_embedding, image_dim_, image_query);
+    image_query = Unit(query.image_embedding, image_dim_);
   } else if (!query.image.empty()) {
     ASSIGN_OR_RETURN(std::vector<float> d, perception::DescribeImage(query.image, 1u << 26));
-    AppendNormalised(d, image_dim_, image_query);
+    image_query = Unit(d, image_dim_);
   }
   const size_t n = ids_.size();
   const bool use_prox = query.location.has_value();
-  const bool use_rel = !text_query.empty() || !image_query.empty();
+  const bool use_text = text_query.size() > 0, use_image = image_query.size() > 0;
+  const bool use_rel = use_text || use_image;
   const engine::RetrievalParams& p = query.params;
-  std::vector<double> prox(n), rel(n), rec(n);
-  const auto scan_range = [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      if (use_prox && has_location_[i]) {
-        const double dx = x_[i] - query.location->x, dy = y_[i] - query.location->y,
-                     dz = z_[i] - query.location->z;
-        prox[i] = 1.0 / (std::sqrt(dx * dx + dy * dy + dz * dz) + p.epsilon_m);
-      }
-      if (use_rel) {
-        float sum = 0;
-        int shared = 0;
-        if (!text_query.empty() && has_text_[i]) {
-          sum += Dot(text_query.data(), &text_[i * text_dim_], text_dim_);
-          ++shared;
-        }
-        if (!image_query.empty() && has_image_[i]) {
-          sum += Dot(image_query.data(), &image_[i * image_dim_], image_dim_);
-          ++shared;
-        }
-        rel[i] = shared == 0 ? 0.0 : sum / shared;
-      }
-      const double hours =
-          std::max<double>(0.0, static_cast<double>(query.time - last_accessed_[i])) /
-          engine::kMicrosPerHour;
-      rec[i] = std::exp(-p.recency_decay_per_hour * hours);
+  const double now_hours =
+      static_cast<double>(query.time) / static_cast<double>(engine::kMicrosPerHour);
+
+  // Pass 1, per slice: the raw criteria and their extremes.
+  Eigen::ArrayXd prox(n), rel(n), rec(n);
+  struct Extremes {
+    double prox_min = INFINITY, prox_max = -INFINITY, rel_min = INFINITY, rel_max = -INFINITY,
+           rec_min = INFINITY, rec_max = -INFINITY;
+  };
+  const size_t slices = std::max<size_t>(1, std::min(threads, n));
+  std::vector<Extremes> extremes(slices);
+  Split(n, threads, [&](size_t slice, size_t begin, size_t end) {
+    if (begin >= end) return;
+    const auto b = static_cast<Eigen::Index>(begin), len = static_cast<Eigen::Index>(end - begin);
+    Extremes& e = extremes[slice];
+    if (use_prox) {
+      const Eigen::ArrayXd d2 = (x_.segment(b, len) - query.location->x).square() +
+                                (y_.segment(b, len) - query.location->y).square() +
+                                (z_.segment(b, len) - query.location->z).square();
+      prox.segment(b, len) = has_location_.segment(b, len) / (d2.sqrt() + p.epsilon_m);
+      e.prox_min = prox.segment(b, len).minCoeff(), e.prox_max = prox.segment(b, len).maxCoeff();
     }
-  };
-  std::vector<std::thread> helpers;
-  const size_t per_thread = (n + threads - 1) / std::max<size_t>(1, threads);
-  for (size_t t = 1; t < threads; ++t) {
-    helpers.emplace_back(scan_range, std::min(n, t * per_thread),
-                         std::min(n, (t + 1) * per_thread));
+    if (use_rel) {
+      Eigen::ArrayXf sum = Eigen::ArrayXf::Zero(len), shared = Eigen::ArrayXf::Zero(len);
+      if (use_text) {
+        sum += (text_.middleRows(b, len) * text_query).array();
+        shared += has_text_.segment(b, len);
+      }
+      if (use_image) {
+        sum += (image_.middleRows(b, len) * image_query).array();
+        shared += has_image_.segment(b, len);
+      }
+      rel.segment(b, len) = (sum / shared.max(1.0f)).cast<double>();
+      e.rel_min = rel.segment(b, len).minCoeff(), e.rel_max = rel.segment(b, len).maxCoeff();
+    }
+    rec.segment(b, len) =
+        (-p.recency_decay_per_hour * (now_hours - last_accessed_hours_.segment(b, len)).max(0.0))
+            .exp();
+    e.rec_min = rec.segment(b, len).minCoeff(), e.rec_max = rec.segment(b, len).maxCoeff();
+  });
+  Extremes all;
+  for (const Extremes& e : extremes) {
+    all.prox_min = std::min(all.prox_min, e.prox_min),
+    all.prox_max = std::max(all.prox_max, e.prox_max);
+    all.rel_min = std::min(all.rel_min, e.rel_min), all.rel_max = std::max(all.rel_max, e.rel_max);
+    all.rec_min = std::min(all.rec_min, e.rec_min), all.rec_max = std::max(all.rec_max, e.rec_max);
   }
-  scan_range(0, std::min(n, per_thread));
-  for (std::thread& h : helpers) h.join();
-  const auto normaliser = [](const std::vector<double>& v) {
-    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
-    const double min = v.empty() ? 0 : *lo, max = v.empty() ? 0 : *hi;
-    return [min, max](double x) { return max == min ? 0.5 : (x - min) / (max - min); };
+  // min-max as scale and offset; an even criterion normalises to 0.5.
+  const auto affine = [](double min, double max) {
+    return max == min ? std::pair{0.0, 0.5} : std::pair{1.0 / (max - min), -min / (max - min)};
   };
-  const auto np = normaliser(prox), nr = normaliser(rel), nc = normaliser(rec);
-  const double weight_sum =
-      (use_prox ? p.proximity_weight : 0) + (use_rel ? p.relevance_weight : 0) + p.recency_weight;
-  std::vector<double> score(n);
-  for (size_t i = 0; i < n; ++i) {
-    score[i] = ((use_prox ? p.proximity_weight * np(prox[i]) : 0) +
-                (use_rel ? p.relevance_weight * nr(rel[i]) : 0) + p.recency_weight * nc(rec[i])) /
-               weight_sum;
-  }
-  std::vector<size_t> order(n);
-  for (size_t i = 0; i < n; ++i) order[i] = i;
+  const auto [ps, po] = affine(all.prox_min, all.prox_max);
+  const auto [rs, ro] = affine(all.rel_min, all.rel_max);
+  const auto [cs, co] = affine(all.rec_min, all.rec_max);
+  const double wp = use_prox ? p.proximity_weight : 0, wr = use_rel ? p.relevance_weight : 0,
+               wc = p.recency_weight, weights = wp + wr + wc;
+
+  // Pass 2, per slice: scores and the slice's top k; then the best k of those.
   const size_t k = std::min<size_t>(query.top_k, n);
-  std::partial_sort(order.begin(), order.begin() + static_cast<ptrdiff_t>(k), order.end(),
-                    [&](size_t a, size_t b) {
-                      return score[a] != score[b] ? score[a] > score[b] : ids_[a] > ids_[b];
-                    });
-  std::vector<uint64_t> top;
-  for (size_t i = 0; i < k; ++i) top.push_back(ids_[order[i]]);
-  return top;
+  std::vector<std::vector<size_t>> tops(slices);
+  const auto better = [&](const Eigen::ArrayXd& score) {
+    return [&](size_t a, size_t b) {
+      return score[static_cast<Eigen::Index>(a)] != score[static_cast<Eigen::Index>(b)]
+                 ? score[static_cast<Eigen::Index>(a)] > score[static_cast<Eigen::Index>(b)]
+                 : ids_[a] > ids_[b];
+    };
+  };
+  Eigen::ArrayXd score(n);
+  Split(n, threads, [&](size_t slice, size_t begin, size_t end) {
+    if (begin >= end) return;
+    const auto b = static_cast<Eigen::Index>(begin), len = static_cast<Eigen::Index>(end - begin);
+    Eigen::ArrayXd s = wc * (rec.segment(b, len) * cs + co);
+    if (use_prox) s += wp * (prox.segment(b, len) * ps + po);
+    if (use_rel) s += wr * (rel.segment(b, len) * rs + ro);
+    score.segment(b, len) = s / weights;
+    std::vector<size_t>& top = tops[slice];
+    top.resize(end - begin);
+    for (size_t i = begin; i < end; ++i) top[i - begin] = i;
+    const size_t keep = std::min(k, top.size());
+    std::nth_element(top.begin(), top.begin() + static_cast<ptrdiff_t>(keep), top.end(),
+                     better(score));
+    top.resize(keep);
+  });
+  std::vector<size_t> best;
+  for (const std::vector<size_t>& top : tops) best.insert(best.end(), top.begin(), top.end());
+  std::sort(best.begin(), best.end(), better(score));
+  best.resize(std::min(k, best.size()));
+  std::vector<uint64_t> ids;
+  for (size_t i : best) ids.push_back(ids_[i]);
+  return ids;
 }
 
 }  // namespace ella::tools::bench

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,28 +10,39 @@
 
 namespace ella::tools::bench {
 
-/// The comparison baseline the fast paths must beat: the agent's memory copied once into RAM as
-/// float32 matrices (rows L2-normalised) and scanned in full for every query, the way a flat
-/// vector index would. Bench-only: no filters, no last-access updates.
+/// The baseline the fast paths must beat, written as a careful user would: the agent's memory
+/// copied once into RAM with unit vectors as float32 matrices (one per modality), and per query
+/// one matrix-vector product per modality (Eigen), the other criteria as vectorised array
+/// expressions, min-max normalisation and nth_element for the top k; the rows are split over
+/// `threads` threads. Bench-only: no filters, no last-access updates.
 class FloatScanBaseline {
  public:
   /// Copies every event of the agent out of the engine.
   static absl::StatusOr<FloatScanBaseline> Load(engine::Engine& engine, const std::string& agent);
 
-  /// Top-k ids by the paper's formula, with float32 dot products for relevance; the scan is
-  /// split over `threads` threads.
+  /// Top-k ids by the paper's formula, with float32 dot products for relevance.
   absl::StatusOr<std::vector<uint64_t>> Retrieve(const engine::RetrievalQuery& query,
                                                  size_t threads = 1) const;
 
+  /// What one query with text and image reads: the matrices and the criteria columns.
+  uint64_t bytes_per_query() const;
   size_t size() const { return ids_.size(); }
+  uint32_t text_dim() const { return text_dim_; }
+  uint32_t image_dim() const { return image_dim_; }
+  /// Events with a text or image vector.
+  uint64_t with_text() const { return static_cast<uint64_t>(has_text_.sum()); }
+  uint64_t with_image() const { return static_cast<uint64_t>(has_image_.sum()); }
 
  private:
+  using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
   uint32_t text_dim_ = 0, image_dim_ = 0;
   std::vector<uint64_t> ids_;
-  std::vector<int64_t> last_accessed_;
-  std::vector<double> x_, y_, z_;
-  std::vector<uint8_t> has_location_, has_text_, has_image_;
-  std::vector<float> text_, image_;  ///< row-major, zero rows where absent
+  Eigen::ArrayXd x_, y_, z_;
+  Eigen::ArrayXd last_accessed_hours_;  ///< microseconds / 1h, so recency is one expression
+  Eigen::ArrayXd has_location_;         ///< 1 or 0
+  Eigen::ArrayXf has_text_, has_image_;
+  Matrix text_, image_;  ///< unit rows; zero rows where absent
 };
 
 }  // namespace ella::tools::bench

@@ -7,10 +7,12 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "args.h"
 #include "bench_runner.h"
 #include "ella/base/lock_order_checks.h"
+#include "ella/engine/index/kernel_path.h"
 #include "knowledge_runner.h"
 #include "load_runner.h"
 #include "report.h"
@@ -36,7 +38,10 @@ constexpr char kUsage[] =
     "  --search-threads  the server's threads per retrieval (default: one per core); the\n"
     "                 multi-threaded float32 scan uses as many\n"
     "  --quick        small sizes and few queries: proves the tool works in seconds\n"
-    "  --out          folder for results.csv, results.md and latency.png\n\n"
+    "  --out          folder for results.csv, results.md and latency.png\n"
+    "  The machine's read bandwidth (1 thread and all) is measured first; every full scan's\n"
+    "  bytes per query and share of that floor are reported. ELLA_SIMD=avx2 (or portable,\n"
+    "  avx-vnni) runs the engine's int8 kernels on a weaker path, for comparison.\n\n"
     "Load mode: ella-bench --load [--agents 1000] [--duration 600] [--client-threads 16]\n"
     "  N simulated agents share one server; each adds one event and retrieves (touching\n"
     "  last-access times) once per second. Writes load.csv, load.md and load.png (p99 and\n"
@@ -215,6 +220,7 @@ int Main(int argc, char** argv) {
     config.sizes = {1000, 3000};
     config.queries = 30;
     config.max_seconds_per_method = 5;
+    config.bandwidth_bytes = size_t{256} << 20;
   }
   const auto fail = [](const absl::Status& s) {
     std::cerr << "ella-bench: " << s.message() << "\n";
@@ -265,21 +271,27 @@ int Main(int argc, char** argv) {
   const std::string out = args->Get("out").value_or("ella-bench-out");
 
   spdlog::set_level(spdlog::level::warn);  // the in-process server's info lines would interleave
-  absl::StatusOr<std::vector<BenchRow>> rows = RunBench(config);
-  if (!rows.ok()) {
-    std::cerr << "\nella-bench: " << rows.status() << "\n";
+  absl::StatusOr<BenchResult> result = RunBench(config);
+  if (!result.ok()) {
+    std::cerr << "\nella-bench: " << result.status() << "\n";
     return 1;
   }
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
-  const std::string header =
-      absl::StrCat("ella-bench on ", std::thread::hardware_concurrency(), " cores, ",
-                   config.paper_dims ? "paper dims (1536-d text + 512-d image, 30% without image)"
-                                     : "built-in embedders (384-d text, no images)",
-                   ", top_k ", config.top_k, ", read-only queries with time, location and content");
+  const BenchMachine& m = result->machine;
+  const std::string header = absl::StrCat(
+      "ella-bench on ", m.cores, " cores (load average ", absl::StrFormat("%.2f", m.load_average),
+      " before the run), read bandwidth ", absl::StrFormat("%.1f", m.read_gb_per_s_1_thread),
+      " GB/s on 1 thread and ", absl::StrFormat("%.1f", m.read_gb_per_s_all_threads), " GB/s on ",
+      m.cores, ", ", m.search_threads, " search threads, int8 kernels ",
+      engine::ActiveKernelPathName(), "; ",
+      config.paper_dims ? "paper dims (1536-d text + 512-d image, 30% without image)"
+                        : "built-in embedders (384-d text, no images)",
+      ", top_k ", config.top_k, ", read-only queries with time, location and content");
+  const std::vector<BenchRow>& rows = result->rows;
   for (const absl::Status& s :
-       {WriteCsv(*rows, out + "/results.csv"), WriteMarkdown(*rows, header, out + "/results.md"),
-        WritePlot(*rows, out + "/latency.png")}) {
+       {WriteCsv(rows, out + "/results.csv"), WriteMarkdown(rows, header, out + "/results.md"),
+        WritePlot(rows, out + "/latency.png")}) {
     if (!s.ok()) {
       std::cerr << "ella-bench: " << s.message() << "\n";
       return 1;
