@@ -38,6 +38,7 @@ add_test(NAME engine_include_rules
 
 add_executable(ella_agent_tests
   agent/agent_test.cc
+  agent/community_backbone_test.cc
   agent/day_plan_test.cc
   agent/fake_chat_server.cc
   agent/memory_views_test.cc
@@ -50,9 +51,11 @@ add_executable(ella_agent_tests
 target_compile_options(ella_agent_tests PRIVATE ${ELLA_WARNINGS})
 # httplib.h brings <resolv.h>, whose `_res` macro breaks Eigen's headers in a shared unity batch.
 set_source_files_properties(agent/fake_chat_server.cc agent/openai_backbone_test.cc
-  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  agent/community_backbone_test.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_compile_definitions(ella_agent_tests PRIVATE
-  ELLA_AGENT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/agent")
+  ELLA_AGENT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/agent"
+  ELLA_COMMUNITY_BIN="$<TARGET_FILE:ella-community>")
+add_dependencies(ella_agent_tests ella-community)
 target_include_directories(ella_agent_tests PRIVATE sim ${CMAKE_SOURCE_DIR}/tools/sim)
 target_link_libraries(ella_agent_tests PRIVATE ella_agent_internal PkgConfig::CppHttplib
   ella_server_internal ella::client ella::sim ella_test_support absl::synchronization

@@ -24,13 +24,15 @@ json ReportOf(const RunFacts& run, const json& evaluation, const json& agents) {
           {"steps", run.steps},
           {"wall_s", run.wall_s},
           {"partial", run.partial},
+          {"backbone", run.backbone},
           {"evaluation_report", evaluation},
           {"agents", agents}};
 }
 
 std::string SummaryOf(const json& report) {
   std::string md = absl::StrCat("# Community run: ", report.value("town", ""), ", ",
-                                report.value("memory_mode", ""), " memory\n\n");
+                                report.value("memory_mode", ""), " memory, ",
+                                report.value("backbone", "rules"), " backbone\n\n");
   absl::StrAppend(
       &md, absl::StrFormat("Stage 1: %.2f simulated hours; %d steps in all in %.0f s%s.\n\n",
                            report.value("stage1_hours", 0.0), report.value("steps", int64_t{0}),

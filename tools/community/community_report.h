@@ -14,7 +14,8 @@ struct RunFacts {
   double hours = 0;   ///< stage 1
   int64_t steps = 0;  ///< world steps run
   double wall_s = 0;
-  bool partial = false;  ///< stopped before the end
+  bool partial = false;            ///< stopped before the end
+  std::string backbone = "rules";  ///< or "openai MODEL at URL"
 };
 
 /// report.json's document: the run, the evaluation's report (null without one), and per agent

@@ -1,5 +1,6 @@
 #include "community_run.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -170,6 +171,19 @@ class Run {
         args.push_back("--token");
         args.push_back(config_.token);
       }
+      if (config_.backbone != "rules") {
+        for (const std::string& word :
+             {std::string("--backbone"), config_.backbone, std::string("--llm-url"),
+              config_.llm_url, std::string("--llm-model"), config_.llm_model,
+              std::string("--llm-trace"),
+              (out_ / "agents" / (FileName(c.name) + ".llm.jsonl")).string()}) {
+          args.push_back(word);
+        }
+        if (!config_.llm_key_env.empty()) {
+          args.push_back("--llm-key-env");
+          args.push_back(config_.llm_key_env);
+        }
+      }
       if (config_.evaluation.empty()) {
         args.push_back("--steps");
         args.push_back(absl::StrCat(stage1_steps));
@@ -180,9 +194,10 @@ class Run {
                               (out_ / "logs" / ("agent-" + FileName(c.name) + ".log")).string()));
       agents_.push_back(std::move(agent));
     }
-    std::fprintf(stderr, "[ella-community] %zu agents on %s (%s memory), stage 1 %.2f h%s%s\n",
-                 agents_.size(), town.name.c_str(), config_.memory_mode.c_str(), config_.hours,
-                 config_.evaluation.empty() ? "" : ", then ", config_.evaluation.c_str());
+    std::fprintf(
+        stderr, "[ella-community] %zu agents on %s (%s memory, %s backbone), stage 1 %.2f h%s%s\n",
+        agents_.size(), town.name.c_str(), config_.memory_mode.c_str(), config_.backbone.c_str(),
+        config_.hours, config_.evaluation.empty() ? "" : ", then ", config_.evaluation.c_str());
 
     // Progress until every agent has ended (the evaluation finished, or stage 1 did).
     int64_t steps = 0, next_line = kProgressEvery;
@@ -239,13 +254,17 @@ class Run {
     WriteMaps(client, town, agents);
     simulator_.Stop(absl::Seconds(20));
     if (memory_server_.pid() > 0) memory_server_.Stop(absl::Seconds(60));
-    RunFacts facts{town.name,
-                   config_.memory_mode,
-                   config_.evaluation,
-                   config_.hours,
-                   steps,
-                   absl::ToDoubleSeconds(absl::Now() - started),
-                   stopped};
+    RunFacts facts{
+        town.name,
+        config_.memory_mode,
+        config_.evaluation,
+        config_.hours,
+        steps,
+        absl::ToDoubleSeconds(absl::Now() - started),
+        stopped,
+        config_.backbone == "rules"
+            ? config_.backbone
+            : absl::StrCat(config_.backbone, " ", config_.llm_model, " at ", config_.llm_url)};
     json evaluation =
         config_.evaluation.empty() ? json(nullptr) : ReadJsonFile(out_ / "evaluation.json");
     if (evaluation.is_object()) facts.partial |= evaluation.value("partial", false);

@@ -25,6 +25,12 @@ struct CommunityConfig {
   uint32_t width = 128, height = 128;  ///< every agent's camera
   double step_deadline_s = 10;         ///< the simulator's per-step deadline
   std::string bin_dir;                 ///< where ella-sim, ella-agent and the server are
+  /// The agents' backbone: "rules" (offline) or "openai", an OpenAI-compatible chat endpoint
+  /// at llm_url serving llm_model; then every agent's prompts and answers are traced to
+  /// OUT/agents/NAME.llm.jsonl.
+  std::string backbone = "rules";
+  std::string llm_url, llm_model;
+  std::string llm_key_env;  ///< the environment variable with the endpoint's API key; "": none
 };
 
 /// Runs the community until the evaluation ends (or stage 1 does, without one), or `*stop` is

@@ -22,6 +22,8 @@ constexpr const char* kUsage =
     "                 [--evaluation-hours H] [--memory-mode ella|generative-agents|coela]\n"
     "                 [--memory HOST:PORT [--token T]] [--width 128 --height 128]\n"
     "                 [--step-deadline-s 10] [--bin-dir DIR]\n"
+    "                 [--backbone rules|openai --llm-url http://HOST:PORT/v1 --llm-model M\n"
+    "                  [--llm-key-env VAR]]\n"
     "  ella-community table --out DIR [--towns dense_grid,old_town,sprawl] [--seeds 1]\n"
     "                 [--memory-modes ella,generative-agents,coela]\n"
     "                 [--evaluation both|influence_battle|leadership_quest] [run options]\n\n"
@@ -32,7 +34,9 @@ constexpr const char* kUsage =
     "DIR/report.json, DIR/summary.md, DIR/news.png, DIR/memory.png, DIR/maps/*.png,\n"
     "DIR/town.json, DIR/agents/*.json and DIR/logs/. A line per simulated 10 minutes on stderr.\n"
     "Ctrl-C ends every process and writes the partial results. --evaluation both runs two\n"
-    "communities, DIR/influence_battle and DIR/leadership_quest, each with its own stage 1.\n\n"
+    "communities, DIR/influence_battle and DIR/leadership_quest, each with its own stage 1.\n"
+    "The backbone is the offline rules one unless --backbone openai names an OpenAI-compatible\n"
+    "chat endpoint; each agent's prompts and answers then go to DIR/agents/NAME.llm.jsonl.\n\n"
     "table runs every town x seed x memory mode x evaluation in turn under DIR/runs/ and writes\n"
     "DIR/table.md, DIR/table.csv (means over seeds) and DIR/runs.csv (each run, wall and CPU).\n";
 
@@ -82,6 +86,21 @@ absl::StatusOr<ella::community::CommunityConfig> RunConfigOf(const ella::cli::Ar
   config.memory_target = args.GetOr("memory", "");
   config.token = args.GetOr("token", "");
   config.bin_dir = args.GetOr("bin-dir", "");
+  config.backbone = args.GetOr("backbone", "rules");
+  config.llm_url = args.GetOr("llm-url", "");
+  config.llm_model = args.GetOr("llm-model", "");
+  config.llm_key_env = args.GetOr("llm-key-env", "");
+  if (config.backbone == "openai") {
+    if (config.llm_url.empty() || config.llm_model.empty()) {
+      return absl::InvalidArgumentError(
+          "--backbone openai: give --llm-url http://HOST:PORT/v1 and --llm-model NAME");
+    }
+  } else if (config.backbone != "rules") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--backbone: \"", config.backbone, "\" is not one of rules, openai"));
+  } else if (!config.llm_url.empty() || !config.llm_model.empty()) {
+    return absl::InvalidArgumentError("--llm-url and --llm-model need --backbone openai");
+  }
   return config;
 }
 
@@ -159,7 +178,9 @@ int main(int argc, char** argv) {
                                             "token",       "width",
                                             "height",      "step-deadline-s",
                                             "bin-dir",     "towns",
-                                            "seeds",       "memory-modes"},
+                                            "seeds",       "memory-modes",
+                                            "backbone",    "llm-url",
+                                            "llm-model",   "llm-key-env"},
                                            {"help"}});
   if (!args.ok()) {
     std::cerr << "ella-community: " << args.status().message() << "\n\n" << kUsage;
