@@ -1,5 +1,6 @@
 #include "index/code_kernels.h"
 
+#include <cpuid.h>
 #include <immintrin.h>
 
 #include <cstdlib>
@@ -33,6 +34,13 @@ double FloatDotPortable(const int8_t* codes, const float* query, uint32_t padded
 }
 
 namespace {
+
+/// AVX-VNNI is CPUID leaf 7, sub-leaf 1, EAX bit 4; asked directly because Clang 14's
+/// __builtin_cpu_supports does not know it. Its registers are AVX's, which the caller checks.
+bool HasAvxVnni() {
+  unsigned eax = 0, ebx = 0, ecx = 0, edx = 0;
+  return __get_cpuid_count(7, 1, &eax, &ebx, &ecx, &edx) != 0 && (eax & (1u << 4)) != 0;
+}
 
 /// An unknown name means the strongest path.
 KernelPath ParsePath(const char* name) {
@@ -133,7 +141,7 @@ std::vector<KernelPath> AvailablePaths() {
   std::vector<KernelPath> paths = {KernelPath::kPortable};
   const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   if (avx2) paths.push_back(KernelPath::kAvx2);
-  if (avx2 && __builtin_cpu_supports("avxvnni")) paths.push_back(KernelPath::kAvxVnni);
+  if (avx2 && HasAvxVnni()) paths.push_back(KernelPath::kAvxVnni);
   if (avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
       __builtin_cpu_supports("avx512vnni")) {
     paths.push_back(KernelPath::kAvx512Vnni);
