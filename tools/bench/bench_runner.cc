@@ -214,8 +214,9 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
       };
     };
     const size_t cores = machine.search_threads;
-    // What a full scan reads: exact mode the codes of the modalities events have, the float
-    // scan every row of both matrices; both the location and last access of every event.
+    // What a full scan reads: exact mode the codes of the events that have each modality (rows
+    // padded to the engine's 32-value kernel blocks), the float scan its matrices
+    // (FloatScanBaseline::bytes_per_query); both the location and last access of every event.
     constexpr uint64_t kCriteriaBytes = 4 * sizeof(double);
     const auto padded = [](uint64_t dim) { return (dim + 31) / 32 * 32; };
     const uint64_t code_bytes = float_scan.with_text() * padded(float_scan.text_dim()) +
