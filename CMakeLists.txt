@@ -48,6 +48,17 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # every file that includes httplib.h, which the imported target carries.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CppHttplib REQUIRED IMPORTED_TARGET cpp-httplib)
+# jemalloc for the long-running processes (memory server, agent, simulator): glibc's malloc and
+# free were a sixth of a community run's CPU (the server's requests are many small vectors).
+# Not with the sanitizers, which bring their own allocator; without the package, glibc's.
+if(NOT ELLA_SANITIZE AND NOT ELLA_FUZZ)
+  find_library(ELLA_JEMALLOC_LIBRARY NAMES jemalloc)
+endif()
+function(ella_link_fast_malloc target)
+  if(ELLA_JEMALLOC_LIBRARY)
+    target_link_libraries(${target} PRIVATE ${ELLA_JEMALLOC_LIBRARY})
+  endif()
+endfunction()
 
 add_subdirectory(base)
 add_subdirectory(proto)

@@ -17,6 +17,8 @@ packages=(
   libeigen3-dev
   # common libraries
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl
+  # the allocator of the memory server, the agents and the simulator
+  libjemalloc-dev
   # the agent's foundation-model client (OpenAI-compatible HTTP) and its loopback test server
   libcpp-httplib-dev
   # tests, and the fuzz targets (libFuzzer with clang)

@@ -29,3 +29,4 @@ target_compile_definitions(ella-memory-server PRIVATE ELLA_VERSION="${PROJECT_VE
   ELLA_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(ella-memory-server PRIVATE ella::server spdlog::spdlog absl::flags absl::flags_program_name
   absl::flags_parse absl::flags_usage absl::flags_usage_internal absl::flags_config Threads::Threads)
+ella_link_fast_malloc(ella-memory-server)

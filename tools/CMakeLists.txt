@@ -57,6 +57,7 @@ add_executable(ella-agent agent/main.cc)
 target_compile_options(ella-agent PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella-agent PRIVATE ella::agent ella_cli spdlog::spdlog
   nlohmann_json::nlohmann_json)
+ella_link_fast_malloc(ella-agent)
 
 # ella-community: the paper's experiment as one command (memory server, simulator, agents).
 add_executable(ella-community community/main.cc community/child_process.cc

@@ -32,6 +32,7 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   storage_config.path = config.data_dir;
   storage_config.sync_writes = config.sync_writes;
   storage_config.block_cache_bytes = config.block_cache_bytes;
+  storage_config.spatial_write_buffer_bytes = config.spatial_write_buffer_bytes;
   ASSIGN_OR_RETURN(std::unique_ptr<RocksStorage> storage, RocksStorage::Open(storage_config));
   engine->storage_ = std::move(storage);
   const SpatialConfig* spatial = &engine->config_.spatial;

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "depth_pixels.h"
+#include "ella/base/flat_key_index.h"
 #include "ella/base/status_macros.h"
 #include "ella/perception/image_descriptor.h"
 
@@ -72,42 +73,67 @@ absl::StatusOr<std::vector<ObjectCandidate>> ExtractObjectCandidates(
       e.v_min = std::min(e.v_min, v), e.v_max = std::max(e.v_max, v);
     }
   }
-  std::vector<PointCloud> clouds(tagged.size());
+  // Each mask's points go straight into its voxels, summed as DownsampleToVoxels sums a cloud's
+  // (the same points to the bit): a cloud per mask, built only to be downsampled, copied every
+  // point twice.
+  struct MaskVoxels {
+    FlatKeyIndex slot_of;
+    std::vector<Eigen::Vector3d> sums;  ///< by voxel number
+    std::vector<uint32_t> counts;
+    uint32_t points = 0;    ///< valid-depth pixels, with or without a voxel
+    uint64_t last_key = 0;  ///< the previous point's voxel (0: none; keys are never 0)
+    uint32_t last_number = 0;
+  };
+  std::vector<MaskVoxels> voxels(tagged.size());
   for (size_t i = 0; i < tagged.size(); ++i) {
     if (extents[i].pixels == 0 && !config.allow_absent_labels) {
       return absl::InvalidArgumentError(absl::StrCat("masks.tags[", tagged[i], "] (\"",
                                                      masks.tags.at(tagged[i]),
                                                      "\"): the mask covers no pixel"));
     }
-    clouds[i].points.reserve(extents[i].pixels);
-    clouds[i].colors.reserve(extents[i].pixels);
-    clouds[i].pixels.reserve(extents[i].pixels);
+    voxels[i].slot_of.Reset(extents[i].pixels / 4);
   }
 
   ForEachDepthPixel(frame, camera, config.depth, nullptr,
-                    [&](uint32_t pixel, const Eigen::Vector3d& world, const uint8_t* rgb) {
+                    [&](uint32_t pixel, const Eigen::Vector3d& world, const uint8_t*) {
                       const int slot = slot_of(masks.labels[pixel]);
                       if (slot < 0) return;
-                      PointCloud& c = clouds[slot];
-                      c.points.push_back(world.cast<float>());
-                      c.colors.push_back({rgb[0], rgb[1], rgb[2]});
-                      c.pixels.push_back(pixel);
+                      MaskVoxels& m = voxels[slot];
+                      ++m.points;
+                      // Through float, as the points of a cloud are stored.
+                      const Eigen::Vector3d point = world.cast<float>().cast<double>();
+                      const std::optional<uint64_t> key =
+                          PackedVoxelKey(point, config.voxel_size_m);
+                      if (!key) return;
+                      // Neighbouring pixels of a near object often share a voxel.
+                      if (*key != m.last_key) {
+                        const auto [number, inserted] = m.slot_of.Insert(*key);
+                        if (inserted) {
+                          m.sums.emplace_back(Eigen::Vector3d::Zero());
+                          m.counts.push_back(0);
+                        }
+                        m.last_key = *key;
+                        m.last_number = number;
+                      }
+                      const uint32_t number = m.last_number;
+                      m.sums[number] += point;
+                      ++m.counts[number];
                     });
 
   std::vector<ObjectCandidate> out;
-  for (size_t slot = 0; slot < clouds.size(); ++slot) {
-    const PointCloud& cloud = clouds[slot];
+  for (size_t slot = 0; slot < voxels.size(); ++slot) {
+    const MaskVoxels& m = voxels[slot];
     const uint32_t label = tagged[slot];
-    if (cloud.points.size() < config.min_pixels) continue;
+    if (m.points < config.min_pixels) continue;
     ObjectCandidate c;
     c.label = label;
     c.tag = masks.tags.at(label);
-    c.pixel_count = static_cast<uint32_t>(cloud.points.size());
-    PointCloud sparse = DownsampleToVoxels(cloud, config.voxel_size_m);
-    const size_t stride = (sparse.points.size() + config.max_points - 1) / config.max_points;
-    for (size_t i = 0; i < sparse.points.size(); i += std::max<size_t>(stride, 1)) {
-      c.points.push_back(sparse.points[i]);
+    c.pixel_count = m.points;
+    const size_t stride = (m.sums.size() + config.max_points - 1) / config.max_points;
+    for (size_t i = 0; i < m.sums.size(); i += std::max<size_t>(stride, 1)) {
+      c.points.push_back((m.sums[i] / m.counts[i]).cast<float>());
     }
+    if (c.points.empty()) continue;  // every point beyond the voxel range
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     c.bbox_min = c.bbox_max = c.points.front();
     for (const Eigen::Vector3f& p : c.points) {

@@ -45,6 +45,10 @@ ABSL_FLAG(uint64_t, max_bytes_per_agent, 0,
           "bytes one agent may store: records, vectors, images (RESOURCE_EXHAUSTED beyond); "
           "0 = no quota");
 ABSL_FLAG(uint64_t, block_cache_mb, 64, "RocksDB block cache in MiB");
+ABSL_FLAG(uint64_t, spatial_write_buffer_mb, 256,
+          "RocksDB memtable of the spatial family in MiB (up to three are held): voxel blocks "
+          "are rewritten as frames arrive, and a larger one collapses more rewrites before "
+          "they are flushed and compacted");
 ABSL_FLAG(uint32_t, search_threads, 0,
           "threads that work on one large retrieval, the calling one included; 0 = one per core");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error or off");
@@ -117,6 +121,7 @@ int main(int argc, char** argv) {
   config.engine.data_dir = absl::GetFlag(FLAGS_data_dir);
   config.engine.sync_writes = absl::GetFlag(FLAGS_sync_writes);
   config.engine.block_cache_bytes = absl::GetFlag(FLAGS_block_cache_mb) << 20;
+  config.engine.spatial_write_buffer_bytes = absl::GetFlag(FLAGS_spatial_write_buffer_mb) << 20;
   config.engine.search_threads = absl::GetFlag(FLAGS_search_threads);
   config.auth = absl::GetFlag(FLAGS_auth);
   config.allow_unauthenticated_remote = absl::GetFlag(FLAGS_allow_unauthenticated_remote);

@@ -36,6 +36,10 @@ TEST(FlatKeyIndexTest, AgreesWithAHashMapThroughGrowth) {
   for (uint64_t probe = 0; probe < 1000; ++probe) {
     const uint64_t key = probe << 42 | (probe % 7);
     EXPECT_EQ(index.Contains(key), reference.contains(key)) << key;
+    const auto it = reference.find(key);
+    EXPECT_EQ(index.Find(key),
+              it == reference.end() ? std::nullopt : std::optional<uint32_t>(it->second))
+        << key;
   }
 }
 

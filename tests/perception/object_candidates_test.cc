@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ella/perception/point_cloud.h"
 #include "synthetic_world.h"
 
 namespace ella::perception {
@@ -46,6 +47,28 @@ TEST(ObjectCandidatesTest, MasksBecomePointSetsWithBoxesAndFeatures) {
     EXPECT_EQ(c[i].feature.size(), 384u);
   }
   EXPECT_LT(Cosine(c[0].feature, c[1].feature), 0.9);  // red and blue crops differ
+}
+
+// The candidate's points are its mask's back-projected points downsampled to voxels and thinned,
+// the same points (to the bit) as going through a cloud would give.
+TEST(ObjectCandidatesTest, PointsAreTheMasksDownsampledCloud) {
+  const Scene s = TwoObjects();
+  CandidateConfig config;
+  config.max_points = 50;  // thinning applies too
+  const std::vector<ObjectCandidate> c = *ExtractObjectCandidates(s.frame, s.masks, config);
+  ASSERT_EQ(c.size(), 2u);
+  for (const ObjectCandidate& candidate : c) {
+    std::vector<uint8_t> keep(s.masks.labels.size());
+    for (size_t i = 0; i < keep.size(); ++i) keep[i] = s.masks.labels[i] == candidate.label;
+    const PointCloud cloud = *BackProject(s.frame, config.depth, &keep);
+    EXPECT_EQ(candidate.pixel_count, cloud.points.size());
+    const PointCloud sparse = DownsampleToVoxels(cloud, config.voxel_size_m);
+    ASSERT_GT(sparse.points.size(), config.max_points);
+    const size_t stride = (sparse.points.size() + config.max_points - 1) / config.max_points;
+    std::vector<Eigen::Vector3f> expected;
+    for (size_t i = 0; i < sparse.points.size(); i += stride) expected.push_back(sparse.points[i]);
+    EXPECT_EQ(candidate.points, expected) << candidate.tag;
+  }
 }
 
 TEST(ObjectCandidatesTest, SmallMasksAreSkippedAndPointsCapped) {

@@ -27,7 +27,7 @@ constexpr const char* kUsage =
     "             [--backbone rules|openai] [--llm-url URL --llm-model M]\n"
     "             [--llm-key-env OPENAI_API_KEY] [--llm-trace FILE.jsonl]\n"
     "             [--memory-mode ella|generative-agents|coela] [--coela-window 20]\n"
-    "             [--react-interval-s 300] [--integrate-every 1] [--voxel-batch-frames 5]\n"
+    "             [--react-interval-s 300] [--integrate-every 1] [--voxel-batch-frames 10]\n"
     "             [--width 128 --height 128]\n"
     "             [--steps N] [--stats FILE.json] [--log-level info|warn|debug]\n\n"
     "Every frame's voxels are integrated; --voxel-batch-frames sums that many frames into one\n"

@@ -29,3 +29,4 @@ target_link_libraries(ella_sim PUBLIC ella_sim_core ella::sim_proto gRPC::grpc++
 add_executable(ella-sim main.cc)
 target_compile_options(ella-sim PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella-sim PRIVATE ella_sim ella_cli)
+ella_link_fast_malloc(ella-sim)

@@ -19,7 +19,7 @@ constexpr std::array<const char*, static_cast<size_t>(Family::kCount)> kFamilyNa
 constexpr char kSchemaVersionKey[] = "schema_version";
 constexpr size_t kMinBlobBytes = 4096;  ///< images below this stay inline in the SST files
 
-rocksdb::ColumnFamilyOptions FamilyOptions(Family family,
+rocksdb::ColumnFamilyOptions FamilyOptions(Family family, const RocksStorage::Config& config,
                                            const std::shared_ptr<rocksdb::Cache>& cache) {
   rocksdb::ColumnFamilyOptions options;
   rocksdb::BlockBasedTableOptions table;
@@ -36,6 +36,14 @@ rocksdb::ColumnFamilyOptions FamilyOptions(Family family,
     // they churn, ZSTD once they settle in the last level.
     options.compression = rocksdb::kLZ4Compression;
     options.bottommost_compression = rocksdb::kZSTD;
+    // A walking community rewrites the same few thousand blocks per agent over and over: with
+    // the default 64 MB memtable it flushed every 5 s (2 MB left of each 64 MB once rewrites
+    // collapsed), and every fourth flush rewrote the whole first level, 14 bytes compacted per
+    // byte flushed. A larger memtable collapses more rewrites, and eight files in level 0
+    // before compacting spread the first level's rewrite over twice the flushes.
+    options.write_buffer_size = config.spatial_write_buffer_bytes;
+    options.max_write_buffer_number = 3;
+    options.level0_file_num_compaction_trigger = 8;
   }
   if (family == Family::kBlobs) {
     options.enable_blob_files = true;
@@ -60,6 +68,11 @@ absl::Status FromRocks(const rocksdb::Status& status, absl::string_view context)
 
 absl::StatusOr<std::unique_ptr<RocksStorage>> RocksStorage::Open(const Config& config) {
   if (config.path.empty()) return absl::InvalidArgumentError("data_dir: must not be empty");
+  if (config.spatial_write_buffer_bytes < (size_t{1} << 20)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "spatial_write_buffer_bytes: at least 1 MiB (--spatial-write-buffer-mb 1), got ",
+        config.spatial_write_buffer_bytes, " bytes"));
+  }
   std::unique_ptr<RocksStorage> storage(new RocksStorage());
   storage->config_ = config;
 
@@ -71,7 +84,7 @@ absl::StatusOr<std::unique_ptr<RocksStorage>> RocksStorage::Open(const Config& c
 
   std::vector<rocksdb::ColumnFamilyDescriptor> families;
   for (size_t i = 0; i < kFamilyNames.size(); ++i) {
-    families.emplace_back(kFamilyNames[i], FamilyOptions(static_cast<Family>(i), cache));
+    families.emplace_back(kFamilyNames[i], FamilyOptions(static_cast<Family>(i), config, cache));
   }
   std::vector<rocksdb::ColumnFamilyHandle*> handles;
   const rocksdb::Status status =

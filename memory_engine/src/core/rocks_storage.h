@@ -38,6 +38,8 @@ class RocksStorage {
     std::string path;                      ///< data directory, created if missing
     bool sync_writes = false;              ///< fsync the WAL on every write (survives power loss)
     size_t block_cache_bytes = 64u << 20;  ///< shared LRU block cache
+    /// Memtable of the spatial family (up to three are held while one flushes).
+    size_t spatial_write_buffer_bytes = 256u << 20;
   };
 
   static constexpr int kSchemaVersion = 1;

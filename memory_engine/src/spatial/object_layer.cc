@@ -83,7 +83,7 @@ FlatKeyIndex ObjectLayer::VoxelSet(const std::vector<Vec3>& points) const {
   return voxels;
 }
 
-double ObjectLayer::Overlap(const ObjectObservation& observation,
+double ObjectLayer::Overlap(const ObjectObservation& observation, const SpatialObject& object,
                             const FlatKeyIndex& voxels) const {
   // The share is estimated from at most kOverlapSamples evenly spaced points: an observation of
   // a building has thousands, and the exact share of each against every nearby building was
@@ -95,10 +95,21 @@ double ObjectLayer::Overlap(const ObjectObservation& observation,
   const size_t samples = (n + stride - 1) / stride;
   // Below min_overlap the value no longer matters (no merge): stop once it cannot be reached.
   const double needed = config_.min_overlap * static_cast<double>(samples);
+  // The voxels of the object's box: floor(p / voxel) grows with p, so every point's voxel lies
+  // within them, and a point more than one voxel outside them has no neighbour in the set.
+  // Most points of an observation that only touches the object's box end here, without the
+  // 27 lookups.
+  const auto lo = VoxelOf(object.bbox_min, config_.voxel_size_m);
+  const auto hi = VoxelOf(object.bbox_max, config_.voxel_size_m);
   size_t near = 0, seen = 0;
   for (size_t i = 0; i < n; i += stride, ++seen) {
     if (static_cast<double>(near + (samples - seen)) < needed) break;
     const auto v = VoxelOf(observation.points[i], config_.voxel_size_m);
+    bool outside = false;
+    for (int axis = 0; axis < 3; ++axis) {
+      outside |= v[axis] < lo[axis] - 1 || v[axis] > hi[axis] + 1;
+    }
+    if (outside) continue;
     // The point's own voxel first: where an observation overlaps, most points hit it.
     bool found = voxels.Contains(PackVoxel(v[0], v[1], v[2]));
     for (int64_t dz = -1; dz <= 1 && !found; ++dz) {
@@ -134,15 +145,17 @@ std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
       if (1.0 + visual <= best_score) return;  // even a full overlap would not win
       FlatKeyIndex own;
       if (voxels == nullptr) own = VoxelSet(o.points), voxels = &own;
-      const double overlap = Overlap(observation, *voxels);
+      const double overlap = Overlap(observation, o, *voxels);
       if (overlap < config_.min_overlap) return;
       score = overlap + visual;  // ConceptGraphs: geometric plus semantic similarity
     }
     if (score > best_score) best_score = score, best = o.object_id;
   };
   for (const auto& [id, o] : staged) consider(o, nullptr);
-  for (const auto& [id, entry] : objects_) {
-    if (!staged.contains(id)) consider(entry.object, &entry.voxels);
+  const auto kind = by_kind_.find({dynamic, observation.tag, place});
+  if (kind == by_kind_.end()) return best;
+  for (const auto& [id, entry] : kind->second) {
+    if (!staged.contains(id)) consider(entry->object, &entry->voxels);
   }
   return best;
 }
@@ -194,7 +207,20 @@ SpatialObject ObjectLayer::Merge(const SpatialObject* existing, uint64_t object_
 
 void ObjectLayer::Put(SpatialObject object) {
   SummarizePoints(object);
-  Entry& e = objects_[object.object_id];
+  const uint64_t id = object.object_id;
+  const auto [it, inserted] = objects_.try_emplace(id);
+  Entry& e = it->second;
+  const Kind kind = KindOf(object);
+  if (!inserted && KindOf(e.object) != kind) {
+    auto& old = by_kind_[KindOf(e.object)];
+    old.erase(std::find_if(old.begin(), old.end(), [&](const auto& p) { return p.first == id; }));
+  }
+  if (inserted || KindOf(e.object) != kind) {
+    auto& ids = by_kind_[kind];
+    const auto at = std::upper_bound(ids.begin(), ids.end(), id,
+                                     [](uint64_t v, const auto& p) { return v < p.first; });
+    ids.insert(at, {id, &e});
+  }
   e.voxels = VoxelSet(object.points);
   e.object = std::move(object);
 }

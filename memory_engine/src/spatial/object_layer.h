@@ -3,6 +3,9 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "ella/base/flat_key_index.h"
@@ -45,12 +48,21 @@ class ObjectLayer {
     FlatKeyIndex voxels;  ///< packed voxel keys of the points
   };
   FlatKeyIndex VoxelSet(const std::vector<Vec3>& points) const;
-  /// Share of the observation's points within one voxel of `voxels` (estimated from at most
-  /// 512 of them); any value below min_overlap stands for "too little".
-  double Overlap(const ObjectObservation& observation, const FlatKeyIndex& voxels) const;
+  /// Share of the observation's points within one voxel of `voxels`, the voxel set of
+  /// `object`'s points (estimated from at most 512 of them); any value below min_overlap stands
+  /// for "too little".
+  double Overlap(const ObjectObservation& observation, const SpatialObject& object,
+                 const FlatKeyIndex& voxels) const;
+
+  /// What a match requires to be equal: dynamic, tag, place.
+  using Kind = std::tuple<bool, std::string, std::string>;
+  static Kind KindOf(const SpatialObject& o) { return {o.dynamic, o.tag, o.place}; }
 
   ObjectLayerConfig config_;
   std::map<uint64_t, Entry> objects_;
+  /// The entries of each kind by ascending id (map nodes do not move): an observation is
+  /// compared with its own kind only, not with every object the agent has seen.
+  std::map<Kind, std::vector<std::pair<uint64_t, const Entry*>>> by_kind_;
 };
 
 /// Centroid and bounding box from the object's points.

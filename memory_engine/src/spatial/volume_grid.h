@@ -2,9 +2,9 @@
 
 #include <bitset>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
+#include "ella/base/flat_key_index.h"
 #include "ella/perception/voxel_layout.h"
 
 namespace ella::engine {
@@ -26,8 +26,10 @@ class VolumeGrid {
   explicit VolumeGrid(double voxel_size_m) : voxel_size_m_(voxel_size_m) {}
 
   double voxel_size_m() const { return voxel_size_m_; }
-  bool HasBlock(const perception::BlockIndex& block) const { return blocks_.contains(block); }
-  size_t block_count() const { return blocks_.size(); }
+  bool HasBlock(const perception::BlockIndex& block) const {
+    return block_numbers_.Contains(BlockKey(block.x, block.y, block.z));
+  }
+  size_t block_count() const { return occupancy_.size(); }
   uint64_t voxel_count() const { return voxel_count_; }
 
   /// Marks the samples' voxels occupied and appends the voxel columns they lie in (once each).
@@ -39,9 +41,20 @@ class VolumeGrid {
 
  private:
   using Occupancy = std::bitset<perception::kVoxelsPerBlock>;
+  /// 21 bits per axis, offset to be non-negative (block coordinates are within +-2^17).
+  static uint64_t BlockKey(int64_t x, int64_t y, int64_t z) {
+    constexpr int64_t kOffset = int64_t{1} << 20;
+    return static_cast<uint64_t>(x + kOffset) << 42 | static_cast<uint64_t>(y + kOffset) << 21 |
+           static_cast<uint64_t>(z + kOffset);
+  }
+
   double voxel_size_m_;
-  std::unordered_map<perception::BlockIndex, Occupancy, perception::BlockIndexHash> blocks_;
-  std::unordered_map<uint64_t, std::vector<int32_t>> block_columns_;  ///< PackXy -> block z's
+  // Flat tables, not std::unordered_map: a node per block made every lookup a cache miss, and
+  // the lookups of each integration were a twentieth of a walking community's memory-server time.
+  FlatKeyIndex block_numbers_;                   ///< BlockKey -> block number
+  std::vector<Occupancy> occupancy_;             ///< by block number
+  FlatKeyIndex column_numbers_;                  ///< BlockKey(x, y, 0) -> column number
+  std::vector<std::vector<int32_t>> column_zs_;  ///< by column number: its blocks' z, sorted
   uint64_t voxel_count_ = 0;
 };
 

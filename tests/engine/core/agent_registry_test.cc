@@ -61,6 +61,16 @@ TEST_F(AgentRegistryTest, ExternalModelsNeedADimension) {
   EXPECT_EQ(engine_->agents().Create(spec, 0).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST_F(AgentRegistryTest, OpenNamesABadStorageSetting) {
+  engine_.reset();
+  Engine::Config config;
+  config.data_dir = dir_.Sub("db");
+  config.spatial_write_buffer_bytes = 4096;
+  const absl::Status status = Engine::Open(config).status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("--spatial-write-buffer-mb"), std::string::npos) << status;
+}
+
 TEST_F(AgentRegistryTest, ListIsOrderedAndSurvivesReopen) {
   AgentSpec spec;
   spec.agent_id = "zoe";

@@ -76,6 +76,30 @@ TEST_F(ObjectLayerTest, DistinctObjectsStayApart) {
   EXPECT_EQ(All().size(), 4u);
 }
 
+TEST_F(ObjectLayerTest, OnlyTheSameTagAndPlaceMatchAlsoAfterReopening) {
+  testing::SyntheticWorld world;
+  world.boxes.push_back({{5, -1, 0}, {6, 0, 1}, {220, 30, 30}, 7});
+  std::vector<ObjectObservation> crate =
+      testing::ObserveObjects(world, {0, 0, 1.5}, {5.5, -0.5, 0.5}, {{7, "crate"}});
+  ASSERT_EQ(crate.size(), 1u);
+  const uint64_t id = Observe(crate, kDay1)[0].object_id;
+  std::vector<ObjectObservation> box = crate;
+  box[0].tag = "box";  // the same points under another tag: another object
+  const std::vector<ObjectUpdate> as_box = Observe(box, kDay1 + 1);
+  EXPECT_FALSE(as_box[0].merged);
+  const auto indoors = engine_->spatial().ObserveObjects("ann", "Bakery", kDay1 + 2, crate);
+  ASSERT_TRUE(indoors.ok()) << indoors.status();
+  EXPECT_FALSE((*indoors)[0].merged);  // another place
+  Reopen();                            // the objects are indexed again as they load
+  const ObjectUpdate again = Observe(crate, kDay1 + 3)[0];
+  EXPECT_TRUE(again.merged);
+  EXPECT_EQ(again.object_id, id);
+  const ObjectUpdate box_again = Observe(box, kDay1 + 4)[0];
+  EXPECT_TRUE(box_again.merged);
+  EXPECT_EQ(box_again.object_id, as_box[0].object_id);
+  EXPECT_EQ(All().size(), 3u);
+}
+
 TEST_F(ObjectLayerTest, AMovingAgentIsTrackedByAppearance) {
   testing::SyntheticWorld world;
   world.boxes.push_back({{5, -2, 0}, {5.5, -1.5, 1.8}, {230, 40, 40}, 1});  // Bob, in red

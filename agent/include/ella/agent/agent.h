@@ -47,7 +47,7 @@ struct AgentConfig {
   /// Consecutive frames see mostly the same blocks, so the server reads and rewrites each block
   /// once per batch instead of once per frame; the batch is sent early before every path plan,
   /// on entering another place and at Flush, so nothing is lost and plans see every frame.
-  int voxel_batch_frames = 5;
+  int voxel_batch_frames = 10;
   /// A batch is also sent once it holds this many blocks (below the server's per-call limit).
   size_t voxel_batch_max_blocks = 8192;
   uint32_t camera_width = 128, camera_height = 128;

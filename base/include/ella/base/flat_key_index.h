@@ -2,6 +2,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -35,12 +36,15 @@ class FlatKeyIndex {
     return {slots_[slot] - 1, true};
   }
 
-  bool Contains(uint64_t key) const {
+  /// The key's number, or nullopt when it was never inserted.
+  std::optional<uint32_t> Find(uint64_t key) const {
     for (size_t slot = SlotOf(key); slots_[slot] != 0; slot = (slot + 1) & (slots_.size() - 1)) {
-      if (keys_[slots_[slot] - 1] == key) return true;
+      if (keys_[slots_[slot] - 1] == key) return slots_[slot] - 1;
     }
-    return false;
+    return std::nullopt;
   }
+
+  bool Contains(uint64_t key) const { return Find(key).has_value(); }
 
   size_t size() const { return keys_.size(); }
   /// The keys by number.

@@ -26,7 +26,10 @@ class Engine {
     std::string data_dir;      ///< RocksDB directory, created if missing
     bool sync_writes = false;  ///< fsync the WAL before acknowledging (survives power loss)
     size_t block_cache_bytes = 64u << 20;  ///< RocksDB block cache shared by all families
-    EngineLimits limits;                   ///< request size limits
+    /// RocksDB memtable of the spatial family, where voxel blocks are rewritten as frames
+    /// arrive: up to three are held (one filling, two flushing).
+    size_t spatial_write_buffer_bytes = 256u << 20;
+    EngineLimits limits;  ///< request size limits
     /// Threads (the calling one included) that work on one large retrieval; 0 = one per core.
     size_t search_threads = 0;
     SpatialConfig spatial;  ///< occupancy map, planner, object and region layers
