@@ -54,6 +54,7 @@ ella_engine_layer(ella_engine_spatial
   SOURCES src/spatial/object_layer.cc src/spatial/occupancy_grid.cc src/spatial/occupancy_render.cc
     src/spatial/path_planner.cc src/spatial/region_layer.cc src/spatial/spatial_codec.cc
     src/spatial/spatial_store.cc src/spatial/spatial_store_queries.cc src/spatial/volume_grid.cc
+    src/spatial/voxel_mask_set.cc
   PUBLIC_DEPS ella_engine_core ella_engine_semantic
   PRIVATE_DEPS OpenCVLite::OpenCVLite)
 

@@ -25,6 +25,7 @@ add_executable(ella_engine_tests
   engine/semantic/semantic_store_test.cc
   engine/spatial/spatial_store_test.cc
   engine/spatial/volume_grid_test.cc
+  engine/spatial/voxel_mask_set_test.cc
   engine/core/text_embedder_test.cc
   engine/index/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})

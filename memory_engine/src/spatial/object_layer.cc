@@ -7,14 +7,6 @@
 namespace ella::engine {
 namespace {
 
-uint64_t PackVoxel(int64_t x, int64_t y, int64_t z) {
-  constexpr int64_t kOffset = int64_t{1} << 20;
-  constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
-  return ((static_cast<uint64_t>(x + kOffset) & kMask) << 42) |
-         ((static_cast<uint64_t>(y + kOffset) & kMask) << 21) |
-         (static_cast<uint64_t>(z + kOffset) & kMask);
-}
-
 std::array<int64_t, 3> VoxelOf(const Vec3& p, double voxel) {
   return {static_cast<int64_t>(std::floor(p.x / voxel)),
           static_cast<int64_t>(std::floor(p.y / voxel)),
@@ -74,17 +66,17 @@ void SummarizePoints(SpatialObject& o) {
   o.bbox_max = box.hi;
 }
 
-FlatKeyIndex ObjectLayer::VoxelSet(const std::vector<Vec3>& points) const {
-  FlatKeyIndex voxels(points.size());
+VoxelMaskSet ObjectLayer::VoxelSet(const std::vector<Vec3>& points) const {
+  VoxelMaskSet voxels(points.size());
   for (const Vec3& p : points) {
     const auto v = VoxelOf(p, config_.voxel_size_m);
-    voxels.Insert(PackVoxel(v[0], v[1], v[2]));
+    voxels.Insert(v[0], v[1], v[2]);
   }
   return voxels;
 }
 
 double ObjectLayer::Overlap(const ObjectObservation& observation, const SpatialObject& object,
-                            const FlatKeyIndex& voxels) const {
+                            const VoxelMaskSet& voxels) const {
   // The share is estimated from at most kOverlapSamples evenly spaced points: an observation of
   // a building has thousands, and the exact share of each against every nearby building was
   // an eighth of a walking community's memory-server time.
@@ -97,8 +89,8 @@ double ObjectLayer::Overlap(const ObjectObservation& observation, const SpatialO
   const double needed = config_.min_overlap * static_cast<double>(samples);
   // The voxels of the object's box: floor(p / voxel) grows with p, so every point's voxel lies
   // within them, and a point more than one voxel outside them has no neighbour in the set.
-  // Most points of an observation that only touches the object's box end here, without the
-  // 27 lookups.
+  // Most points of an observation that only touches the object's box end here, without a
+  // lookup.
   const auto lo = VoxelOf(object.bbox_min, config_.voxel_size_m);
   const auto hi = VoxelOf(object.bbox_max, config_.voxel_size_m);
   size_t near = 0, seen = 0;
@@ -110,16 +102,7 @@ double ObjectLayer::Overlap(const ObjectObservation& observation, const SpatialO
       outside |= v[axis] < lo[axis] - 1 || v[axis] > hi[axis] + 1;
     }
     if (outside) continue;
-    // The point's own voxel first: where an observation overlaps, most points hit it.
-    bool found = voxels.Contains(PackVoxel(v[0], v[1], v[2]));
-    for (int64_t dz = -1; dz <= 1 && !found; ++dz) {
-      for (int64_t dy = -1; dy <= 1 && !found; ++dy) {
-        for (int64_t dx = -1; dx <= 1 && !found; ++dx) {
-          found = voxels.Contains(PackVoxel(v[0] + dx, v[1] + dy, v[2] + dz));
-        }
-      }
-    }
-    near += found;
+    near += voxels.AnyWithinOne(v[0], v[1], v[2]);
   }
   return static_cast<double>(near) / static_cast<double>(samples);
 }
@@ -132,7 +115,7 @@ std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
       observation.points.empty() ? std::nullopt : std::optional<Box>(BoundsOf(observation.points));
   std::optional<uint64_t> best;
   double best_score = -1.0;
-  const auto consider = [&](const SpatialObject& o, const FlatKeyIndex* voxels) {
+  const auto consider = [&](const SpatialObject& o, const VoxelMaskSet* voxels) {
     if (o.dynamic != dynamic || o.tag != observation.tag || o.place != place) return;
     // The box test first: it is cheap and rules out almost every static object of the town.
     if (!dynamic && (!seen || !BoxesTouch(o, *seen, config_.voxel_size_m))) return;
@@ -143,7 +126,7 @@ std::optional<uint64_t> ObjectLayer::Match(const std::string& place,
     } else {
       if (visual < config_.min_static_visual) return;
       if (1.0 + visual <= best_score) return;  // even a full overlap would not win
-      FlatKeyIndex own;
+      VoxelMaskSet own;
       if (voxels == nullptr) own = VoxelSet(o.points), voxels = &own;
       const double overlap = Overlap(observation, o, *voxels);
       if (overlap < config_.min_overlap) return;
@@ -188,10 +171,10 @@ SpatialObject ObjectLayer::Merge(const SpatialObject* existing, uint64_t object_
     if (o.dynamic) {
       o.points = observation.points;
     } else {
-      const FlatKeyIndex have = VoxelSet(o.points);
+      const VoxelMaskSet have = VoxelSet(o.points);
       for (const Vec3& p : observation.points) {
         const auto v = VoxelOf(p, config_.voxel_size_m);
-        if (!have.Contains(PackVoxel(v[0], v[1], v[2]))) o.points.push_back(p);
+        if (!have.Contains(v[0], v[1], v[2])) o.points.push_back(p);
       }
     }
   }

@@ -8,8 +8,8 @@
 #include <utility>
 #include <vector>
 
-#include "ella/base/flat_key_index.h"
 #include "ella/engine/spatial/spatial_types.h"
+#include "spatial/voxel_mask_set.h"
 
 namespace ella::engine {
 
@@ -45,14 +45,14 @@ class ObjectLayer {
  private:
   struct Entry {
     SpatialObject object;
-    FlatKeyIndex voxels;  ///< packed voxel keys of the points
+    VoxelMaskSet voxels;  ///< the voxels of the points
   };
-  FlatKeyIndex VoxelSet(const std::vector<Vec3>& points) const;
+  VoxelMaskSet VoxelSet(const std::vector<Vec3>& points) const;
   /// Share of the observation's points within one voxel of `voxels`, the voxel set of
   /// `object`'s points (estimated from at most 512 of them); any value below min_overlap stands
   /// for "too little".
   double Overlap(const ObjectObservation& observation, const SpatialObject& object,
-                 const FlatKeyIndex& voxels) const;
+                 const VoxelMaskSet& voxels) const;
 
   /// What a match requires to be equal: dynamic, tag, place.
   using Kind = std::tuple<bool, std::string, std::string>;
