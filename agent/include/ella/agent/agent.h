@@ -47,6 +47,8 @@ struct AgentConfig {
   /// Consecutive frames see mostly the same blocks, so the server reads and rewrites each block
   /// once per batch instead of once per frame; the batch is sent early before every path plan,
   /// on entering another place and at Flush, so nothing is lost and plans see every frame.
+  /// 10 rather than 5 halves the server's block rewrites again (1.5 h of the paper-scale
+  /// community: 16 312 -> 8 226 calls).
   int voxel_batch_frames = 10;
   /// A batch is also sent once it holds this many blocks (below the server's per-call limit).
   size_t voxel_batch_max_blocks = 8192;
