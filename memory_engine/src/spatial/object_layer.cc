@@ -194,11 +194,12 @@ void ObjectLayer::Put(SpatialObject object) {
   const auto [it, inserted] = objects_.try_emplace(id);
   Entry& e = it->second;
   const Kind kind = KindOf(object);
-  if (!inserted && KindOf(e.object) != kind) {
+  const bool moved = !inserted && KindOf(e.object) != kind;
+  if (moved) {
     auto& old = by_kind_[KindOf(e.object)];
     old.erase(std::find_if(old.begin(), old.end(), [&](const auto& p) { return p.first == id; }));
   }
-  if (inserted || KindOf(e.object) != kind) {
+  if (inserted || moved) {
     auto& ids = by_kind_[kind];
     const auto at = std::upper_bound(ids.begin(), ids.end(), id,
                                      [](uint64_t v, const auto& p) { return v < p.first; });

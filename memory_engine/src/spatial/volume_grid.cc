@@ -12,7 +12,7 @@ void VolumeGrid::Mark(const perception::BlockIndex& block,
   const auto [number, inserted] = block_numbers_.Insert(BlockKey(block.x, block.y, block.z));
   if (inserted) {
     occupancy_.emplace_back();
-    const auto [column, new_column] = column_numbers_.Insert(BlockKey(block.x, block.y, 0));
+    const auto [column, new_column] = column_numbers_.Insert(PackXy(block.x, block.y));
     if (new_column) column_zs_.emplace_back();
     std::vector<int32_t>& zs = column_zs_[column];
     zs.insert(std::upper_bound(zs.begin(), zs.end(), block.z), block.z);
@@ -35,7 +35,7 @@ void VolumeGrid::Mark(const perception::BlockIndex& block,
 
 void VolumeGrid::ColumnVoxels(int32_t x, int32_t y, std::vector<int32_t>& out) const {
   const int32_t bx = perception::FloorDiv(x, kBlockSide), by = perception::FloorDiv(y, kBlockSide);
-  const std::optional<uint32_t> column = column_numbers_.Find(BlockKey(bx, by, 0));
+  const std::optional<uint32_t> column = column_numbers_.Find(PackXy(bx, by));
   if (!column) return;
   const int32_t lx = x - bx * kBlockSide, ly = y - by * kBlockSide;
   for (int32_t bz : column_zs_[*column]) {

@@ -53,7 +53,7 @@ class VolumeGrid {
   // the lookups of each integration were a twentieth of a walking community's memory-server time.
   FlatKeyIndex block_numbers_;                   ///< BlockKey -> block number
   std::vector<Occupancy> occupancy_;             ///< by block number
-  FlatKeyIndex column_numbers_;                  ///< BlockKey(x, y, 0) -> column number
+  FlatKeyIndex column_numbers_;                  ///< PackXy(block x, block y) -> column number
   std::vector<std::vector<int32_t>> column_zs_;  ///< by column number: its blocks' z, sorted
   uint64_t voxel_count_ = 0;
 };
