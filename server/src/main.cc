@@ -3,6 +3,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -22,6 +23,22 @@
 namespace {
 const ella::server::ServerConfig kDefaults;
 const ella::engine::EngineLimits kDefaultLimits;
+
+// A library may start threads before main blocks SIGINT and SIGTERM (OpenBLAS, loaded with
+// OpenCV, can start its pool when loaded); a signal the kernel hands to one of those would end
+// the process without draining. The handler passes it on to the thread that waits for it, or
+// keeps it for that thread while it is not running yet.
+pthread_t g_signal_waiter;
+std::atomic<bool> g_signal_waiter_ready{false};
+std::atomic<int> g_early_signal{0};
+
+extern "C" void ForwardSignal(int signal) {
+  if (g_signal_waiter_ready.load()) {
+    pthread_kill(g_signal_waiter, signal);
+  } else {
+    g_early_signal.store(signal);
+  }
+}
 }  // namespace
 
 ABSL_FLAG(std::string, listen, kDefaults.listen,
@@ -147,6 +164,11 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  struct sigaction forward = {};
+  forward.sa_handler = ForwardSignal;
+  forward.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &forward, nullptr);
+  sigaction(SIGTERM, &forward, nullptr);
 
   absl::StatusOr<std::unique_ptr<ella::server::MemoryServer>> server =
       ella::server::MemoryServer::Start(config);
@@ -160,8 +182,10 @@ int main(int argc, char** argv) {
   std::cout << "ella-memory-server listening on " << (*server)->address() << std::endl;
 
   std::thread signal_thread([&] {
-    int received = 0;
-    sigwait(&signals, &received);
+    g_signal_waiter = pthread_self();
+    g_signal_waiter_ready.store(true);
+    int received = g_early_signal.load();
+    if (received == 0) sigwait(&signals, &received);
     spdlog::info("received {}, shutting down", received == SIGINT ? "SIGINT" : "SIGTERM");
     (*server)->Shutdown();
   });
