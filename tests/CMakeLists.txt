@@ -151,7 +151,8 @@ add_executable(ella_sim_tests
   sim/simulation_test.cc
   sim/sim_service_test.cc
   sim/town_generator_test.cc
-  sim/world_test.cc)
+  sim/world_test.cc
+  sim/world_state_test.cc)
 target_compile_options(ella_sim_tests PRIVATE ${ELLA_WARNINGS})
 target_include_directories(ella_sim_tests PRIVATE sim)
 target_link_libraries(ella_sim_tests PRIVATE ella_sim ella::perception nlohmann_json::nlohmann_json

@@ -1,17 +1,41 @@
 # Runs the smallest results table: one short community (4 agents, a few simulated minutes of
-# stage 1, a scaled Influence Battle) through `ella-community table`, and checks the shape of
-# what it leaves: the run's report (every metric a number in [0, 1], every agent's stats and
-# memory bytes), the plots and maps, the table's rows. No outcome thresholds.
+# stage 1 lived once, then a scaled Influence Battle and a scaled Leadership Quest, each from the
+# end of that stage 1) through `ella-community table`, and checks the shape of what it leaves: each
+# evaluation's report (every metric a number in [0, 1], every agent's stats and memory bytes,
+# stage 1's memory carried on), the plots and maps, the table's rows. No outcome thresholds.
 file(REMOVE_RECURSE ${OUT})
-execute_process(COMMAND ${COMMUNITY} table --out ${OUT} --towns dense_grid --seeds 1
-                        --memory-modes ella --evaluation influence_battle --agents 4
-                        --groups 2 --size 200 --hours 0.02 --evaluation-hours 0.03
-                        --width 64 --height 64
-                RESULT_VARIABLE rc)
+set(ARGS --towns dense_grid --seeds 1 --memory-modes ella --evaluation both --agents 4
+         --groups 2 --size 200 --hours 0.02 --evaluation-hours 0.03 --width 64 --height 64)
+execute_process(COMMAND ${COMMUNITY} table --out ${OUT} ${ARGS} RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "ella-community exited with ${rc}")
 endif()
-set(RUN ${OUT}/runs/dense_grid-seed1-ella-influence_battle)
+set(COMMUNITY_DIR ${OUT}/runs/dense_grid-seed1-ella)
+if(NOT EXISTS ${COMMUNITY_DIR}/stage1/world.json)
+  message(FATAL_ERROR "stage 1 left no world.json to begin the evaluations from")
+endif()
+file(READ ${COMMUNITY_DIR}/stage1/report.json stage1)
+string(JSON stage1_steps GET "${stage1}" steps)
+foreach(evaluation influence_battle leadership_quest)
+  set(RUN ${COMMUNITY_DIR}/${evaluation})
+  file(READ ${RUN}/report.json report)
+  string(JSON first_step GET "${report}" first_step)
+  if(NOT first_step EQUAL stage1_steps)
+    message(FATAL_ERROR "${evaluation} began at step ${first_step}, stage 1 ended at ${stage1_steps}")
+  endif()
+  string(JSON first_sample GET "${report}" memory_timeline 0)
+  string(JSON stage1_sample GET "${stage1}" memory_timeline 0)
+  if(NOT first_sample STREQUAL stage1_sample)
+    message(FATAL_ERROR "${evaluation}'s memory timeline does not begin with stage 1's")
+  endif()
+  string(JSON quest_rate ERROR_VARIABLE no_quest GET "${report}" evaluation_report completion_rate)
+  if(evaluation STREQUAL leadership_quest AND
+     (no_quest OR NOT quest_rate MATCHES "^[0-9.eE+-]+$" OR quest_rate LESS 0 OR quest_rate GREATER 1))
+    message(FATAL_ERROR "completion_rate ${quest_rate} is not a number in [0, 1]")
+  endif()
+endforeach()
+# What follows checks the Influence Battle's report, plots and maps.
+set(RUN ${COMMUNITY_DIR}/influence_battle)
 file(READ ${RUN}/report.json report)
 string(JSON partial GET "${report}" partial)
 if(partial)
@@ -43,10 +67,12 @@ if(NOT agents EQUAL 4)
 endif()
 foreach(i RANGE 3)
   string(JSON name MEMBER "${report}" agents ${i})
-  string(JSON steps GET "${report}" agents "${name}" stats steps)
-  if(NOT steps GREATER 0)
-    message(FATAL_ERROR "${name} ran ${steps} steps")
-  endif()
+  foreach(part stats stage1_stats)
+    string(JSON steps GET "${report}" agents "${name}" ${part} steps)
+    if(NOT steps GREATER 0)
+      message(FATAL_ERROR "${name} ran ${steps} steps (${part})")
+    endif()
+  endforeach()
   string(JSON spatial GET "${report}" agents "${name}" spatial_bytes)
   if(NOT spatial GREATER 0)
     message(FATAL_ERROR "${name} has ${spatial} spatial bytes after integrating every frame")
@@ -72,10 +98,16 @@ if(NOT n EQUAL 2)
   message(FATAL_ERROR "table.csv has ${n} lines, expected a header and one row")
 endif()
 list(GET rows 1 row)
-if(NOT row MATCHES "^dense_grid,ella,1,[0-9.]+,")
+if(NOT row MATCHES "^dense_grid,ella,1,[0-9.]+,[0-9.]+,1,[0-9.]+,")
   message(FATAL_ERROR "table.csv row: ${row}")
 endif()
 file(READ ${OUT}/table.md table)
 if(NOT table MATCHES "\\| dense_grid \\| ella \\| [0-9.]+% \\|")
   message(FATAL_ERROR "table.md has no row for dense_grid / ella:\n${table}")
+endif()
+# Stage 1 is not lived again on top of an earlier run's results: refused before it starts.
+execute_process(COMMAND ${COMMUNITY} table --out ${OUT} ${ARGS} RESULT_VARIABLE rc
+                ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "left from an earlier run")
+  message(FATAL_ERROR "a second table into ${OUT} was not refused (exit ${rc}): ${err}")
 endif()

@@ -33,6 +33,9 @@ class ChildProcess {
   int code_ = 0;
 };
 
+/// CPU seconds (user and system) of the children reaped so far.
+double ChildrenCpuSeconds();
+
 /// A loopback TCP port free right now (the kernel's pick for port 0).
 absl::StatusOr<int> FreeLoopbackPort();
 

@@ -33,11 +33,24 @@ std::string SummaryOf(const json& report) {
   std::string md = absl::StrCat("# Community run: ", report.value("town", ""), ", ",
                                 report.value("memory_mode", ""), " memory, ",
                                 report.value("backbone", "rules"), " backbone\n\n");
-  absl::StrAppend(
-      &md, absl::StrFormat("Stage 1: %.2f simulated hours; %d steps in all in %.0f s%s.\n\n",
-                           report.value("stage1_hours", 0.0), report.value("steps", int64_t{0}),
-                           report.value("wall_s", 0.0),
-                           report.value("partial", false) ? " (stopped early: partial)" : ""));
+  const std::string partial = report.value("partial", false) ? " (stopped early: partial)" : "";
+  const std::string stage1_from = report.value("stage1_from", "");
+  if (stage1_from.empty()) {
+    absl::StrAppend(
+        &md, absl::StrFormat("Stage 1: %.2f simulated hours; %d steps in all in %.0f s%s.\n\n",
+                             report.value("stage1_hours", 0.0), report.value("steps", int64_t{0}),
+                             report.value("wall_s", 0.0), partial));
+  } else {
+    const int64_t first = report.value("first_step", int64_t{0});
+    absl::StrAppend(
+        &md,
+        absl::StrFormat("Stage 1: %.2f simulated hours, lived once in %s and shared by the "
+                        "evaluations; this evaluation: steps %d to %d in %.0f s%s. The "
+                        "agents' counts below are the evaluation's (stage 1's are in its "
+                        "summary).\n\n",
+                        report.value("stage1_hours", 0.0), stage1_from, first,
+                        report.value("steps", int64_t{0}), report.value("wall_s", 0.0), partial));
+  }
   const json& e = report["evaluation_report"];
   if (e.is_object()) {
     const std::string kind = e.value("scenario", "");

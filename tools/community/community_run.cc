@@ -20,6 +20,7 @@
 #include "ella/sim/v1/simulator.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "scenario.h"
+#include "world_state.h"
 
 namespace ella::community {
 namespace {
@@ -99,7 +100,25 @@ class Run {
                                                                : sim::LoadTown(config_.town_path));
     RETURN_IF_ERROR(sim::SaveTown(town, (out_ / "town.json").string()));
     const int64_t stage1_steps = static_cast<int64_t>(config_.hours * 3600);
-    int64_t total_steps = stage1_steps;
+    // Resumed, the world and its step count go on from where stage 1 ended.
+    int64_t first_step = 0;
+    const bool resumed = !config_.resume_from.empty();
+    const fs::path stage1_dir = config_.resume_from;
+    if (resumed) {
+      ASSIGN_OR_RETURN(const sim::WorldState state,
+                       sim::LoadWorldState((stage1_dir / "world.json").string(), town));
+      first_step = state.steps;
+      const json stage1 = ReadJsonFile((stage1_dir / "report.json").string());
+      if (stage1.is_object() && stage1.contains("memory_timeline"))
+        timeline_ = stage1["memory_timeline"];
+      if (!fs::is_directory(out_ / "memory-data", error)) {
+        return absl::FailedPreconditionError(
+            absl::StrCat((out_ / "memory-data").string(),
+                         ": no checkpoint of stage 1's memory to begin the evaluation from"));
+      }
+    }
+    const int64_t evaluation_step = resumed ? first_step : stage1_steps;
+    int64_t total_steps = evaluation_step;
     std::vector<std::string> sim_args = {bin.sim,
                                          "serve",
                                          "--town",
@@ -117,9 +136,21 @@ class Run {
       for (const std::string& a :
            {std::string("--scenario"), (out_ / "scenario.json").string(), std::string("--report"),
             (out_ / "evaluation.json").string(), std::string("--evaluation-after-s"),
-            absl::StrCat(stage1_steps), std::string("--next-morning")}) {
+            absl::StrCat(evaluation_step), std::string("--next-morning")}) {
         sim_args.push_back(a);
       }
+    }
+    if (resumed) {
+      sim_args.push_back("--state");
+      sim_args.push_back((stage1_dir / "world.json").string());
+    }
+    if (!config_.fork_to.empty()) {
+      if (!config_.evaluation.empty() || !config_.memory_target.empty()) {
+        return absl::InvalidArgumentError(
+            "fork_to: only a stage 1 alone, with the memory server started here, can be forked");
+      }
+      sim_args.push_back("--save-state");
+      sim_args.push_back((out_ / "world.json").string());
     }
 
     // The memory server: the one given, or a fresh one here.
@@ -200,18 +231,11 @@ class Run {
         config_.hours, config_.evaluation.empty() ? "" : ", then ", config_.evaluation.c_str());
 
     // Progress until every agent has ended (the evaluation finished, or stage 1 did).
-    int64_t steps = 0, next_line = kProgressEvery;
+    int64_t steps = first_step, next_line = (first_step / kProgressEvery + 1) * kProgressEvery;
     std::string clock;
     uint64_t conversations = 0;
     bool stopped = false;
-    while (true) {
-      if (stop_ != nullptr && stop_->load()) {
-        stopped = true;
-        break;
-      }
-      size_t running = 0;
-      for (ChildProcess& a : agents_) running += !a.Exited();
-      if (running == 0) break;
+    const auto observe = [&] {
       grpc::ClientContext context;
       context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
       sim::v1::WorldState state;
@@ -220,18 +244,28 @@ class Run {
         clock = state.current_time();
         conversations = state.conversations();
       }
+    };
+    while (true) {
+      if (stop_ != nullptr && stop_->load()) {
+        stopped = true;
+        break;
+      }
+      size_t running = 0;
+      for (ChildProcess& a : agents_) running += !a.Exited();
+      if (running == 0) break;
+      observe();
       if (steps >= next_line) {
         timeline_.push_back(Sample(client, steps, clock));
         const double elapsed = absl::ToDoubleSeconds(absl::Now() - started);
-        const double rate = steps / std::max(elapsed, 1e-3);
-        std::fprintf(stderr,
-                     "[ella-community] %s  step %lld/%lld (%s)  %.1f steps/s  ETA %.0f s  "
-                     "%llu conversations\n",
-                     clock.c_str(), static_cast<long long>(steps),
-                     static_cast<long long>(total_steps),
-                     steps < stage1_steps ? "stage 1" : "evaluation", rate,
-                     (total_steps - steps) / std::max(rate, 1e-3),
-                     static_cast<unsigned long long>(conversations));
+        const double rate = (steps - first_step) / std::max(elapsed, 1e-3);
+        std::fprintf(
+            stderr,
+            "[ella-community] %s  step %lld/%lld (%s)  %.1f steps/s  ETA %.0f s  "
+            "%llu conversations\n",
+            clock.c_str(), static_cast<long long>(steps), static_cast<long long>(total_steps),
+            config_.evaluation.empty() || steps < evaluation_step ? "stage 1" : "evaluation", rate,
+            (total_steps - steps) / std::max(rate, 1e-3),
+            static_cast<unsigned long long>(conversations));
         next_line = (steps / kProgressEvery + 1) * kProgressEvery;
       }
       absl::SleepFor(absl::Milliseconds(500));
@@ -241,18 +275,34 @@ class Run {
     // the evaluation's report, marked partial if it did not finish), then the memory server.
     for (ChildProcess& a : agents_) ::kill(a.pid(), SIGTERM);
     for (ChildProcess& a : agents_) a.Stop(absl::Seconds(30));
+    observe();  // the steps the world ran, not those of the last progress poll
     timeline_.push_back(Sample(client, steps, clock));
     json agents = json::object();
     const json& last = timeline_.back()["agents"];
     for (const sim::Character& c : town.characters) {
-      json entry = {{"stats", ReadJsonFile(out_ / "agents" / (FileName(c.name) + ".json"))}};
+      const fs::path stats = fs::path("agents") / (FileName(c.name) + ".json");
+      json entry = {{"stats", ReadJsonFile(out_ / stats)}};
+      if (resumed) entry["stage1_stats"] = ReadJsonFile(stage1_dir / stats);
       const json stored = last.contains(c.name) ? last[c.name] : json::object();
       for (const char* key : {"events", "episodic_bytes", "semantic_bytes", "spatial_bytes"})
         entry[key] = stored.value(key, 0);
       agents[c.name] = entry;
     }
     WriteMaps(client, town, agents);
-    simulator_.Stop(absl::Seconds(20));
+    simulator_.Stop(absl::Seconds(20));  // it writes world.json when forked
+    // The agents have flushed their writes and left: each fork's memory begins here.
+    absl::Status forked = absl::OkStatus();
+    for (const std::string& dir : stopped ? std::vector<std::string>() : config_.fork_to) {
+      fs::create_directories(dir, error);
+      absl::StatusOr<memory::v1::CheckpointResponse> checkpoint =
+          client.Checkpoint((fs::path(dir) / "memory-data").string());
+      if (!checkpoint.ok()) {
+        forked = absl::Status(checkpoint.status().code(),
+                              absl::StrCat("checkpoint of stage 1's memory for ", dir, ": ",
+                                           checkpoint.status().message()));
+        break;
+      }
+    }
     if (memory_server_.pid() > 0) memory_server_.Stop(absl::Seconds(60));
     RunFacts facts{
         town.name,
@@ -270,6 +320,10 @@ class Run {
     if (evaluation.is_object()) facts.partial |= evaluation.value("partial", false);
     json report = ReportOf(facts, evaluation, agents);
     report["memory_timeline"] = timeline_;
+    if (resumed) {
+      report["stage1_from"] = stage1_dir.string();
+      report["first_step"] = first_step;
+    }
     std::ofstream(out_ / "report.json") << report.dump(1) << "\n";
     std::ofstream(out_ / "summary.md") << SummaryOf(report);
     for (const auto& [file, charts] : {std::pair{"news.png", NewsCharts(report)},
@@ -279,7 +333,7 @@ class Run {
     }
     std::fprintf(stderr, "[ella-community] %s: wrote %s (report.json, summary.md, plots, maps/)\n",
                  stopped ? "stopped" : "finished", out_.c_str());
-    return absl::OkStatus();
+    return forked;
   }
 
   /// Every agent's stored bytes now, as one memory_timeline entry.
@@ -357,6 +411,59 @@ absl::Status RunCommunity(const CommunityConfig& config, const std::atomic<bool>
   if (!(config.hours >= 0)) return absl::InvalidArgumentError("--hours: must be >= 0");
   Run run(config, stop);
   return run.Go();
+}
+
+absl::StatusOr<std::vector<PartCost>> RunEvaluations(const CommunityConfig& config,
+                                                     const std::vector<std::string>& evaluations,
+                                                     const std::atomic<bool>* stop) {
+  if (config.out_dir.empty()) return absl::InvalidArgumentError("--out: required");
+  std::vector<PartCost> costs;
+  const auto stopped = [&] { return stop != nullptr && stop->load(); };
+  const auto timed = [&](const std::string& part, const CommunityConfig& c) -> absl::Status {
+    const absl::Time started = absl::Now();
+    const double cpu_before = ChildrenCpuSeconds();
+    RETURN_IF_ERROR(RunCommunity(c, stop));
+    costs.push_back(
+        {part, absl::ToDoubleSeconds(absl::Now() - started), ChildrenCpuSeconds() - cpu_before});
+    return absl::OkStatus();
+  };
+  const fs::path out = config.out_dir;
+  if (evaluations.size() == 1 || !config.memory_target.empty()) {
+    for (const std::string& evaluation : evaluations) {
+      if (stopped()) break;
+      CommunityConfig c = config;
+      c.evaluation = evaluation;
+      if (evaluations.size() > 1) c.out_dir = (out / evaluation).string();
+      RETURN_IF_ERROR(timed(evaluation, c));
+    }
+    return costs;
+  }
+  CommunityConfig stage1 = config;
+  stage1.evaluation.clear();
+  stage1.out_dir = (out / "stage1").string();
+  // Hours of stage 1 are not spent before finding that their results could not be kept.
+  std::vector<fs::path> made = {out / "stage1" / "memory-data"};
+  for (const std::string& evaluation : evaluations) made.push_back(out / evaluation);
+  std::error_code error;
+  for (const fs::path& dir : made) {
+    if (fs::exists(dir, error)) {
+      return absl::AlreadyExistsError(absl::StrCat(
+          dir.string(), " is left from an earlier run: give a new --out, or remove it"));
+    }
+  }
+  for (const std::string& evaluation : evaluations)
+    stage1.fork_to.push_back((out / evaluation).string());
+  RETURN_IF_ERROR(timed("stage1", stage1));
+  for (const std::string& evaluation : evaluations) {
+    if (stopped()) break;
+    CommunityConfig c = config;
+    c.evaluation = evaluation;
+    c.out_dir = (out / evaluation).string();
+    c.town_path = (out / "stage1" / "town.json").string();
+    c.resume_from = stage1.out_dir;
+    RETURN_IF_ERROR(timed(evaluation, c));
+  }
+  return costs;
 }
 
 }  // namespace ella::community

@@ -1,7 +1,5 @@
 #include "community_table.h"
 
-#include <sys/resource.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,7 +7,6 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/time/clock.h"
 #include "community_report.h"
 #include "ella/base/status_macros.h"
 
@@ -18,14 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using json = nlohmann::json;
-
-/// CPU seconds of the children reaped so far: the memory server, the simulator, the agents.
-double ChildrenCpuSeconds() {
-  rusage usage{};
-  ::getrusage(RUSAGE_CHILDREN, &usage);
-  const auto seconds = [](const timeval& t) { return t.tv_sec + t.tv_usec / 1e6; };
-  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
-}
 
 /// One community run of the grid and what it measured.
 struct RunRow {
@@ -97,7 +86,8 @@ void WriteTables(const TableConfig& config, const std::vector<RunRow>& rows) {
   md +=
       "\nShow-up rate: agents present at a party during it; Conversations (Influence Battle): "
       "those with an organiser; Completion rate: items delivered of those asked; "
-      "Conversations (Leadership Quest): all. Each run's report is in runs/.\n";
+      "Conversations (Leadership Quest): all. Wall and CPU per run: the evaluation's own plus an "
+      "equal share of the stage 1 the evaluations share. Each run's report is in runs/.\n";
   std::ofstream(out / "table.md") << md;
 }
 
@@ -128,44 +118,50 @@ absl::Status RunTable(const TableConfig& config, const std::atomic<bool>* stop) 
     }
   }
   std::vector<RunRow> rows;
-  const size_t total =
-      config.towns.size() * config.seeds * config.memory_modes.size() * config.evaluations.size();
+  const size_t total = config.towns.size() * config.seeds * config.memory_modes.size();
+  size_t done = 0;
+  const bool shared = config.evaluations.size() > 1;
   for (sim::TownPreset town : config.towns) {
     for (int seed = 1; seed <= config.seeds; ++seed) {
       for (const std::string& mode : config.memory_modes) {
-        for (const std::string& evaluation : config.evaluations) {
-          if (stop != nullptr && stop->load()) {
-            WriteTables(config, rows);
-            return absl::OkStatus();
-          }
-          RunRow row{sim::TownPresetName(town), mode, evaluation, seed};
-          CommunityConfig run = config.run;
-          run.town_path.clear();
-          run.generate.preset = town;
-          run.generate.seed = static_cast<uint64_t>(seed);
-          run.memory_mode = mode;
-          run.evaluation = evaluation;
-          run.out_dir = (fs::path(config.out_dir) / "runs" /
-                         absl::StrCat(row.town, "-seed", seed, "-", mode, "-", evaluation))
-                            .string();
-          std::fprintf(stderr, "[ella-community table] run %zu/%zu: %s\n", rows.size() + 1, total,
-                       run.out_dir.c_str());
-          const absl::Time started = absl::Now();
-          const double cpu_before = ChildrenCpuSeconds();
-          RETURN_IF_ERROR(RunCommunity(run, stop));
-          row.wall_s = absl::ToDoubleSeconds(absl::Now() - started);
-          row.cpu_s = ChildrenCpuSeconds() - cpu_before;
-          const json report = ReadJsonFile((fs::path(run.out_dir) / "report.json").string());
+        if (stop != nullptr && stop->load()) {
+          WriteTables(config, rows);
+          return absl::OkStatus();
+        }
+        CommunityConfig run = config.run;
+        run.town_path.clear();
+        run.generate.preset = town;
+        run.generate.seed = static_cast<uint64_t>(seed);
+        run.memory_mode = mode;
+        // One evaluation: one run; several: one stage 1 and each evaluation from its end.
+        std::string name = absl::StrCat(sim::TownPresetName(town), "-seed", seed, "-", mode);
+        if (!shared) absl::StrAppend(&name, "-", config.evaluations[0]);
+        run.out_dir = (fs::path(config.out_dir) / "runs" / name).string();
+        std::fprintf(stderr, "[ella-community table] community %zu/%zu: %s\n", ++done, total,
+                     run.out_dir.c_str());
+        ASSIGN_OR_RETURN(const std::vector<PartCost> costs,
+                         RunEvaluations(run, config.evaluations, stop));
+        // A shared stage 1 is charged to its evaluations in equal parts.
+        PartCost stage1;
+        for (const PartCost& c : costs)
+          if (c.part == "stage1") stage1 = c;
+        for (const PartCost& c : costs) {
+          if (c.part == "stage1") continue;
+          RunRow row{sim::TownPresetName(town), mode, c.part, seed};
+          row.wall_s = c.wall_s + stage1.wall_s / config.evaluations.size();
+          row.cpu_s = c.cpu_s + stage1.cpu_s / config.evaluations.size();
+          const fs::path dir = shared ? fs::path(run.out_dir) / c.part : fs::path(run.out_dir);
+          const json report = ReadJsonFile((dir / "report.json").string());
           const json e = report.is_object() ? report.value("evaluation_report", json()) : json();
           if (e.is_object() && !report.value("partial", true)) {
             row.ok = true;
             row.metric =
-                e.value(evaluation == "influence_battle" ? "show_up_rate" : "completion_rate", 0.0);
+                e.value(c.part == "influence_battle" ? "show_up_rate" : "completion_rate", 0.0);
             row.conversations = e.value("conversations", json::object()).value("count", 0);
           }
           rows.push_back(row);
-          WriteTables(config, rows);  // after every run, so a long grid shows its progress
         }
+        WriteTables(config, rows);  // after every community, so a long grid shows its progress
       }
     }
   }

@@ -17,7 +17,7 @@ struct TableConfig {
   std::vector<sim::TownPreset> towns;     ///< each generated from its preset and a seed
   int seeds = 1;                          ///< seeds 1..N per town
   std::vector<std::string> memory_modes;  ///< ella, generative-agents, coela
-  /// Evaluations per community: influence_battle, leadership_quest (each its own run).
+  /// Evaluations per community: influence_battle, leadership_quest; several share one stage 1.
   std::vector<std::string> evaluations;
   CommunityConfig run;  ///< everything else of each run (hours, agents, camera, ...)
 };

@@ -1,7 +1,7 @@
 // ella-community: the paper's experiment as one command. See `ella-community --help`.
 #include <atomic>
 #include <csignal>
-#include <filesystem>
+#include <cstdio>
 #include <iostream>
 
 #include "absl/strings/str_cat.h"
@@ -33,12 +33,16 @@ constexpr const char* kUsage =
     "--evaluation-hours with its times scaled), the agents keeping their memory. Writes\n"
     "DIR/report.json, DIR/summary.md, DIR/news.png, DIR/memory.png, DIR/maps/*.png,\n"
     "DIR/town.json, DIR/agents/*.json and DIR/logs/. A line per simulated 10 minutes on stderr.\n"
-    "Ctrl-C ends every process and writes the partial results. --evaluation both runs two\n"
-    "communities, DIR/influence_battle and DIR/leadership_quest, each with its own stage 1.\n"
+    "Ctrl-C ends every process and writes the partial results. --evaluation both lives\n"
+    "stage 1 once in DIR/stage1 (its world saved, its memory checkpointed) and runs each\n"
+    "evaluation from there in DIR/influence_battle and DIR/leadership_quest, the agent\n"
+    "processes starting again on that evening with their memory; with --memory HOST:PORT each\n"
+    "evaluation has its own stage 1 instead.\n"
     "The backbone is the offline rules one unless --backbone openai names an OpenAI-compatible\n"
     "chat endpoint; each agent's prompts and answers then go to DIR/agents/NAME.llm.jsonl.\n\n"
-    "table runs every town x seed x memory mode x evaluation in turn under DIR/runs/ and writes\n"
-    "DIR/table.md, DIR/table.csv (means over seeds) and DIR/runs.csv (each run, wall and CPU).\n";
+    "table runs every town x seed x memory mode in turn under DIR/runs/ (each one stage 1 and\n"
+    "its evaluations) and writes DIR/table.md, DIR/table.csv (means over seeds) and\n"
+    "DIR/runs.csv (each evaluation run, wall and CPU).\n";
 
 std::atomic<bool> g_stop{false};
 
@@ -153,13 +157,11 @@ absl::Status Single(const ella::cli::Args& args) {
   ASSIGN_OR_RETURN(const std::vector<std::string> evaluations,
                    EvaluationsOf(args.GetOr("evaluation", "influence_battle")));
   RETURN_IF_ERROR(CheckMemoryMode(config.memory_mode, "--memory-mode"));
-  const std::string out = config.out_dir;
-  for (const std::string& evaluation : evaluations) {
-    if (g_stop) break;
-    config.evaluation = evaluation;
-    if (evaluations.size() > 1) config.out_dir = (std::filesystem::path(out) / evaluation).string();
-    RETURN_IF_ERROR(ella::community::RunCommunity(config, &g_stop));
-  }
+  ASSIGN_OR_RETURN(const std::vector<ella::community::PartCost> costs,
+                   ella::community::RunEvaluations(config, evaluations, &g_stop));
+  for (const ella::community::PartCost& c : costs)
+    std::fprintf(stderr, "[ella-community] %s: %.0f s, %.0f CPU-s\n", c.part.c_str(), c.wall_s,
+                 c.cpu_s);
   return absl::OkStatus();
 }
 

@@ -13,7 +13,8 @@ add_library(ella_sim_core
   town_map.cc
   town_names.cc
   walk_grid.cc
-  world.cc)
+  world.cc
+  world_state.cc)
 add_library(ella::sim_core ALIAS ella_sim_core)
 target_include_directories(ella_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(ella_sim_core PRIVATE ${ELLA_WARNINGS})

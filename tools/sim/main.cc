@@ -51,8 +51,12 @@ const std::vector<std::pair<std::string, std::string>>& CommandUsages() {
        "      The evaluation begins after S simulated seconds (0: at once), the agents keeping\n"
        "      their state; --next-morning first skips the clock to the next day at the town's\n"
        "      start time.\n"
+       "                    [--state WORLD.json] [--save-state WORLD.json]\n"
        "      Ctrl-C or SIGTERM before the evaluation ends writes the report so far, marked\n"
-       "      \"partial\": true.\n"},
+       "      \"partial\": true. --save-state writes the world (poses, hands, cash, stock,\n"
+       "      items, clock, utterances) when the server stops; --state begins from such a file\n"
+       "      (the step count and clock go on from it), e.g. each evaluation after one shared\n"
+       "      first stage.\n"},
       {"run",
        "  ella-sim run      TOWN [--steps 3600] [--no-render] [--width 128 --height 128]\n"
        "                    [--threads 2] [--trajectories T.csv --trajectory-every 10]\n"
@@ -101,7 +105,8 @@ const std::map<std::string, cli::OptionSpec>& CommandOptions() {
     return new std::map<std::string, cli::OptionSpec>{
         {"generate", with({town}, {"out"})},
         {"serve", with({town, camera, evaluation},
-                       {"listen", "step-deadline-s", "evaluation-after-s"}, {"next-morning"})},
+                       {"listen", "step-deadline-s", "evaluation-after-s", "state", "save-state"},
+                       {"next-morning"})},
         {"run",
          with({town, camera, evaluation},
               {"steps", "threads", "trajectories", "trajectory-every", "frames", "frame-every"},
@@ -207,8 +212,14 @@ absl::Status Serve(const cli::Args& args) {
   ASSIGN_OR_RETURN(double deadline, args.GetNumber("step-deadline-s", 10));
   if (deadline < 0) return absl::InvalidArgumentError("--step-deadline-s: must be >= 0");
   config.lockstep.step_deadline = absl::Seconds(deadline);
+  if (args.Has("state")) {
+    ASSIGN_OR_RETURN(WorldState state, LoadWorldState(args.GetOr("state", ""), town));
+    config.initial_state = std::move(state);
+  }
+  const std::string save_state = args.GetOr("save-state", "");
   const std::string listen = args.GetOr("listen", "127.0.0.1:50061");
   Simulation simulation(town, config);
+  RETURN_IF_ERROR(simulation.status());
   ASSIGN_OR_RETURN(std::unique_ptr<SimServer> server, SimServer::Start(&simulation, listen));
   std::printf("ella-sim serving %s (%zu characters) on port %d\n", town.name.c_str(),
               town.characters.size(), server->port());
@@ -222,6 +233,12 @@ absl::Status Serve(const cli::Args& args) {
   server->Wait();
   g_stop = true;
   watcher.join();
+  if (!save_state.empty()) {
+    RETURN_IF_ERROR(simulation.SaveState(save_state));
+    std::printf("wrote the world at step %lld to %s\n",
+                static_cast<long long>(simulation.Read([](const World& w) { return w.steps(); })),
+                save_state.c_str());
+  }
   ASSIGN_OR_RETURN(bool partial, simulation.WritePartialReport());
   if (partial) {
     std::printf("stopped before the evaluation ended: wrote the report so far to %s (partial)\n",

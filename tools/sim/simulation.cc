@@ -9,10 +9,19 @@ namespace ella::sim {
 
 Simulation::Simulation(Town town, Config config)
     : config_(std::move(config)), world_(std::move(town), config_.world), renderer_(world_) {
+  RestoreInitialState(world_);
   if (config_.scenario && config_.scenario_start_step <= 0) BeginScenario(world_);
   cameras_.assign(world_.agents().size(), config_.camera);
   lockstep_ = std::make_unique<Lockstep>(&world_, config_.lockstep,
                                          [this](World& w) { return AfterStep(w); });
+}
+
+void Simulation::RestoreInitialState(World& world) {
+  if (config_.initial_state) status_ = world.Restore(*config_.initial_state);
+}
+
+absl::Status Simulation::SaveState(const std::string& path) const {
+  return SaveWorldState(lockstep_->Read([](const World& w) { return w.State(); }), path);
 }
 
 void Simulation::BeginScenario(World& world) {
@@ -103,6 +112,7 @@ int64_t Simulation::Reset() {
   return lockstep_->Write(
       [&](World& w) {
         w.Reset();
+        RestoreInitialState(w);
         monitor_.reset();
         if (config_.scenario && config_.scenario_start_step <= 0) BeginScenario(w);
         return w.steps();

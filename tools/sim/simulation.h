@@ -13,6 +13,7 @@
 #include "renderer.h"
 #include "scenario.h"
 #include "world.h"
+#include "world_state.h"
 
 namespace ella::sim {
 
@@ -42,9 +43,16 @@ class Simulation {
     /// paper's evaluations run on the morning after the first day).
     bool scenario_next_morning = false;
     std::string report_path;  ///< where the scenario's report goes when it ends
+    /// Where the world begins (a saved first stage); none: the town's start. Reset goes back
+    /// to it. One that does not fit the town leaves the world at the start: see status().
+    std::optional<WorldState> initial_state;
   };
 
   Simulation(Town town, Config config);
+  /// OK, or why the configured initial state could not be restored.
+  const absl::Status& status() const { return status_; }
+  /// The world now, as a file (world_state.h).
+  absl::Status SaveState(const std::string& path) const;
 
   absl::StatusOr<Observation> Join(const std::string& agent, const CameraConfig& camera);
   absl::StatusOr<Observation> Step(const std::string& agent, const Action& action);
@@ -78,7 +86,11 @@ class Simulation {
   void BeginScenario(World& world);
   Character CharacterNow(const World& world, int agent) const;
 
+  /// Back to the configured initial state, if any.
+  void RestoreInitialState(World& world);
+
   Config config_;
+  absl::Status status_;
   World world_;
   Renderer renderer_;
   std::unique_ptr<Lockstep> lockstep_;

@@ -5,6 +5,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "ella/base/status_macros.h"
+#include "world_state.h"
 
 namespace ella::sim {
 namespace {
@@ -110,6 +112,24 @@ void World::Reset() {
   steps_ = 0;
   clock_skip_ = absl::ZeroDuration();
   next_item_id_ = 1;
+}
+
+WorldState World::State() const {
+  WorldState s{steps_, clock_skip_, next_item_id_, agents_, items_, stock_, utterances_};
+  for (Agent& a : s.agents) a.heard.clear();
+  return s;
+}
+
+absl::Status World::Restore(const WorldState& state) {
+  RETURN_IF_ERROR(ValidateWorldState(state, town_));
+  steps_ = state.steps;
+  clock_skip_ = state.clock_skip;
+  next_item_id_ = state.next_item_id;
+  agents_ = state.agents;
+  items_ = state.items;
+  stock_ = state.stock;
+  utterances_ = state.utterances;
+  return absl::OkStatus();
 }
 
 absl::Time World::TimeAt(int64_t step) const {

@@ -96,6 +96,8 @@ struct Agent {
   std::vector<SpeechEvent> heard;  ///< during the last step
 };
 
+struct WorldState;
+
 // A converse action that reached someone; the log conversations are counted from.
 struct Utterance {
   int64_t step = 0;
@@ -109,6 +111,10 @@ class World {
   World(Town town, const WorldConfig& config);
 
   void Reset();
+  // The state at this step (world_state.h), and back to one: INVALID_ARGUMENT naming the field
+  // when it does not fit this town, the world unchanged.
+  WorldState State() const;
+  absl::Status Restore(const WorldState& state);
   // actions[i] is agent i's (the town's character i); missing ones are kNone.
   void Step(const std::vector<Action>& actions);
 
