@@ -44,6 +44,12 @@ find_package(spdlog CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(OpenCVLite REQUIRED)  # cmake/FindOpenCVLite.cmake: core, imgproc, imgcodecs only
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# FAISS's exported target needs OpenMP::OpenMP_CXX, which its config does not find itself. The
+# fuzz build (clang, no libomp here) compiles only what the fuzzers reach, which is not FAISS.
+if(NOT ELLA_FUZZ)
+  find_package(OpenMP REQUIRED)
+  find_package(faiss CONFIG REQUIRED)
+endif()
 # cpp-httplib ships a pkg-config file only; its flags (OpenSSL, zlib, brotli support) must reach
 # every file that includes httplib.h, which the imported target carries.
 find_package(PkgConfig REQUIRED)

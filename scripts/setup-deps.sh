@@ -15,6 +15,8 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   # perception geometry and spectral clustering of regions
   libeigen3-dev
+  # vector-search library ella-bench compares against, with an optimised BLAS for its k-means
+  libfaiss-dev libopenblas0-openmp
   # common libraries
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl
   # the allocator of the memory server, the agents and the simulator

@@ -31,18 +31,21 @@ add_executable(ellactl ellactl/main.cc)
 target_compile_options(ellactl PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ellactl PRIVATE ella::tools)
 
-# ella-bench: retrieval latency as memory grows (in-process and over loopback gRPC).
-add_library(ella_bench bench/bandwidth.cc bench/bench_runner.cc bench/bench_util.cc
-  bench/float_scan.cc bench/knowledge_runner.cc bench/load_runner.cc bench/report.cc
-  bench/spatial_runner.cc bench/street_town.cc bench/synthetic_town.cc)
-target_include_directories(ella_bench PUBLIC bench)
-target_compile_options(ella_bench PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella_bench PUBLIC ella::tools ella::server ella::client ella::proto
-  PRIVATE OpenCVLite::OpenCVLite Eigen3::Eigen)
+# ella-bench: retrieval latency as memory grows (in-process and over loopback gRPC), beside a
+# float32 baseline and FAISS indexes. Not in the fuzz build (clang there has no OpenMP for FAISS).
+if(NOT ELLA_FUZZ)
+  add_library(ella_bench bench/bandwidth.cc bench/bench_runner.cc bench/bench_util.cc
+    bench/faiss_shortlist.cc bench/float_scan.cc bench/knowledge_runner.cc bench/load_runner.cc
+    bench/report.cc bench/spatial_runner.cc bench/street_town.cc bench/synthetic_town.cc)
+  target_include_directories(ella_bench PUBLIC bench)
+  target_compile_options(ella_bench PRIVATE ${ELLA_WARNINGS})
+  target_link_libraries(ella_bench PUBLIC ella::tools ella::server ella::client ella::proto
+    PRIVATE OpenCVLite::OpenCVLite Eigen3::Eigen faiss)
 
-add_executable(ella-bench bench/main.cc)
-target_compile_options(ella-bench PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella-bench PRIVATE ella_bench spdlog::spdlog)
+  add_executable(ella-bench bench/main.cc)
+  target_compile_options(ella-bench PRIVATE ${ELLA_WARNINGS})
+  target_link_libraries(ella-bench PRIVATE ella_bench spdlog::spdlog)
+endif()
 
 # ella-crashtest: SIGKILL under load, restart, verify (tests run a few cycles; see README).
 add_executable(ella-crashtest crashtest/main.cc crashtest/crash_model.cc

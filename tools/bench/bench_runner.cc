@@ -17,6 +17,7 @@
 #include "ella/client/memory_client.h"
 #include "ella/server/memory_server.h"
 #include "ella/server/proto_convert.h"
+#include "faiss_shortlist.h"
 #include "float_scan.h"
 #include "synthetic_town.h"
 
@@ -227,8 +228,14 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
       Method method;
       uint64_t bytes_per_query;  ///< 0: not a full scan
       size_t threads;
+      double index_build_s = 0;
     };
-    const std::vector<Candidate> methods = {
+    const auto selected = [&](const std::string& name) {
+      return config.methods.empty() ||
+             std::any_of(config.methods.begin(), config.methods.end(),
+                         [&](const std::string& word) { return name.find(word) != name.npos; });
+    };
+    std::vector<Candidate> methods = {
         {"reference in-process", in_process(v1::RETRIEVE_MODE_REFERENCE), 0, 1},
         {"exact in-process", in_process(v1::RETRIEVE_MODE_EXACT), code_bytes, cores},
         {"exact gRPC", over_grpc(v1::RETRIEVE_MODE_EXACT), code_bytes, cores},
@@ -237,6 +244,35 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
         {"float32 full scan, 1 thread", full_scan(1), float_scan.bytes_per_query(), 1},
         {absl::StrCat("float32 full scan, ", cores, " threads"), full_scan(cores),
          float_scan.bytes_per_query(), cores}};
+    // What a vector database does: a FAISS index finds the most relevant events, the formula
+    // ranks only those. Built only when selected (an index over 1M vectors takes a while).
+    std::vector<std::unique_ptr<FaissShortlist>> faiss_indexes;
+    for (FaissShortlist::Kind kind : {FaissShortlist::Kind::kFlat, FaissShortlist::Kind::kIvfSq8,
+                                      FaissShortlist::Kind::kHnsw}) {
+      const std::string name = absl::StrCat("faiss-", FaissShortlist::KindName(kind), " top ",
+                                            config.faiss_shortlist, " + formula");
+      if (!selected(name)) continue;
+      if (kind == FaissShortlist::Kind::kHnsw && n > config.faiss_hnsw_max_n) {
+        Progress(absl::StrCat("N=", n, " ", name, ": not built above N=", config.faiss_hnsw_max_n,
+                              "\n"));
+        continue;
+      }
+      Progress(absl::StrCat("N=", n, " ", name, ": building the index\n"));
+      FaissShortlist::Config faiss_config;
+      faiss_config.kind = kind;
+      faiss_config.shortlist = config.faiss_shortlist;
+      ASSIGN_OR_RETURN(std::unique_ptr<FaissShortlist> index,
+                       FaissShortlist::Build(float_scan, faiss_config));
+      const FaissShortlist* built = index.get();
+      methods.push_back(
+          {name,
+           [&, built](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
+             ASSIGN_OR_RETURN(engine::RetrievalQuery query, server::FromProto(q));
+             return built->Retrieve(query);
+           },
+           0, 1, built->build_seconds()});
+      faiss_indexes.push_back(std::move(index));
+    }
     // Every method's results are compared with exact mode's, which the tests prove equal to
     // the reference scorer's: recall@k and the share of identical rankings (order included).
     std::vector<std::vector<uint64_t>> expected;
@@ -244,12 +280,8 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
       ASSIGN_OR_RETURN(std::vector<uint64_t> ids, in_process(v1::RETRIEVE_MODE_EXACT)(q));
       expected.push_back(std::move(ids));
     }
-    for (const auto& [name, method, bytes_per_query, threads] : methods) {
-      if (!config.methods.empty() &&
-          std::none_of(config.methods.begin(), config.methods.end(),
-                       [&](const std::string& word) { return name.find(word) != name.npos; })) {
-        continue;
-      }
+    for (const auto& [name, method, bytes_per_query, threads, index_build_s] : methods) {
+      if (!selected(name)) continue;
       // A slow method is compared on the first queries that fit in its time budget.
       size_t hits = 0, wanted = 0, identical = 0, compared = 0;
       const Clock::time_point compare_start = Clock::now();
@@ -282,6 +314,7 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
       row.rss_bytes_per_event = rss_per_event;
       row.disk_bytes_per_event = disk_per_event;
       row.startup_ms = startup_ms;
+      row.index_build_s = index_build_s;
       if (bytes_per_query != 0 && row.p50_ms > 0) {
         row.bytes_per_query = bytes_per_query;
         row.read_gb_per_s = static_cast<double>(bytes_per_query) / (row.p50_ms / 1000) / 1e9;

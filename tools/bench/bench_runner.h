@@ -24,6 +24,10 @@ struct BenchConfig {
   size_t bandwidth_bytes = size_t{1} << 30;
   /// Run only the methods whose name contains one of these words (all when empty).
   std::vector<std::string> methods;
+  /// FAISS's HNSW graph is built only up to this N: its build at 1M takes far longer than the
+  /// rest of the run on two cores.
+  size_t faiss_hnsw_max_n = 100000;
+  size_t faiss_shortlist = 1000;  ///< events per modality a FAISS index hands to the formula
 };
 
 /// One method at one N. Per-N figures (ingest, size, start-up) repeat on every row of that N.
@@ -46,6 +50,7 @@ struct BenchRow {
   uint64_t bytes_per_query = 0;
   double read_gb_per_s = 0;
   double bandwidth_share = 0;
+  double index_build_s = 0;  ///< FAISS methods: building the index over the N events
 };
 
 /// The machine the run measured, in the same run.

@@ -83,20 +83,72 @@ uint64_t FloatScanBaseline::bytes_per_query() const {
          (dims * sizeof(float) + 5 * sizeof(double) + 2 * sizeof(float));
 }
 
-absl::StatusOr<std::vector<uint64_t>> FloatScanBaseline::Retrieve(
-    const engine::RetrievalQuery& query, size_t threads) const {
-  Eigen::VectorXf text_query, image_query;
+absl::StatusOr<FloatScanBaseline::QueryVectors> FloatScanBaseline::Prepare(
+    const engine::RetrievalQuery& query) const {
+  QueryVectors v;
   if (!query.text_embedding.empty()) {
-    text_query = Unit(query.text_embedding, text_dim_);
+    v.text = Unit(query.text_embedding, text_dim_);
   } else if (!query.text.empty()) {
-    text_query = Unit(engine::HashedTextEmbedder(text_dim_).Embed(query.text), text_dim_);
+    v.text = Unit(engine::HashedTextEmbedder(text_dim_).Embed(query.text), text_dim_);
   }
   if (!query.image_embedding.empty()) {
-    image_query = Unit(query.image_embedding, image_dim_);
+    v.image = Unit(query.image_embedding, image_dim_);
   } else if (!query.image.empty()) {
     ASSIGN_OR_RETURN(std::vector<float> d, perception::DescribeImage(query.image, 1u << 26));
-    image_query = Unit(d, image_dim_);
+    v.image = Unit(d, image_dim_);
   }
+  return v;
+}
+
+std::vector<uint64_t> FloatScanBaseline::RankAmong(const engine::RetrievalQuery& query,
+                                                   const QueryVectors& vectors,
+                                                   const std::vector<size_t>& rows) const {
+  const bool use_prox = query.location.has_value();
+  const bool use_text = vectors.text.size() > 0, use_image = vectors.image.size() > 0;
+  const engine::RetrievalParams& p = query.params;
+  const double now_hours =
+      static_cast<double>(query.time) / static_cast<double>(engine::kMicrosPerHour);
+  const size_t m = rows.size();
+  std::vector<double> prox(m), rel(m), rec(m);
+  for (size_t j = 0; j < m; ++j) {
+    const auto i = static_cast<Eigen::Index>(rows[j]);
+    if (use_prox) {
+      const double dx = x_[i] - query.location->x, dy = y_[i] - query.location->y,
+                   dz = z_[i] - query.location->z;
+      prox[j] = has_location_[i] / (std::sqrt(dx * dx + dy * dy + dz * dz) + p.epsilon_m);
+    }
+    float sum = 0, shared = 0;
+    if (use_text) sum += text_.row(i).dot(vectors.text), shared += has_text_[i];
+    if (use_image) sum += image_.row(i).dot(vectors.image), shared += has_image_[i];
+    rel[j] = sum / std::max(shared, 1.0f);
+    rec[j] =
+        std::exp(-p.recency_decay_per_hour * std::max(0.0, now_hours - last_accessed_hours_[i]));
+  }
+  const auto normalised = [](std::vector<double>& v) {
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    const double min = v.empty() ? 0 : *lo, max = v.empty() ? 0 : *hi;
+    for (double& x : v) x = max == min ? 0.5 : (x - min) / (max - min);
+  };
+  normalised(prox), normalised(rel), normalised(rec);
+  const double wp = use_prox ? p.proximity_weight : 0,
+               wr = use_text || use_image ? p.relevance_weight : 0, wc = p.recency_weight;
+  std::vector<std::pair<double, uint64_t>> scored(m);
+  for (size_t j = 0; j < m; ++j) {
+    scored[j] = {(wp * prox[j] + wr * rel[j] + wc * rec[j]) / (wp + wr + wc), ids_[rows[j]]};
+  }
+  const size_t k = std::min<size_t>(query.top_k, m);
+  std::partial_sort(scored.begin(), scored.begin() + static_cast<ptrdiff_t>(k), scored.end(),
+                    std::greater<>());
+  std::vector<uint64_t> ids;
+  for (size_t j = 0; j < k; ++j) ids.push_back(scored[j].second);
+  return ids;
+}
+
+absl::StatusOr<std::vector<uint64_t>> FloatScanBaseline::Retrieve(
+    const engine::RetrievalQuery& query, size_t threads) const {
+  ASSIGN_OR_RETURN(QueryVectors vectors, Prepare(query));
+  const Eigen::VectorXf& text_query = vectors.text;
+  const Eigen::VectorXf& image_query = vectors.image;
   const size_t n = ids_.size();
   const bool use_prox = query.location.has_value();
   const bool use_text = text_query.size() > 0, use_image = image_query.size() > 0;

@@ -20,9 +20,27 @@ class FloatScanBaseline {
   /// Copies every event of the agent out of the engine.
   static absl::StatusOr<FloatScanBaseline> Load(engine::Engine& engine, const std::string& agent);
 
+  /// The query's unit vectors (embedded with the built-in embedders when it has only text or
+  /// an image); empty where the query lacks the modality.
+  struct QueryVectors {
+    Eigen::VectorXf text, image;
+  };
+  absl::StatusOr<QueryVectors> Prepare(const engine::RetrievalQuery& query) const;
+
   /// Top-k ids by the paper's formula, with float32 dot products for relevance.
   absl::StatusOr<std::vector<uint64_t>> Retrieve(const engine::RetrievalQuery& query,
                                                  size_t threads = 1) const;
+  /// Top-k ids by the formula over `rows` only, normalised over them: what a user ranking a
+  /// vector index's shortlist does.
+  std::vector<uint64_t> RankAmong(const engine::RetrievalQuery& query, const QueryVectors& vectors,
+                                  const std::vector<size_t>& rows) const;
+
+  /// Row `i`'s unit text or image vector (text_dim or image_dim floats), and whether the event
+  /// has it.
+  const float* text_row(size_t i) const { return text_.row(static_cast<Eigen::Index>(i)).data(); }
+  const float* image_row(size_t i) const { return image_.row(static_cast<Eigen::Index>(i)).data(); }
+  bool has_text(size_t i) const { return has_text_[static_cast<Eigen::Index>(i)] > 0; }
+  bool has_image(size_t i) const { return has_image_[static_cast<Eigen::Index>(i)] > 0; }
 
   /// What one query with text and image reads: the matrices and the criteria columns.
   uint64_t bytes_per_query() const;

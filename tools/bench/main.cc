@@ -27,14 +27,18 @@ constexpr char kUsage[] =
     "clustered at places, an event every few seconds of 9-hour days).\n\n"
     "Usage: ella-bench [--sizes 1000,10000,100000] [--queries 200] [--top-k 10] [--paper-dims]\n"
     "                  [--max-seconds 20] [--seed 1] [--out ella-bench-out] [--work-dir DIR]\n"
-    "                  [--methods exact,float] [--search-threads N] [--quick]\n\n"
+    "                  [--methods exact,float] [--search-threads N] [--quick]\n"
+    "                  [--faiss-shortlist 1000] [--faiss-hnsw-max-n 100000]\n\n"
     "  --sizes        N values (events in memory), grown in one store\n"
     "  --queries      measured queries per method and N (after 10 warm-up queries)\n"
     "  --paper-dims   1536-d text + 512-d image vectors from the client (the paper's models)\n"
     "                 instead of the server's built-in 384-d embedders\n"
     "  --max-seconds  stop measuring one method at one N after this long\n"
     "  --methods      only the methods whose name contains one of these words (reference,\n"
-    "                 exact, approximate, gRPC, in-process, float32)\n"
+    "                 exact, approximate, gRPC, in-process, float32, faiss)\n"
+    "  --faiss-shortlist  events per modality a FAISS index (flat, IVF-SQ8, HNSW) hands to\n"
+    "                 the formula (default 1000)\n"
+    "  --faiss-hnsw-max-n  build the HNSW graph only up to this N (default 100000)\n"
     "  --search-threads  the server's threads per retrieval (default: one per core); the\n"
     "                 multi-threaded float32 scan uses as many\n"
     "  --quick        small sizes and few queries: proves the tool works in seconds\n"
@@ -196,10 +200,10 @@ int RunLoadMode(const cli::Args& args) {
 
 int Main(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
-  const cli::OptionSpec spec{
-      {"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir", "methods",
-       "search-threads", "agents", "duration", "client-threads", "hours", "side"},
-      {"paper-dims", "quick", "help", "load", "knowledge", "spatial"}};
+  const cli::OptionSpec spec{{"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir",
+                              "methods", "search-threads", "agents", "duration", "client-threads",
+                              "hours", "side", "faiss-shortlist", "faiss-hnsw-max-n"},
+                             {"paper-dims", "quick", "help", "load", "knowledge", "spatial"}};
   absl::StatusOr<cli::Args> args = cli::Args::Parse(words, spec);
   if (!args.ok() || !args->positional().empty()) {
     std::cerr << "ella-bench: "
@@ -267,6 +271,16 @@ int Main(int argc, char** argv) {
   }
   if (std::optional<std::string> v = args->Get("methods")) {
     config.methods = absl::StrSplit(*v, ',', absl::SkipEmpty());
+  }
+  for (const auto& [flag, field] :
+       {std::pair<const char*, size_t*>{"faiss-shortlist", &config.faiss_shortlist},
+        std::pair<const char*, size_t*>{"faiss-hnsw-max-n", &config.faiss_hnsw_max_n}}) {
+    if (std::optional<std::string> v = args->Get(flag)) {
+      absl::StatusOr<uint64_t> n = ParseUint(*v, flag);
+      if (!n.ok() || *n == 0)
+        return fail(absl::InvalidArgumentError(absl::StrCat("--", flag, ": positive integer")));
+      *field = *n;
+    }
   }
   const std::string out = args->Get("out").value_or("ella-bench-out");
 

@@ -23,14 +23,15 @@ absl::Status WriteCsv(const std::vector<BenchRow>& rows, const std::string& path
   std::ofstream out(path);
   out << "n,method,queries,p50_ms,p95_ms,p99_ms,qps_1_thread,qps_2_threads,recall_at_k,"
          "identical_share,compared_queries,ingest_events_per_s,rss_bytes_per_event,"
-         "disk_bytes_per_event,startup_ms,bytes_per_query,read_gb_per_s,bandwidth_share\n";
+         "disk_bytes_per_event,startup_ms,bytes_per_query,read_gb_per_s,bandwidth_share,"
+         "index_build_s\n";
   for (const BenchRow& r : rows) {
     out << absl::StrFormat(
-        "%d,%s,%d,%.4f,%.4f,%.4f,%.1f,%.1f,%.4f,%.4f,%d,%.0f,%.1f,%.1f,%.1f,%d,%.2f,%.3f\n", r.n,
-        r.method, r.queries, r.p50_ms, r.p95_ms, r.p99_ms, r.qps_1_thread, r.qps_2_threads,
+        "%d,%s,%d,%.4f,%.4f,%.4f,%.1f,%.1f,%.4f,%.4f,%d,%.0f,%.1f,%.1f,%.1f,%d,%.2f,%.3f,%.2f\n",
+        r.n, r.method, r.queries, r.p50_ms, r.p95_ms, r.p99_ms, r.qps_1_thread, r.qps_2_threads,
         r.recall_at_k, r.identical_share, r.compared_queries, r.ingest_events_per_s,
         r.rss_bytes_per_event, r.disk_bytes_per_event, r.startup_ms, r.bytes_per_query,
-        r.read_gb_per_s, r.bandwidth_share);
+        r.read_gb_per_s, r.bandwidth_share, r.index_build_s);
   }
   return Written(out, path);
 }
@@ -41,8 +42,9 @@ absl::Status WriteMarkdown(const std::vector<BenchRow>& rows, const std::string&
   out << header << "\n\n"
       << "| N | method | p50 ms | p95 ms | p99 ms | QPS 1 thr | QPS 2 thr | recall@k | "
          "identical | MB/query | GB/s | of bandwidth | ingest ev/s | RSS B/ev | disk B/ev | "
-         "start-up ms |\n"
-      << "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "start-up ms | index build s |\n"
+      << "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+         "\n";
   for (const BenchRow& r : rows) {
     // Bandwidth figures only for the full scans; "-" elsewhere.
     const std::string scan =
@@ -52,10 +54,11 @@ absl::Status WriteMarkdown(const std::vector<BenchRow>& rows, const std::string&
                               r.read_gb_per_s, 100 * r.bandwidth_share);
     out << absl::StrFormat(
         "| %d | %s | %.3f | %.3f | %.3f | %.0f | %.0f | %.3f | %.0f/%d | %s | %.0f | %.0f | "
-        "%.0f | %.1f |\n",
+        "%.0f | %.1f | %s |\n",
         r.n, r.method, r.p50_ms, r.p95_ms, r.p99_ms, r.qps_1_thread, r.qps_2_threads, r.recall_at_k,
         r.identical_share * static_cast<double>(r.compared_queries), r.compared_queries, scan,
-        r.ingest_events_per_s, r.rss_bytes_per_event, r.disk_bytes_per_event, r.startup_ms);
+        r.ingest_events_per_s, r.rss_bytes_per_event, r.disk_bytes_per_event, r.startup_ms,
+        r.index_build_s > 0 ? absl::StrFormat("%.1f", r.index_build_s) : "-");
   }
   return Written(out, path);
 }
