@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -228,7 +229,7 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
       Method method;
       uint64_t bytes_per_query;  ///< 0: not a full scan
       size_t threads;
-      double index_build_s = 0;
+      std::optional<FaissShortlist::Kind> faiss = std::nullopt;  ///< the FAISS index it reads
     };
     const auto selected = [&](const std::string& name) {
       return config.methods.empty() ||
@@ -245,33 +246,27 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
         {absl::StrCat("float32 full scan, ", cores, " threads"), full_scan(cores),
          float_scan.bytes_per_query(), cores}};
     // What a vector database does: a FAISS index finds the most relevant events, the formula
-    // ranks only those. Built only when selected (an index over 1M vectors takes a while).
-    std::vector<std::unique_ptr<FaissShortlist>> faiss_indexes;
+    // ranks only those. Each index is built right before its method is measured and freed
+    // after (an index over 1M paper-size vectors is gigabytes).
+    std::unique_ptr<FaissShortlist> faiss_index;
     for (FaissShortlist::Kind kind : {FaissShortlist::Kind::kFlat, FaissShortlist::Kind::kIvfSq8,
                                       FaissShortlist::Kind::kHnsw}) {
       const std::string name = absl::StrCat("faiss-", FaissShortlist::KindName(kind), " top ",
                                             config.faiss_shortlist, " + formula");
-      if (!selected(name)) continue;
       if (kind == FaissShortlist::Kind::kHnsw && n > config.faiss_hnsw_max_n) {
-        Progress(absl::StrCat("N=", n, " ", name, ": not built above N=", config.faiss_hnsw_max_n,
-                              "\n"));
+        if (selected(name)) {
+          Progress(absl::StrCat("N=", n, " ", name, ": not built above N=", config.faiss_hnsw_max_n,
+                                "\n"));
+        }
         continue;
       }
-      Progress(absl::StrCat("N=", n, " ", name, ": building the index\n"));
-      FaissShortlist::Config faiss_config;
-      faiss_config.kind = kind;
-      faiss_config.shortlist = config.faiss_shortlist;
-      ASSIGN_OR_RETURN(std::unique_ptr<FaissShortlist> index,
-                       FaissShortlist::Build(float_scan, faiss_config));
-      const FaissShortlist* built = index.get();
       methods.push_back(
           {name,
-           [&, built](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
+           [&](const v1::RetrieveRequest& q) -> absl::StatusOr<std::vector<uint64_t>> {
              ASSIGN_OR_RETURN(engine::RetrievalQuery query, server::FromProto(q));
-             return built->Retrieve(query);
+             return faiss_index->Retrieve(query);
            },
-           0, 1, built->build_seconds()});
-      faiss_indexes.push_back(std::move(index));
+           0, 1, kind});
     }
     // Every method's results are compared with exact mode's, which the tests prove equal to
     // the reference scorer's: recall@k and the share of identical rankings (order included).
@@ -280,8 +275,18 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
       ASSIGN_OR_RETURN(std::vector<uint64_t> ids, in_process(v1::RETRIEVE_MODE_EXACT)(q));
       expected.push_back(std::move(ids));
     }
-    for (const auto& [name, method, bytes_per_query, threads, index_build_s] : methods) {
+    for (const auto& [name, method, bytes_per_query, threads, faiss] : methods) {
       if (!selected(name)) continue;
+      double index_build_s = 0;
+      if (faiss) {
+        Progress(absl::StrCat("N=", n, " ", name, ": building the index\n"));
+        faiss_index.reset();
+        FaissShortlist::Config faiss_config;
+        faiss_config.kind = *faiss;
+        faiss_config.shortlist = config.faiss_shortlist;
+        ASSIGN_OR_RETURN(faiss_index, FaissShortlist::Build(float_scan, faiss_config));
+        index_build_s = faiss_index->build_seconds();
+      }
       // A slow method is compared on the first queries that fit in its time budget.
       size_t hits = 0, wanted = 0, identical = 0, compared = 0;
       const Clock::time_point compare_start = Clock::now();
@@ -323,6 +328,7 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
         row.bandwidth_share = floor > 0 ? row.read_gb_per_s / floor : 0;
       }
       rows.push_back(row);
+      faiss_index.reset();
     }
     Progress(absl::StrCat("N=", n, " done\n"));
   }

@@ -44,16 +44,22 @@ absl::StatusOr<std::unique_ptr<FaissShortlist>> FaissShortlist::Build(const Floa
 }
 
 absl::Status FaissShortlist::Index(Modality& modality, uint32_t dim, bool image) {
-  std::vector<float> vectors;
-  for (size_t i = 0; i < data_.size(); ++i) {
-    if (!(image ? data_.has_image(i) : data_.has_text(i))) continue;
-    const float* row = image ? data_.image_row(i) : data_.text_row(i);
-    vectors.insert(vectors.end(), row, row + dim);
-    modality.rows.push_back(i);
-  }
+  for (size_t i = 0; i < data_.size(); ++i)
+    if (image ? data_.has_image(i) : data_.has_text(i)) modality.rows.push_back(i);
   const auto n = static_cast<Label>(modality.rows.size());
   if (n == 0 || dim == 0) return absl::OkStatus();
   const auto d = static_cast<int>(dim);
+  // Rows go to FAISS in pieces: one copy of 1M paper-size vectors is gigabytes already.
+  std::vector<float> piece;
+  const auto gather = [&](size_t begin, size_t end, size_t stride) {
+    piece.clear();
+    for (size_t j = begin; j < end; j += stride) {
+      const size_t i = modality.rows[j];
+      const float* row = image ? data_.image_row(i) : data_.text_row(i);
+      piece.insert(piece.end(), row, row + dim);
+    }
+    return static_cast<Label>(piece.size() / dim);
+  };
   try {
     switch (config_.kind) {
       case Kind::kFlat:
@@ -70,11 +76,13 @@ absl::Status FaissShortlist::Index(Modality& modality, uint32_t dim, bool image)
         ivf->own_fields = true;
         ivf->nprobe = std::min(config_.ivf_probes, lists);
         ivf->cp.niter = config_.ivf_train_iterations;
-        // FAISS's k-means samples 256 rows per list itself; 64 per list trains as well here.
-        const Label sample = std::min<Label>(n, static_cast<Label>(64 * lists));
         ivf->cp.max_points_per_centroid = 64;
         ivf->cp.min_points_per_centroid = 16;  // small N: no warning, √N lists of 16+ rows
-        ivf->train(sample, vectors.data());
+        // Trained on 64 rows per list taken evenly over the whole memory (FAISS would take 256,
+        // at random, from what it is given).
+        const size_t stride = std::max<size_t>(1, modality.rows.size() / (64 * lists));
+        const Label sample = gather(0, modality.rows.size(), stride);  // fills `piece` first
+        ivf->train(sample, piece.data());
         modality.index = std::move(ivf);
         break;
       }
@@ -86,7 +94,11 @@ absl::Status FaissShortlist::Index(Modality& modality, uint32_t dim, bool image)
         break;
       }
     }
-    modality.index->add(n, vectors.data());
+    constexpr size_t kPiece = 16384;
+    for (size_t begin = 0; begin < modality.rows.size(); begin += kPiece) {
+      const Label rows = gather(begin, std::min(modality.rows.size(), begin + kPiece), 1);
+      modality.index->add(rows, piece.data());
+    }
   } catch (const faiss::FaissException& e) {
     return absl::InternalError(absl::StrCat("FAISS ", KindName(config_.kind), ": ", e.what()));
   }
