@@ -4,6 +4,7 @@
 #include <cmath>
 #include <thread>
 
+#include "absl/strings/str_cat.h"
 #include "ella/base/status_macros.h"
 #include "ella/engine/core/text_embedder.h"
 #include "ella/perception/image_descriptor.h"
@@ -40,37 +41,46 @@ void Split(size_t n, size_t threads, const Body& body) {
 absl::StatusOr<FloatScanBaseline> FloatScanBaseline::Load(engine::Engine& engine,
                                                           const std::string& agent) {
   ASSIGN_OR_RETURN(engine::AgentInfo info, engine.agents().Get(agent));
-  std::vector<engine::Event> events;
+  FloatScanBaseline scan;
+  scan.text_dim_ = info.embedding.text_dim;
+  scan.image_dim_ = info.embedding.image_dim;
+  // Filled page by page: holding every event first as well would need the vectors twice (16 GB
+  // at 1M paper-size events).
+  const auto capacity = static_cast<Eigen::Index>(info.event_count);
+  scan.x_.resize(capacity), scan.y_.resize(capacity), scan.z_.resize(capacity);
+  scan.last_accessed_hours_.resize(capacity), scan.has_location_.resize(capacity);
+  scan.has_text_.resize(capacity), scan.has_image_.resize(capacity);
+  scan.text_.resize(capacity, scan.text_dim_);
+  scan.image_.resize(capacity, scan.image_dim_);
+  Eigen::Index i = 0;
   uint64_t after = 0;
   while (true) {
     ASSIGN_OR_RETURN(engine::EpisodicStore::ListPage page,
                      engine.episodic().ListEvents(agent, {}, after, kListPage));
-    for (engine::Event& e : page.events) events.push_back(std::move(e));
+    for (const engine::Event& e : page.events) {
+      if (i == capacity) {
+        return absl::FailedPreconditionError(
+            absl::StrCat("agent ", agent, " gained events while the baseline was loading"));
+      }
+      scan.ids_.push_back(e.event_id);
+      scan.last_accessed_hours_[i] =
+          static_cast<double>(e.last_accessed_at) / static_cast<double>(engine::kMicrosPerHour);
+      scan.has_location_[i] = e.location.has_value() ? 1.0 : 0.0;
+      scan.x_[i] = e.location ? e.location->x : 0;
+      scan.y_[i] = e.location ? e.location->y : 0;
+      scan.z_[i] = e.location ? e.location->z : 0;
+      scan.has_text_[i] = e.text_embedding.empty() ? 0.0f : 1.0f;
+      scan.has_image_[i] = e.image_embedding.empty() ? 0.0f : 1.0f;
+      scan.text_.row(i) = Unit(e.text_embedding, scan.text_dim_).transpose();
+      scan.image_.row(i) = Unit(e.image_embedding, scan.image_dim_).transpose();
+      ++i;
+    }
     if (!page.resume_after) break;
     after = *page.resume_after;
   }
-  FloatScanBaseline scan;
-  scan.text_dim_ = info.embedding.text_dim;
-  scan.image_dim_ = info.embedding.image_dim;
-  const auto n = static_cast<Eigen::Index>(events.size());
-  scan.x_.resize(n), scan.y_.resize(n), scan.z_.resize(n);
-  scan.last_accessed_hours_.resize(n), scan.has_location_.resize(n);
-  scan.has_text_.resize(n), scan.has_image_.resize(n);
-  scan.text_.resize(n, scan.text_dim_);
-  scan.image_.resize(n, scan.image_dim_);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const engine::Event& e = events[static_cast<size_t>(i)];
-    scan.ids_.push_back(e.event_id);
-    scan.last_accessed_hours_[i] =
-        static_cast<double>(e.last_accessed_at) / static_cast<double>(engine::kMicrosPerHour);
-    scan.has_location_[i] = e.location.has_value() ? 1.0 : 0.0;
-    scan.x_[i] = e.location ? e.location->x : 0;
-    scan.y_[i] = e.location ? e.location->y : 0;
-    scan.z_[i] = e.location ? e.location->z : 0;
-    scan.has_text_[i] = e.text_embedding.empty() ? 0.0f : 1.0f;
-    scan.has_image_[i] = e.image_embedding.empty() ? 0.0f : 1.0f;
-    scan.text_.row(i) = Unit(e.text_embedding, scan.text_dim_).transpose();
-    scan.image_.row(i) = Unit(e.image_embedding, scan.image_dim_).transpose();
+  if (i != capacity) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        "agent ", agent, ": ", i, " events listed, ", capacity, " counted; was it written to?"));
   }
   return scan;
 }
