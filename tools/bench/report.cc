@@ -66,7 +66,7 @@ absl::Status WriteMarkdown(const std::vector<BenchRow>& rows, const std::string&
 absl::Status WritePlot(const std::vector<BenchRow>& rows, const std::string& path) {
   // The plot area is kWidth wide; the legend gets a column of its own to the right, so it
   // never covers a line.
-  constexpr int kWidth = 900, kHeight = 600, kMargin = 80, kLegendWidth = 300;
+  constexpr int kWidth = 900, kHeight = 600, kMargin = 80, kLegendWidth = 380;
   std::map<std::string, std::vector<std::pair<double, double>>> series;
   double min_n = INFINITY, max_n = 0, min_ms = INFINITY, max_ms = 0;
   for (const BenchRow& r : rows) {

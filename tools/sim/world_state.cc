@@ -34,8 +34,8 @@ json HandToJson(const HeldItem& h) { return {{"id", h.id}, {"name", h.name}}; }
 
 absl::Status ValidateWorldState(const WorldState& state, const Town& town) {
   if (state.steps < 0) return absl::InvalidArgumentError("steps: must be >= 0");
-  if (state.clock_skip < absl::ZeroDuration())
-    return absl::InvalidArgumentError("clock_skip_s: must be >= 0");
+  if (state.clock_skip < absl::ZeroDuration() || state.clock_skip == absl::InfiniteDuration())
+    return absl::InvalidArgumentError("clock_skip_s: must be finite and >= 0");
   if (state.agents.size() != town.characters.size()) {
     return absl::InvalidArgumentError(absl::StrCat("agents: ", state.agents.size(),
                                                    " agents, but the town has ",
@@ -113,7 +113,7 @@ std::string WorldStateToJson(const WorldState& state) {
                           {"content", u.content}});
   }
   const json j = {{"steps", state.steps},
-                  {"clock_skip_s", absl::ToInt64Seconds(state.clock_skip)},
+                  {"clock_skip_s", absl::ToDoubleSeconds(state.clock_skip)},
                   {"next_item_id", state.next_item_id},
                   {"agents", agents},
                   {"items", items},
@@ -129,7 +129,7 @@ absl::StatusOr<WorldState> WorldStateFromJson(const std::string& text, const Tow
   WorldState s;
   try {
     s.steps = j.at("steps").get<int64_t>();
-    s.clock_skip = absl::Seconds(j.at("clock_skip_s").get<int64_t>());
+    s.clock_skip = absl::Seconds(j.at("clock_skip_s").get<double>());
     s.next_item_id = j.at("next_item_id").get<int64_t>();
     for (const json& a : j.at("agents")) {
       Agent agent;
