@@ -26,7 +26,7 @@ absl::Status Simulation::SaveState(const std::string& path) const {
 
 void Simulation::BeginScenario(World& world) {
   if (config_.scenario_next_morning) {
-    const absl::CivilSecond start(absl::ToCivilSecond(world.TimeAt(0), absl::UTCTimeZone()));
+    const absl::CivilSecond start(absl::ToCivilSecond(world.start_time(), absl::UTCTimeZone()));
     const absl::CivilDay next_day =
         absl::CivilDay(absl::ToCivilDay(world.Now(), absl::UTCTimeZone())) + 1;
     const absl::Time morning =

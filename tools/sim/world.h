@@ -127,6 +127,8 @@ class World {
   int64_t steps() const { return steps_; }
   absl::Time Now() const { return TimeAt(steps_); }
   absl::Time TimeAt(int64_t step) const;
+  /// The town's start time, without the nights skipped since.
+  absl::Time start_time() const { return start_; }
   static std::string FormatTime(absl::Time t);
 
   std::vector<int> AccessiblePlaces(int agent) const;
