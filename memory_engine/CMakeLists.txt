@@ -35,8 +35,14 @@ ella_engine_layer(ella_engine_index
     src/index/vector_code.cc
   PUBLIC_DEPS absl::status absl::synchronization Threads::Threads)
 
+# The AVX-512 kernels include <immintrin.h> first, under a pragma that silences GCC 12's false
+# uninitialised warnings from the header: in a unity batch another file would include it first.
+set_source_files_properties(src/index/code_kernels_vnni.cc src/episodic/candidate_kernels_avx512.cc
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
 ella_engine_layer(ella_engine_episodic
-  SOURCES src/episodic/approximate_search.cc src/episodic/candidate_set.cc
+  SOURCES src/episodic/approximate_search.cc src/episodic/candidate_kernels.cc
+    src/episodic/candidate_kernels_avx512.cc src/episodic/candidate_set.cc
     src/episodic/episodic_store.cc src/episodic/event_index.cc src/episodic/event_reader.cc
     src/episodic/exact_search.cc src/episodic/reference_scorer.cc
     src/episodic/relevance_clusters.cc

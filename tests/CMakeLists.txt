@@ -12,6 +12,7 @@ add_executable(ella_engine_tests
   base/flat_key_index_test.cc
   engine/core/agent_registry_test.cc
   engine/episodic/episodic_store_test.cc
+  engine/episodic/candidate_kernels_test.cc
   engine/episodic/exact_search_test.cc
   engine/core/key_codec_test.cc
   engine/semantic/name_key_test.cc

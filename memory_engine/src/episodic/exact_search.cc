@@ -8,6 +8,7 @@
 
 #include "absl/synchronization/mutex.h"
 #include "ella/base/status_macros.h"
+#include "episodic/candidate_kernels.h"
 #include "episodic/criteria.h"
 #include "index/interruption.h"
 
@@ -50,8 +51,8 @@ struct Part {
   std::vector<uint8_t> refined;
   criteria::Extremes proximity_range, recency_range;
   double max_lo = -INFINITY, min_hi = INFINITY;
-  // Level-1 scratch.
-  std::vector<uint32_t> rows, owners;
+  // Level-1 scratch, and the positions a selection found.
+  std::vector<uint32_t> rows, owners, selected;
   std::vector<int32_t> dots;
   std::vector<uint8_t> shared;
 
@@ -62,6 +63,7 @@ struct Part {
     }
     if (slot.size() < capacity) slot.resize(capacity);
     if (shared.size() < capacity) shared.resize(capacity);
+    if (selected.size() < capacity) selected.resize(capacity);
     if (refined.size() < capacity) refined.resize(capacity);
     proximity_range = {};
     recency_range = {};
@@ -136,6 +138,8 @@ class Search {
   double ExactRelevance(Ref ref) const { return parts_[ref.part].lo[ref.pos]; }
   absl::Status FindRelevanceExtremes() ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
   void ScoreBounds(Part& part, uint32_t j) const;
+  void ScoreBoundsAll(Part& part) const;
+  candidate_kernels::ScoreBoundTerms ScoreTerms() const;
   void ParallelFor(size_t count, const std::function<void(size_t)>& task) {
     if (num_parts_ < kMinChunksForHelpers) {
       for (size_t i = 0; i < count; ++i) task(i);
@@ -143,17 +147,18 @@ class Search {
       pool_->ParallelFor(count, task);
     }
   }
-  /// The candidates that satisfy `keep`, in part order, collected in parallel.
-  template <typename Keep>
-  std::vector<Ref> Collect(const Keep& keep) {
-    std::vector<std::vector<Ref>> found(num_parts_);
+  /// The candidates whose `values` are >= bound (at_least) or <= bound, in part order,
+  /// collected in parallel.
+  std::vector<Ref> Select(std::vector<double> Part::*values, double bound, bool at_least) {
+    std::vector<uint32_t> found(num_parts_);
     ForEachPart([&](Part& part, uint32_t pi) {
-      for (uint32_t j = 0; j < part.n; ++j) {
-        if (keep(part, j)) found[pi].push_back({pi, j});
-      }
+      found[pi] =
+          kernels_.select((part.*values).data(), part.n, bound, at_least, part.selected.data());
     });
     std::vector<Ref> all;
-    for (const std::vector<Ref>& f : found) all.insert(all.end(), f.begin(), f.end());
+    for (uint32_t pi = 0; pi < num_parts_; ++pi) {
+      for (uint32_t i = 0; i < found[pi]; ++i) all.push_back({pi, parts_[pi].selected[i]});
+    }
     return all;
   }
   template <typename Fn>
@@ -181,12 +186,14 @@ class Search {
   const IndexQuery& q_;
   const FullVectorReader& read_;
   SearchPool* pool_;
+  const candidate_kernels::Kernels& kernels_ = candidate_kernels::Active();
   std::vector<Part>& parts_;
   uint32_t num_parts_;
   criteria::Combination combination_;
   std::optional<CodeQuery> text_, image_;
   criteria::Ranges ranges_;
   std::optional<Linear> proximity_linear_, relevance_linear_, recency_linear_;
+  candidate_kernels::ScoreBoundTerms score_terms_;  ///< the Linears and weights, for kernels
   Interruption interruption_;
   std::atomic<uint64_t> level2_count_{0}, exact_count_{0};  ///< for SearchStats
 };
@@ -194,24 +201,26 @@ class Search {
 void Search::Level1(Part& part, const EventIndex::Codes& codes,
                     const std::vector<uint32_t>& rows_of, const CodeQuery& query,
                     const CodeLayout& layout) {
-  part.rows.clear();
-  part.owners.clear();
+  // Sized once, written by index: push_back's capacity check was a tenth of this function.
+  if (part.rows.size() < part.n) {
+    part.rows.resize(part.n);
+    part.owners.resize(part.n);
+    part.dots.resize(part.n);
+  }
+  uint32_t count = 0;
   for (uint32_t j = 0; j < part.n; ++j) {
     const uint32_t row = rows_of[part.slot[j]];
-    if (row == EventIndex::kNoRow) continue;
-    part.rows.push_back(row);
-    part.owners.push_back(j);
+    part.rows[count] = row;
+    part.owners[count] = j;
+    count += row != EventIndex::kNoRow;
   }
-  part.dots.resize(part.rows.size());
-  kernels::Int8DotBatch()(codes.codes.data(), layout.code_bytes(), part.rows.data(),
-                          part.rows.size(), query.quantized.data(), layout.padded_dim,
-                          part.dots.data());
-  for (size_t r = 0; r < part.rows.size(); ++r) {
-    const Bounds b = Level1Bounds(query, codes.params[part.rows[r]], part.dots[r]);
-    const uint32_t j = part.owners[r];
-    part.lo[j] += b.lo;
-    part.hi[j] += b.hi;
-    ++part.shared[j];
+  kernels::Int8DotBatch()(codes.codes.data(), layout.code_bytes(), part.rows.data(), count,
+                          query.quantized.data(), layout.padded_dim, part.dots.data());
+  kernels_.add_level1(query, codes.params.data(), part.rows.data(), part.dots.data(),
+                      part.owners.data(), count, part.lo.data(), part.hi.data());
+  // Only a query with both modalities takes means.
+  if (text_ && image_) {
+    for (uint32_t r = 0; r < count; ++r) ++part.shared[part.owners[r]];
   }
 }
 
@@ -228,40 +237,46 @@ void Search::ScanChunk(size_t c) {
     part.slot[part.n++] = s;
   }
   const uint32_t n = part.n;
+  const uint32_t* slot = part.slot.data();
+  // Extremes are kept in locals: accumulated through `part`, every step waited for the store
+  // of the one before (the compiler cannot rule out aliasing with the arrays written).
   if (combination_.proximity_used) {
-    const Vec3& at = *q_.location;
-    for (uint32_t j = 0; j < n; ++j) {
-      const uint32_t s = part.slot[j];
-      const double prox =
-          (chunk.flags[s] & EventIndex::kHasLocation)
-              ? criteria::Proximity(at, Vec3{chunk.x[s], chunk.y[s], chunk.z[s]}, p.epsilon_m)
-              : 0.0;
-      part.proximity[j] = prox;
-      part.proximity_range.Add(prox);
-    }
+    const candidate_kernels::LocationColumns columns{chunk.x.data(), chunk.y.data(), chunk.z.data(),
+                                                     chunk.flags.data(), EventIndex::kHasLocation};
+    part.proximity_range =
+        kernels_.proximity(columns, slot, n, *q_.location, p.epsilon_m, part.proximity.data());
   }
-  for (uint32_t j = 0; j < n; ++j) {
-    const double rec =
-        criteria::Recency(q_.time, chunk.last_accessed_at[part.slot[j]], p.recency_decay_per_hour);
-    part.recency[j] = rec;
-    part.recency_range.Add(rec);
+  {
+    double* recency = part.recency.data();
+    const TimeMicros* accessed = chunk.last_accessed_at.data();
+    criteria::Extremes range;
+    for (uint32_t j = 0; j < n; ++j) {
+      const double rec = criteria::Recency(q_.time, accessed[slot[j]], p.recency_decay_per_hour);
+      recency[j] = rec;
+      range.Add(rec);
+    }
+    part.recency_range = range;
   }
   std::fill_n(part.refined.begin(), n, kLevel1);
   std::fill_n(part.lo.begin(), n, 0.0);
   std::fill_n(part.hi.begin(), n, 0.0);
   if (!combination_.relevance_used || n == 0) return;
-  std::fill_n(part.shared.begin(), n, 0);
+  if (text_ && image_) std::fill_n(part.shared.begin(), n, 0);
   if (text_) Level1(part, chunk.text, chunk.text_row, *text_, index_.text_layout());
   if (image_) Level1(part, chunk.image, chunk.image_row, *image_, index_.image_layout());
-  for (uint32_t j = 0; j < n; ++j) {
-    // No modality in common: relevance is exactly 0. Two: the mean, as the reference takes it.
-    if (part.shared[j] == 2) {
-      part.lo[j] *= 0.5;
-      part.hi[j] *= 0.5;
+  double* lo = part.lo.data();
+  double* hi = part.hi.data();
+  if (text_ && image_) {
+    for (uint32_t j = 0; j < n; ++j) {
+      // No modality in common: relevance is exactly 0. Two: the mean, as the reference takes it.
+      if (part.shared[j] == 2) {
+        lo[j] *= 0.5;
+        hi[j] *= 0.5;
+      }
     }
-    part.max_lo = std::max(part.max_lo, part.lo[j]);
-    part.min_hi = std::min(part.min_hi, part.hi[j]);
   }
+  part.max_lo = kernels_.extremes(lo, n).max;
+  part.min_hi = kernels_.extremes(hi, n).min;
 }
 
 void Search::RefineLevel2(Ref ref) {
@@ -329,9 +344,8 @@ absl::Status Search::FindRelevanceExtremes() {
     for (uint32_t pi = 0; pi < num_parts_; ++pi) {
       bound = want_max ? std::max(bound, parts_[pi].max_lo) : std::min(bound, parts_[pi].min_hi);
     }
-    const std::vector<Ref> reach = Collect([&](const Part& part, uint32_t j) {
-      return want_max ? part.hi[j] >= bound : part.lo[j] <= bound;
-    });
+    const std::vector<Ref> reach =
+        want_max ? Select(&Part::hi, bound, /*at_least=*/true) : Select(&Part::lo, bound, false);
     RefineLevel2All(reach);
     for (Ref ref : reach) {
       const Part& part = parts_[ref.part];
@@ -353,20 +367,37 @@ absl::Status Search::FindRelevanceExtremes() {
   return absl::OkStatus();
 }
 
-void Search::ScoreBounds(Part& part, uint32_t j) const {
+candidate_kernels::ScoreBoundTerms Search::ScoreTerms() const {
   const RetrievalParams& p = q_.params;
-  double base = p.recency_weight * (*recency_linear_)(part.recency[j]);
-  if (combination_.proximity_used) {
-    base += p.proximity_weight * (*proximity_linear_)(part.proximity[j]);
-  }
-  double lo = base, hi = base;
-  if (combination_.relevance_used) {
-    const Linear& rel = *relevance_linear_;
-    lo += p.relevance_weight * std::clamp(rel(part.lo[j]), 0.0, 1.0);
-    hi += p.relevance_weight * std::clamp(rel(part.hi[j]), 0.0, 1.0);
-  }
-  part.score_lo[j] = lo / combination_.weight_sum - kScoreSlack;
-  part.score_hi[j] = hi / combination_.weight_sum + kScoreSlack;
+  const auto term = [](double weight, const std::optional<Linear>& linear) {
+    candidate_kernels::ScoreBoundTerms::Term t;
+    t.weight = weight;
+    if (linear) {
+      t.constant = linear->constant;
+      t.offset = linear->offset;
+      t.scale = linear->scale;
+    }
+    return t;
+  };
+  candidate_kernels::ScoreBoundTerms terms;
+  terms.recency = term(p.recency_weight, recency_linear_);
+  terms.proximity = term(p.proximity_weight, proximity_linear_);
+  terms.relevance = term(p.relevance_weight, relevance_linear_);
+  terms.proximity_used = combination_.proximity_used;
+  terms.relevance_used = combination_.relevance_used;
+  terms.weight_sum = combination_.weight_sum;
+  terms.slack = kScoreSlack;
+  return terms;
+}
+
+void Search::ScoreBoundsAll(Part& part) const {
+  kernels_.score_bounds(score_terms_, part.recency.data(), part.proximity.data(), part.lo.data(),
+                        part.hi.data(), part.n, part.score_lo.data(), part.score_hi.data());
+}
+
+void Search::ScoreBounds(Part& part, uint32_t j) const {
+  kernels_.score_bounds(score_terms_, &part.recency[j], &part.proximity[j], &part.lo[j],
+                        &part.hi[j], 1, &part.score_lo[j], &part.score_hi[j]);
 }
 
 absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
@@ -404,6 +435,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   if (combination_.proximity_used) proximity_linear_.emplace(ranges_.proximity);
   if (combination_.relevance_used) relevance_linear_.emplace(ranges_.relevance);
   recency_linear_.emplace(ranges_.recency);
+  score_terms_ = ScoreTerms();
 
   // Steps 4 and 5: score brackets for everyone and each part's k-th best lower bound; the
   // largest of those is at most the overall k-th best, so everything whose upper bound falls
@@ -412,16 +444,18 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   const size_t k = q_.top_k;
   std::vector<double> part_threshold(num_parts_);
   ForEachPart([&](Part& part, uint32_t pi) {
+    ScoreBoundsAll(part);
     KthLargest kth(k);
-    for (uint32_t j = 0; j < part.n; ++j) {
-      ScoreBounds(part, j);
-      kth.Push(part.score_lo[j]);
+    const double* score_lo = part.score_lo.data();
+    // Most bounds lose to the k-th so far: skipped a vector at a time.
+    for (uint32_t j = 0; (j = kernels_.find_above(score_lo, j, part.n, kth.Value())) < part.n;
+         ++j) {
+      kth.Push(score_lo[j]);
     }
     part_threshold[pi] = kth.Value();
   });
   const double threshold = *std::max_element(part_threshold.begin(), part_threshold.end());
-  const std::vector<Ref> survivors =
-      Collect([&](const Part& part, uint32_t j) { return part.score_hi[j] >= threshold; });
+  const std::vector<Ref> survivors = Select(&Part::score_hi, threshold, /*at_least=*/true);
   ForEachSlice(survivors.size(), [&](size_t begin, size_t end) {
     index_.mutex().AssertReaderHeld();  // by the search's caller
     for (size_t i = begin; i < end; ++i) {
