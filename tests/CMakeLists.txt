@@ -118,6 +118,11 @@ add_test(NAME ella_bench_quick
     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/ella-bench-quick -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/bench_quick.cmake)
 set_tests_properties(ella_bench_quick PROPERTIES TIMEOUT 300)
 
+# ella-cluster-bench trains both k-means on a small sample and prints both rows.
+add_test(NAME ella_cluster_bench_quick COMMAND ella-cluster-bench --dims 32)
+set_tests_properties(ella_cluster_bench_quick PROPERTIES TIMEOUT 120
+  PASS_REGULAR_EXPRESSION "32 \\| engine[^\n]*\n[^\n]*32 \\| faiss::Clustering")
+
 # ella-community end to end, through the smallest results table: a memory server, the simulator
 # and 4 agent processes; checks the shape of the report, plots, maps and table only.
 add_test(NAME ella_community_quick

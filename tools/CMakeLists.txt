@@ -45,6 +45,12 @@ if(NOT ELLA_FUZZ)
   add_executable(ella-bench bench/main.cc)
   target_compile_options(ella-bench PRIVATE ${ELLA_WARNINGS})
   target_link_libraries(ella-bench PRIVATE ella_bench spdlog::spdlog)
+
+  # ella-cluster-bench: the approximate mode's k-means beside faiss::Clustering (engine
+  # internals, as the engine's tests see them).
+  add_executable(ella-cluster-bench bench/cluster_bench.cc)
+  target_compile_options(ella-cluster-bench PRIVATE ${ELLA_WARNINGS})
+  target_link_libraries(ella-cluster-bench PRIVATE ella_memory_engine_internal faiss absl::strings)
 endif()
 
 # ella-crashtest: SIGKILL under load, restart, verify (tests run a few cycles; see README).
