@@ -24,6 +24,13 @@ criteria::Extremes ProximityPortable(const LocationColumns& columns, const uint3
   return range;
 }
 
+void RecencyPortable(const TimeMicros* accessed, const uint32_t* slot, uint32_t n,
+                     TimeMicros query_time, double decay_per_hour, double* lo, double* hi) {
+  for (uint32_t j = 0; j < n; ++j) {
+    lo[j] = hi[j] = criteria::Recency(query_time, accessed[slot[j]], decay_per_hour);
+  }
+}
+
 void AddLevel1Portable(const CodeQuery& query, const CodeParams* params, const uint32_t* rows,
                        const int32_t* dots, const uint32_t* owners, uint32_t count, double* lo,
                        double* hi) {
@@ -38,15 +45,17 @@ double Normalized(const ScoreBoundTerms::Term& t, double v) {
   return t.constant + t.offset + v * t.scale;
 }
 
-void ScoreBoundsPortable(const ScoreBoundTerms& terms, const double* recency,
-                         const double* proximity, const double* lo, const double* hi, uint32_t n,
-                         double* score_lo, double* score_hi) {
+void ScoreBoundsPortable(const ScoreBoundTerms& terms, const double* recency_lo,
+                         const double* recency_hi, const double* proximity, const double* lo,
+                         const double* hi, uint32_t n, double* score_lo, double* score_hi) {
   for (uint32_t j = 0; j < n; ++j) {
-    double base = terms.recency.weight * Normalized(terms.recency, recency[j]);
+    double low = terms.recency.weight * Normalized(terms.recency, recency_lo[j]);
+    double high = terms.recency.weight * Normalized(terms.recency, recency_hi[j]);
     if (terms.proximity_used) {
-      base += terms.proximity.weight * Normalized(terms.proximity, proximity[j]);
+      const double near = terms.proximity.weight * Normalized(terms.proximity, proximity[j]);
+      low += near;
+      high += near;
     }
-    double low = base, high = base;
     if (terms.relevance_used) {
       low += terms.relevance.weight * std::clamp(Normalized(terms.relevance, lo[j]), 0.0, 1.0);
       high += terms.relevance.weight * std::clamp(Normalized(terms.relevance, hi[j]), 0.0, 1.0);
@@ -79,13 +88,17 @@ uint32_t FindAbovePortable(const double* values, uint32_t begin, uint32_t n, dou
   return n;
 }
 
-constexpr Kernels kPortable{&ProximityPortable, &AddLevel1Portable, &ScoreBoundsPortable,
-                            &SelectPortable,    &ExtremesPortable,  &FindAbovePortable};
+constexpr Kernels kPortable{&ProximityPortable,   &RecencyPortable, &AddLevel1Portable,
+                            &ScoreBoundsPortable, &SelectPortable,  &ExtremesPortable,
+                            &FindAbovePortable};
 
 }  // namespace
 
 const Kernels& KernelsFor(kernels::KernelPath path) {
-  return path == kernels::KernelPath::kAvx512Vnni ? Avx512Kernels() : kPortable;
+  // Every CPU with AVX-512 VNNI so far has AVX-512 DQ (64-bit integer conversions) as well; the
+  // check keeps one without it on the portable path.
+  static const bool dq = __builtin_cpu_supports("avx512dq");
+  return path == kernels::KernelPath::kAvx512Vnni && dq ? Avx512Kernels() : kPortable;
 }
 
 const Kernels& Active() {

@@ -2,8 +2,10 @@
 
 // The per-candidate passes of the exact search (exact_search.cc) as batch kernels: a portable
 // path and, chosen with the int8 kernels' path (kernels::ActivePath), an AVX-512 one. Each pass
-// does the arithmetic of its scalar original in the same order, so every path gives the same
-// bits: the search's bounds, and so its pruning and its statistics, do not depend on the CPU.
+// but `recency` does the arithmetic of its scalar original in the same order, so every path
+// gives the same bits. `recency` gives brackets: exact on the portable path, a polynomial exp
+// widened by its error bound on AVX-512 (glibc's exp does not vectorise); the search computes the
+// exact value only where a bracket decides something (extremes, finalists).
 #include <cstdint>
 
 #include "episodic/criteria.h"
@@ -40,15 +42,19 @@ struct Kernels {
   /// their extremes.
   criteria::Extremes (*proximity)(const LocationColumns& columns, const uint32_t* slot, uint32_t n,
                                   const Vec3& at, double epsilon_m, double* out);
+  /// lo[j] <= criteria::Recency(query_time, accessed[slot[j]], decay_per_hour) <= hi[j] for
+  /// j < n (decay_per_hour > 0).
+  void (*recency)(const TimeMicros* accessed, const uint32_t* slot, uint32_t n,
+                  TimeMicros query_time, double decay_per_hour, double* lo, double* hi);
   /// For r < count: lo[owner[r]] += Level1Bounds(query, params[rows[r]], dots[r]).lo, and
   /// likewise hi. Owners are distinct.
   void (*add_level1)(const CodeQuery& query, const CodeParams* params, const uint32_t* rows,
                      const int32_t* dots, const uint32_t* owners, uint32_t count, double* lo,
                      double* hi);
-  /// Score bounds from exact recency and proximity and relevance brackets [lo, hi].
-  void (*score_bounds)(const ScoreBoundTerms& terms, const double* recency, const double* proximity,
-                       const double* lo, const double* hi, uint32_t n, double* score_lo,
-                       double* score_hi);
+  /// Score bounds from recency brackets, exact proximity and relevance brackets [lo, hi].
+  void (*score_bounds)(const ScoreBoundTerms& terms, const double* recency_lo,
+                       const double* recency_hi, const double* proximity, const double* lo,
+                       const double* hi, uint32_t n, double* score_lo, double* score_hi);
   /// The j < n with values[j] >= bound (at_least) or <= bound (otherwise), increasing, into
   /// out (room for n); returns how many.
   uint32_t (*select)(const double* values, uint32_t n, double bound, bool at_least, uint32_t* out);

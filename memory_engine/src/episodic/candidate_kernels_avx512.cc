@@ -5,11 +5,15 @@
 // GCC 12 flags the intrinsics' own undefined pass-through operands (_mm512_undefined_pd) as
 // uninitialised once they are inlined into a target("avx512f") function; the warnings point
 // into the header, so they are silenced for it, included first.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
 #pragma GCC diagnostic pop
+#else
+#include <immintrin.h>
+#endif
 
 #include <cmath>
 #include <cstddef>
@@ -116,6 +120,68 @@ ELLA_AVX512 inline void Transposed(const CodeParams* p, __m512d& step, __m512d& 
   error = EveryEighthFloat(z0, z1, z2, z3, 2);
 }
 
+/// exp(x) for x in [-700, 0] within a relative 1e-14: x = k ln 2 + r with |r| <= ln 2 / 2 (ln 2
+/// in two parts, so k ln2_hi is exact), e^r by its Taylor series to degree 13 (remainder below
+/// 2e-17), times 2^k. The result is normal: k >= -1010.
+ELLA_AVX512 inline __m512d ExpNear(__m512d x) {
+  const __m512d k = _mm512_roundscale_pd(_mm512_mul_pd(x, _mm512_set1_pd(1.4426950408889634)),
+                                         _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const __m512d r =
+      _mm512_fnmadd_pd(k, _mm512_set1_pd(1.90821492927058770002e-10),
+                       _mm512_fnmadd_pd(k, _mm512_set1_pd(6.93147180369123816490e-01), x));
+  __m512d p = _mm512_set1_pd(1.0 / 6227020800.0);  // 1/13!
+  constexpr double kInverseFactorials[] = {1.0 / 479001600.0,
+                                           1.0 / 39916800.0,
+                                           1.0 / 3628800.0,
+                                           1.0 / 362880.0,
+                                           1.0 / 40320.0,
+                                           1.0 / 5040.0,
+                                           1.0 / 720.0,
+                                           1.0 / 120.0,
+                                           1.0 / 24.0,
+                                           1.0 / 6.0,
+                                           0.5,
+                                           1.0,
+                                           1.0};
+  for (const double c : kInverseFactorials) p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(c));
+  return _mm512_scalef_pd(p, k);
+}
+
+/// Relative widening of the polynomial's value: 100x its error bound.
+constexpr double kExpSlack = 1e-12;
+/// Above exp(-700) (9.9e-305): the upper bracket of every smaller exponent.
+constexpr double kTinyRecency = 1e-300;
+
+__attribute__((target("avx512f,avx512dq"))) void RecencyAvx512(const TimeMicros* accessed,
+                                                               const uint32_t* slot, uint32_t n,
+                                                               TimeMicros query_time,
+                                                               double decay_per_hour, double* lo,
+                                                               double* hi) {
+  const __m512i now = _mm512_set1_epi64(query_time);
+  const __m512d zero = _mm512_setzero_pd(), per_hour = _mm512_set1_pd(kMicrosPerHour);
+  const __m512d minus_decay = _mm512_set1_pd(-decay_per_hour);
+  const __m512d down = _mm512_set1_pd(1 - kExpSlack), up = _mm512_set1_pd(1 + kExpSlack);
+  uint32_t j = 0;
+  for (; j + 8 <= n; j += 8) {
+    const uint32_t first = slot[j];
+    const __m512i at =
+        slot[j + 7] - first == 7
+            ? _mm512_loadu_si512(accessed + first)
+            : _mm512_i32gather_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(slot + j)),
+                                     accessed, 8);
+    // The exponent exactly as criteria::Recency computes it.
+    const __m512d age = _mm512_max_pd(_mm512_cvtepi64_pd(_mm512_sub_epi64(now, at)), zero);
+    const __m512d exponent = _mm512_mul_pd(minus_decay, _mm512_div_pd(age, per_hour));
+    const __mmask8 tiny = _mm512_cmp_pd_mask(exponent, _mm512_set1_pd(-700.0), _CMP_LT_OQ);
+    const __m512d value = ExpNear(_mm512_max_pd(exponent, _mm512_set1_pd(-700.0)));
+    _mm512_storeu_pd(lo + j, _mm512_maskz_mul_pd(static_cast<__mmask8>(~tiny), value, down));
+    _mm512_storeu_pd(
+        hi + j, _mm512_mask_blend_pd(tiny, _mm512_mul_pd(value, up), _mm512_set1_pd(kTinyRecency)));
+  }
+  _mm256_zeroupper();
+  Portable().recency(accessed, slot + j, n - j, query_time, decay_per_hour, lo + j, hi + j);
+}
+
 ELLA_AVX512 void AddLevel1Avx512(const CodeQuery& query, const CodeParams* params,
                                  const uint32_t* rows, const int32_t* dots, const uint32_t* owners,
                                  uint32_t count, double* lo, double* hi) {
@@ -200,19 +266,22 @@ struct VectorTerm {
   }
 };
 
-ELLA_AVX512 void ScoreBoundsAvx512(const ScoreBoundTerms& terms, const double* recency,
-                                   const double* proximity, const double* lo, const double* hi,
-                                   uint32_t n, double* score_lo, double* score_hi) {
+ELLA_AVX512 void ScoreBoundsAvx512(const ScoreBoundTerms& terms, const double* recency_lo,
+                                   const double* recency_hi, const double* proximity,
+                                   const double* lo, const double* hi, uint32_t n, double* score_lo,
+                                   double* score_hi) {
   const VectorTerm rec(terms.recency), prox(terms.proximity), rel(terms.relevance);
   const __m512d weight_sum = _mm512_set1_pd(terms.weight_sum);
   const __m512d slack = _mm512_set1_pd(terms.slack);
   uint32_t j = 0;
   for (; j + 8 <= n; j += 8) {
-    __m512d base = rec.Weighted(_mm512_loadu_pd(recency + j));
+    __m512d low = rec.Weighted(_mm512_loadu_pd(recency_lo + j));
+    __m512d high = rec.Weighted(_mm512_loadu_pd(recency_hi + j));
     if (terms.proximity_used) {
-      base = _mm512_add_pd(base, prox.Weighted(_mm512_loadu_pd(proximity + j)));
+      const __m512d near = prox.Weighted(_mm512_loadu_pd(proximity + j));
+      low = _mm512_add_pd(low, near);
+      high = _mm512_add_pd(high, near);
     }
-    __m512d low = base, high = base;
     if (terms.relevance_used) {
       low = _mm512_add_pd(low, rel.WeightedClamped(_mm512_loadu_pd(lo + j)));
       high = _mm512_add_pd(high, rel.WeightedClamped(_mm512_loadu_pd(hi + j)));
@@ -221,8 +290,8 @@ ELLA_AVX512 void ScoreBoundsAvx512(const ScoreBoundTerms& terms, const double* r
     _mm512_storeu_pd(score_hi + j, _mm512_add_pd(_mm512_div_pd(high, weight_sum), slack));
   }
   _mm256_zeroupper();
-  Portable().score_bounds(terms, recency + j, proximity + j, lo + j, hi + j, n - j, score_lo + j,
-                          score_hi + j);
+  Portable().score_bounds(terms, recency_lo + j, recency_hi + j, proximity + j, lo + j, hi + j,
+                          n - j, score_lo + j, score_hi + j);
 }
 
 ELLA_AVX512 uint32_t SelectAvx512(const double* values, uint32_t n, double bound, bool at_least,
@@ -283,8 +352,9 @@ ELLA_AVX512 uint32_t FindAboveAvx512(const double* values, uint32_t begin, uint3
 }  // namespace
 
 const Kernels& Avx512Kernels() {
-  static constexpr Kernels kAvx512{&ProximityAvx512, &AddLevel1Avx512, &ScoreBoundsAvx512,
-                                   &SelectAvx512,    &ExtremesAvx512,  &FindAboveAvx512};
+  static constexpr Kernels kAvx512{&ProximityAvx512,   &RecencyAvx512, &AddLevel1Avx512,
+                                   &ScoreBoundsAvx512, &SelectAvx512,  &ExtremesAvx512,
+                                   &FindAboveAvx512};
   return kAvx512;
 }
 

@@ -38,18 +38,20 @@ class KthLargest {
   std::priority_queue<double, std::vector<double>, std::greater<>> heap_;
 };
 
-/// The candidates found in one chunk: exact proximity and recency, relevance brackets and, once
+/// The candidates found in one chunk: exact proximity, recency and relevance brackets and, once
 /// the extremes are known, score brackets. Kept per thread between queries (no page faults).
 struct Part {
   uint32_t n = 0;
   std::vector<uint32_t> slot;
-  std::vector<double> proximity, recency;
-  std::vector<double> lo, hi;              ///< relevance brackets (lo == hi when exact)
-  std::vector<double> score_lo, score_hi;  ///< score brackets
+  std::vector<double> proximity;
+  std::vector<double> recency_lo, recency_hi;  ///< brackets (candidate_kernels.h)
+  std::vector<double> lo, hi;                  ///< relevance brackets (lo == hi when exact)
+  std::vector<double> score_lo, score_hi;      ///< score brackets
   /// How far each candidate's relevance bracket was taken: kLevel1 (the scan), kLevel2 (the
   /// codes with the float query) or kExact (lo == hi, from the full vectors).
   std::vector<uint8_t> refined;
-  criteria::Extremes proximity_range, recency_range;
+  criteria::Extremes proximity_range;
+  double recency_max_lo = -INFINITY, recency_min_hi = INFINITY;
   double max_lo = -INFINITY, min_hi = INFINITY;
   // Level-1 scratch, and the positions a selection found.
   std::vector<uint32_t> rows, owners, selected;
@@ -58,7 +60,7 @@ struct Part {
 
   void Reset(uint32_t capacity) {
     n = 0;
-    for (auto* v : {&proximity, &recency, &lo, &hi, &score_lo, &score_hi}) {
+    for (auto* v : {&proximity, &recency_lo, &recency_hi, &lo, &hi, &score_lo, &score_hi}) {
       if (v->size() < capacity) v->resize(capacity);
     }
     if (slot.size() < capacity) slot.resize(capacity);
@@ -66,7 +68,8 @@ struct Part {
     if (selected.size() < capacity) selected.resize(capacity);
     if (refined.size() < capacity) refined.resize(capacity);
     proximity_range = {};
-    recency_range = {};
+    recency_max_lo = -INFINITY;
+    recency_min_hi = INFINITY;
     max_lo = -INFINITY;
     min_hi = INFINITY;
   }
@@ -137,6 +140,14 @@ class Search {
   void SetExact(Ref ref, double value);
   double ExactRelevance(Ref ref) const { return parts_[ref.part].lo[ref.pos]; }
   absl::Status FindRelevanceExtremes() ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
+  /// The exact extremes of recency: computed for the candidates whose bracket reaches the best
+  /// bound of the extreme (a few, unless many share a last access).
+  void FindRecencyExtremes() ABSL_SHARED_LOCKS_REQUIRED(index_.mutex());
+  double ExactRecency(Ref ref) const ABSL_SHARED_LOCKS_REQUIRED(index_.mutex()) {
+    return criteria::Recency(
+        q_.time, index_.chunk(ref.part).last_accessed_at[parts_[ref.part].slot[ref.pos]],
+        q_.params.recency_decay_per_hour);
+  }
   void ScoreBounds(Part& part, uint32_t j) const;
   void ScoreBoundsAll(Part& part) const;
   candidate_kernels::ScoreBoundTerms ScoreTerms() const;
@@ -238,25 +249,17 @@ void Search::ScanChunk(size_t c) {
   }
   const uint32_t n = part.n;
   const uint32_t* slot = part.slot.data();
-  // Extremes are kept in locals: accumulated through `part`, every step waited for the store
-  // of the one before (the compiler cannot rule out aliasing with the arrays written).
+
   if (combination_.proximity_used) {
     const candidate_kernels::LocationColumns columns{chunk.x.data(), chunk.y.data(), chunk.z.data(),
                                                      chunk.flags.data(), EventIndex::kHasLocation};
     part.proximity_range =
         kernels_.proximity(columns, slot, n, *q_.location, p.epsilon_m, part.proximity.data());
   }
-  {
-    double* recency = part.recency.data();
-    const TimeMicros* accessed = chunk.last_accessed_at.data();
-    criteria::Extremes range;
-    for (uint32_t j = 0; j < n; ++j) {
-      const double rec = criteria::Recency(q_.time, accessed[slot[j]], p.recency_decay_per_hour);
-      recency[j] = rec;
-      range.Add(rec);
-    }
-    part.recency_range = range;
-  }
+  kernels_.recency(chunk.last_accessed_at.data(), slot, n, q_.time, p.recency_decay_per_hour,
+                   part.recency_lo.data(), part.recency_hi.data());
+  part.recency_max_lo = kernels_.extremes(part.recency_lo.data(), n).max;
+  part.recency_min_hi = kernels_.extremes(part.recency_hi.data(), n).min;
   std::fill_n(part.refined.begin(), n, kLevel1);
   std::fill_n(part.lo.begin(), n, 0.0);
   std::fill_n(part.hi.begin(), n, 0.0);
@@ -391,13 +394,28 @@ candidate_kernels::ScoreBoundTerms Search::ScoreTerms() const {
 }
 
 void Search::ScoreBoundsAll(Part& part) const {
-  kernels_.score_bounds(score_terms_, part.recency.data(), part.proximity.data(), part.lo.data(),
-                        part.hi.data(), part.n, part.score_lo.data(), part.score_hi.data());
+  kernels_.score_bounds(score_terms_, part.recency_lo.data(), part.recency_hi.data(),
+                        part.proximity.data(), part.lo.data(), part.hi.data(), part.n,
+                        part.score_lo.data(), part.score_hi.data());
+}
+
+void Search::FindRecencyExtremes() {
+  double max_lo = -INFINITY, min_hi = INFINITY;
+  for (uint32_t pi = 0; pi < num_parts_; ++pi) {
+    max_lo = std::max(max_lo, parts_[pi].recency_max_lo);
+    min_hi = std::min(min_hi, parts_[pi].recency_min_hi);
+  }
+  for (const Ref ref : Select(&Part::recency_hi, max_lo, /*at_least=*/true)) {
+    ranges_.recency.max = std::max(ranges_.recency.max, ExactRecency(ref));
+  }
+  for (const Ref ref : Select(&Part::recency_lo, min_hi, /*at_least=*/false)) {
+    ranges_.recency.min = std::min(ranges_.recency.min, ExactRecency(ref));
+  }
 }
 
 void Search::ScoreBounds(Part& part, uint32_t j) const {
-  kernels_.score_bounds(score_terms_, &part.recency[j], &part.proximity[j], &part.lo[j],
-                        &part.hi[j], 1, &part.score_lo[j], &part.score_hi[j]);
+  kernels_.score_bounds(score_terms_, &part.recency_lo[j], &part.recency_hi[j], &part.proximity[j],
+                        &part.lo[j], &part.hi[j], 1, &part.score_lo[j], &part.score_hi[j]);
 }
 
 absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
@@ -423,11 +441,11 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   for (uint32_t i = 0; i < num_parts_; ++i) {
     candidates += parts_[i].n;
     ranges_.proximity.Merge(parts_[i].proximity_range);
-    ranges_.recency.Merge(parts_[i].recency_range);
   }
   if (stats) stats->candidates = candidates;
   if (candidates == 0) return ranking;
 
+  FindRecencyExtremes();
   // Step 3: the exact extremes of relevance.
   if (combination_.relevance_used) {
     RETURN_IF_ERROR(FindRelevanceExtremes());
@@ -484,7 +502,7 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
     Finalist f;
     f.id = index_.chunk(ref.part).ids[part.slot[ref.pos]];
     if (combination_.proximity_used) f.raw.proximity = part.proximity[ref.pos];
-    f.raw.recency = part.recency[ref.pos];
+    f.raw.recency = ExactRecency(ref);
     if (combination_.relevance_used) f.raw.relevance = ExactRelevance(ref);
     f.score = criteria::ScoreOf(p, combination_, ranges_, f.raw);
     finalists.push_back(f);

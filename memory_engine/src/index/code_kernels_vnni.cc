@@ -7,11 +7,15 @@
 // GCC 12 flags the intrinsics' own undefined pass-through operands as uninitialised once they
 // are inlined into a target function; the warnings point into the header, so they are silenced
 // for it, included first.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
 #pragma GCC diagnostic pop
+#else
+#include <immintrin.h>
+#endif
 
 #include "index/code_kernels.h"
 

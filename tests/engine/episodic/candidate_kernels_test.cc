@@ -69,6 +69,37 @@ TEST(CandidateKernelsTest, ProximityIsTheSameOnEveryPath) {
   }
 }
 
+TEST(CandidateKernelsTest, RecencyBracketsHoldTheExactValueTightly) {
+  std::mt19937 rng(9);
+  constexpr uint32_t kSlots = 211;
+  constexpr TimeMicros kNow = 40'000'000'000'000;
+  constexpr double kDecay = 0.995;
+  std::uniform_int_distribution<TimeMicros> hours_ago(0, 24 * kMicrosPerHour);
+  std::vector<TimeMicros> accessed(kSlots);
+  for (TimeMicros& t : accessed) t = kNow - hours_ago(rng);
+  accessed[3] = kNow;              // just now: 1
+  accessed[4] = kNow + 5'000'000;  // after the query: 1
+  accessed[5] = kNow - static_cast<TimeMicros>(703 / kDecay * kMicrosPerHour);  // below e^-700
+  accessed[6] = kNow - static_cast<TimeMicros>(800 / kDecay * kMicrosPerHour);  // exactly 0
+  accessed[7] = kNow - static_cast<TimeMicros>(699 / kDecay * kMicrosPerHour);  // smallest normal
+  for (const std::vector<uint32_t>& slot : SlotLists(kSlots)) {
+    const auto n = static_cast<uint32_t>(slot.size());
+    for (const kernels::KernelPath path : kernels::AvailablePaths()) {
+      std::vector<double> lo(n), hi(n);
+      KernelsFor(path).recency(accessed.data(), slot.data(), n, kNow, kDecay, lo.data(), hi.data());
+      for (uint32_t j = 0; j < n; ++j) {
+        const double exact = criteria::Recency(kNow, accessed[slot[j]], kDecay);
+        EXPECT_LE(lo[j], exact) << kernels::KernelPathName(path) << " slot " << slot[j];
+        EXPECT_GE(hi[j], exact) << kernels::KernelPathName(path) << " slot " << slot[j];
+        // Tight enough to prune as exact values do (all but the tiny ones).
+        if (exact > 1e-290) {
+          EXPECT_LE(hi[j] - lo[j], 1e-11 * exact) << slot[j];
+        }
+      }
+    }
+  }
+}
+
 TEST(CandidateKernelsTest, LevelOneBoundsAreTheSameOnEveryPath) {
   std::mt19937 rng(6);
   const CodeLayout layout(96);
@@ -121,7 +152,10 @@ TEST(CandidateKernelsTest, LevelOneBoundsAreTheSameOnEveryPath) {
 TEST(CandidateKernelsTest, ScoreBoundsAreTheSameOnEveryPath) {
   std::mt19937 rng(7);
   constexpr uint32_t kN = 61;
-  const std::vector<double> recency = Uniform(rng, kN, 0, 1), proximity = Uniform(rng, kN, 0, 2);
+  const std::vector<double> recency_lo = Uniform(rng, kN, 0, 0.9),
+                            proximity = Uniform(rng, kN, 0, 2);
+  std::vector<double> recency_hi = recency_lo;
+  for (double& r : recency_hi) r += 1e-6;
   // Relevance brackets normalise to below 0 and above 1 too: the clamp is exercised.
   const std::vector<double> lo = Uniform(rng, kN, -0.6, 0.5), width = Uniform(rng, kN, 0, 0.8);
   std::vector<double> hi(kN);
@@ -138,13 +172,13 @@ TEST(CandidateKernelsTest, ScoreBoundsAreTheSameOnEveryPath) {
       terms.slack = 1e-12;
       std::vector<double> want_lo(kN), want_hi(kN);
       KernelsFor(kernels::KernelPath::kPortable)
-          .score_bounds(terms, recency.data(), proximity.data(), lo.data(), hi.data(), kN,
-                        want_lo.data(), want_hi.data());
+          .score_bounds(terms, recency_lo.data(), recency_hi.data(), proximity.data(), lo.data(),
+                        hi.data(), kN, want_lo.data(), want_hi.data());
       for (uint32_t j = 0; j < kN; ++j) EXPECT_LT(want_lo[j], want_hi[j]);
       for (const kernels::KernelPath path : kernels::AvailablePaths()) {
         std::vector<double> got_lo(kN), got_hi(kN);
-        KernelsFor(path).score_bounds(terms, recency.data(), proximity.data(), lo.data(), hi.data(),
-                                      kN, got_lo.data(), got_hi.data());
+        KernelsFor(path).score_bounds(terms, recency_lo.data(), recency_hi.data(), proximity.data(),
+                                      lo.data(), hi.data(), kN, got_lo.data(), got_hi.data());
         ExpectSameBits(want_lo, got_lo, "score_lo", path);
         ExpectSameBits(want_hi, got_hi, "score_hi", path);
       }
