@@ -120,9 +120,9 @@ ELLA_AVX512 inline void Transposed(const CodeParams* p, __m512d& step, __m512d& 
   error = EveryEighthFloat(z0, z1, z2, z3, 2);
 }
 
-/// exp(x) for x in [-700, 0] within a relative 1e-14: x = k ln 2 + r with |r| <= ln 2 / 2 (ln 2
-/// in two parts, so k ln2_hi is exact), e^r by its Taylor series to degree 13 (remainder below
-/// 2e-17), times 2^k. The result is normal: k >= -1010.
+/// exp(x) for x in [-746, 0] within a relative 1e-14, plus half the smallest subnormal where
+/// the result is subnormal: x = k ln 2 + r with |r| <= ln 2 / 2 (ln 2 in two parts, so k ln2_hi
+/// is exact), e^r by its Taylor series to degree 13 (remainder below 2e-17), times 2^k.
 ELLA_AVX512 inline __m512d ExpNear(__m512d x) {
   const __m512d k = _mm512_roundscale_pd(_mm512_mul_pd(x, _mm512_set1_pd(1.4426950408889634)),
                                          _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
@@ -149,8 +149,9 @@ ELLA_AVX512 inline __m512d ExpNear(__m512d x) {
 
 /// Relative widening of the polynomial's value: 100x its error bound.
 constexpr double kExpSlack = 1e-12;
-/// Above exp(-700) (9.9e-305): the upper bracket of every smaller exponent.
-constexpr double kTinyRecency = 1e-300;
+/// Absolute widening for subnormal results: this exp and glibc's round them to within half and
+/// one of the smallest subnormal, and the widening multiplications round by half of it each.
+constexpr double kSubnormalSlack = 4 * 4.9406564584124654e-324;
 
 __attribute__((target("avx512f,avx512dq"))) void RecencyAvx512(const TimeMicros* accessed,
                                                                const uint32_t* slot, uint32_t n,
@@ -161,6 +162,7 @@ __attribute__((target("avx512f,avx512dq"))) void RecencyAvx512(const TimeMicros*
   const __m512d zero = _mm512_setzero_pd(), per_hour = _mm512_set1_pd(kMicrosPerHour);
   const __m512d minus_decay = _mm512_set1_pd(-decay_per_hour);
   const __m512d down = _mm512_set1_pd(1 - kExpSlack), up = _mm512_set1_pd(1 + kExpSlack);
+  const __m512d slack = _mm512_set1_pd(kSubnormalSlack);
   uint32_t j = 0;
   for (; j + 8 <= n; j += 8) {
     const uint32_t first = slot[j];
@@ -172,11 +174,12 @@ __attribute__((target("avx512f,avx512dq"))) void RecencyAvx512(const TimeMicros*
     // The exponent exactly as criteria::Recency computes it.
     const __m512d age = _mm512_max_pd(_mm512_cvtepi64_pd(_mm512_sub_epi64(now, at)), zero);
     const __m512d exponent = _mm512_mul_pd(minus_decay, _mm512_div_pd(age, per_hour));
-    const __mmask8 tiny = _mm512_cmp_pd_mask(exponent, _mm512_set1_pd(-700.0), _CMP_LT_OQ);
-    const __m512d value = ExpNear(_mm512_max_pd(exponent, _mm512_set1_pd(-700.0)));
-    _mm512_storeu_pd(lo + j, _mm512_maskz_mul_pd(static_cast<__mmask8>(~tiny), value, down));
-    _mm512_storeu_pd(
-        hi + j, _mm512_mask_blend_pd(tiny, _mm512_mul_pd(value, up), _mm512_set1_pd(kTinyRecency)));
+    // Below -746, criteria::Recency is exactly 0.
+    const __mmask8 positive = _mm512_cmp_pd_mask(exponent, _mm512_set1_pd(-746.0), _CMP_GE_OQ);
+    const __m512d value = ExpNear(_mm512_max_pd(exponent, _mm512_set1_pd(-746.0)));
+    _mm512_storeu_pd(lo + j, _mm512_maskz_max_pd(
+                                 positive, _mm512_sub_pd(_mm512_mul_pd(value, down), slack), zero));
+    _mm512_storeu_pd(hi + j, _mm512_maskz_add_pd(positive, _mm512_mul_pd(value, up), slack));
   }
   _mm256_zeroupper();
   Portable().recency(accessed, slot + j, n - j, query_time, decay_per_hour, lo + j, hi + j);

@@ -51,7 +51,7 @@ struct Part {
   /// codes with the float query) or kExact (lo == hi, from the full vectors).
   std::vector<uint8_t> refined;
   criteria::Extremes proximity_range;
-  double recency_max_lo = -INFINITY, recency_min_hi = INFINITY;
+  criteria::Extremes recency_lo_range, recency_hi_range;  ///< of the brackets' ends
   double max_lo = -INFINITY, min_hi = INFINITY;
   // Level-1 scratch, and the positions a selection found.
   std::vector<uint32_t> rows, owners, selected;
@@ -68,8 +68,8 @@ struct Part {
     if (selected.size() < capacity) selected.resize(capacity);
     if (refined.size() < capacity) refined.resize(capacity);
     proximity_range = {};
-    recency_max_lo = -INFINITY;
-    recency_min_hi = INFINITY;
+    recency_lo_range = {};
+    recency_hi_range = {};
     max_lo = -INFINITY;
     min_hi = INFINITY;
   }
@@ -258,8 +258,8 @@ void Search::ScanChunk(size_t c) {
   }
   kernels_.recency(chunk.last_accessed_at.data(), slot, n, q_.time, p.recency_decay_per_hour,
                    part.recency_lo.data(), part.recency_hi.data());
-  part.recency_max_lo = kernels_.extremes(part.recency_lo.data(), n).max;
-  part.recency_min_hi = kernels_.extremes(part.recency_hi.data(), n).min;
+  part.recency_lo_range = kernels_.extremes(part.recency_lo.data(), n);
+  part.recency_hi_range = kernels_.extremes(part.recency_hi.data(), n);
   std::fill_n(part.refined.begin(), n, kLevel1);
   std::fill_n(part.lo.begin(), n, 0.0);
   std::fill_n(part.hi.begin(), n, 0.0);
@@ -400,16 +400,32 @@ void Search::ScoreBoundsAll(Part& part) const {
 }
 
 void Search::FindRecencyExtremes() {
-  double max_lo = -INFINITY, min_hi = INFINITY;
+  criteria::Extremes lo, hi;
   for (uint32_t pi = 0; pi < num_parts_; ++pi) {
-    max_lo = std::max(max_lo, parts_[pi].recency_max_lo);
-    min_hi = std::min(min_hi, parts_[pi].recency_min_hi);
+    lo.Merge(parts_[pi].recency_lo_range);
+    hi.Merge(parts_[pi].recency_hi_range);
   }
-  for (const Ref ref : Select(&Part::recency_hi, max_lo, /*at_least=*/true)) {
-    ranges_.recency.max = std::max(ranges_.recency.max, ExactRecency(ref));
+  // The maximum lies in [lo.max, hi.max]: when that is one value (exact brackets, or old events
+  // all at exactly 0), it is the answer; otherwise it is among the brackets reaching lo.max.
+  // Likewise the minimum in [lo.min, hi.min].
+  const auto exact = [&](Ref ref) {
+    const Part& part = parts_[ref.part];
+    return part.recency_lo[ref.pos] == part.recency_hi[ref.pos] ? part.recency_lo[ref.pos]
+                                                                : ExactRecency(ref);
+  };
+  if (lo.max == hi.max) {
+    ranges_.recency.max = lo.max;
+  } else {
+    for (const Ref ref : Select(&Part::recency_hi, lo.max, /*at_least=*/true)) {
+      ranges_.recency.max = std::max(ranges_.recency.max, exact(ref));
+    }
   }
-  for (const Ref ref : Select(&Part::recency_lo, min_hi, /*at_least=*/false)) {
-    ranges_.recency.min = std::min(ranges_.recency.min, ExactRecency(ref));
+  if (lo.min == hi.min) {
+    ranges_.recency.min = hi.min;
+  } else {
+    for (const Ref ref : Select(&Part::recency_lo, hi.min, /*at_least=*/false)) {
+      ranges_.recency.min = std::min(ranges_.recency.min, exact(ref));
+    }
   }
 }
 

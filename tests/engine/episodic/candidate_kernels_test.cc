@@ -79,9 +79,12 @@ TEST(CandidateKernelsTest, RecencyBracketsHoldTheExactValueTightly) {
   for (TimeMicros& t : accessed) t = kNow - hours_ago(rng);
   accessed[3] = kNow;              // just now: 1
   accessed[4] = kNow + 5'000'000;  // after the query: 1
-  accessed[5] = kNow - static_cast<TimeMicros>(703 / kDecay * kMicrosPerHour);  // below e^-700
-  accessed[6] = kNow - static_cast<TimeMicros>(800 / kDecay * kMicrosPerHour);  // exactly 0
-  accessed[7] = kNow - static_cast<TimeMicros>(699 / kDecay * kMicrosPerHour);  // smallest normal
+  // Exponents of -703 (small but normal), -740 (subnormal), -745.5 (0 or the smallest
+  // subnormal) and -800 (exactly 0).
+  for (const auto& [slot, exponent] :
+       {std::pair{5, 703.0}, std::pair{6, 740.0}, std::pair{7, 745.5}, std::pair{8, 800.0}}) {
+    accessed[slot] = kNow - static_cast<TimeMicros>(exponent / kDecay * kMicrosPerHour);
+  }
   for (const std::vector<uint32_t>& slot : SlotLists(kSlots)) {
     const auto n = static_cast<uint32_t>(slot.size());
     for (const kernels::KernelPath path : kernels::AvailablePaths()) {
@@ -91,6 +94,9 @@ TEST(CandidateKernelsTest, RecencyBracketsHoldTheExactValueTightly) {
         const double exact = criteria::Recency(kNow, accessed[slot[j]], kDecay);
         EXPECT_LE(lo[j], exact) << kernels::KernelPathName(path) << " slot " << slot[j];
         EXPECT_GE(hi[j], exact) << kernels::KernelPathName(path) << " slot " << slot[j];
+        if (exact == 0.0 && slot[j] == 8) {
+          EXPECT_EQ(hi[j], 0.0) << "an underflowed recency is exact on every path";
+        }
         // Tight enough to prune as exact values do (all but the tiny ones).
         if (exact > 1e-290) {
           EXPECT_LE(hi[j] - lo[j], 1e-11 * exact) << slot[j];

@@ -138,9 +138,10 @@ class ExactSearchTest : public EngineTest {
     q.params.relevance_weight = weights[Pick(4)];
     q.params.recency_weight = weights[Pick(4)];
     const double epsilons[] = {1.0, 0.1, 5.0};
-    const double decays[] = {1.0, 0.01, 10.0};
+    // 1000 per hour: recency of older events underflows to subnormals and to exactly 0.
+    const double decays[] = {1.0, 0.01, 10.0, 1000.0};
     q.params.epsilon_m = epsilons[Pick(3)];
-    q.params.recency_decay_per_hour = decays[Pick(3)];
+    q.params.recency_decay_per_hour = decays[Pick(4)];
     if (Chance(0.25)) {
       q.filter.places = {"Place " + std::to_string(Pick(kPlaces)), "Nowhere"};
       if (Chance(0.5)) q.filter.places.push_back("Place " + std::to_string(Pick(kPlaces)));
