@@ -461,8 +461,8 @@ absl::StatusOr<Ranking> Search::Run(SearchStats* stats) {
   if (stats) stats->candidates = candidates;
   if (candidates == 0) return ranking;
 
+  // Step 3: the exact extremes of recency (from its brackets) and of relevance.
   FindRecencyExtremes();
-  // Step 3: the exact extremes of relevance.
   if (combination_.relevance_used) {
     RETURN_IF_ERROR(FindRelevanceExtremes());
   }
