@@ -2,28 +2,32 @@
 // operations in its order (IEEE add, multiply, divide and square root round the same in every
 // lane; no fused multiply-adds), so the same bits. No value here is NaN, so min and max agree
 // with std::min and std::max too.
-// GCC 12 flags the intrinsics' own undefined pass-through operands (_mm512_undefined_pd) as
-// uninitialised once they are inlined into a target("avx512f") function; the warnings point
-// into the header, so they are silenced for it, included first.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <immintrin.h>
-#pragma GCC diagnostic pop
-#else
-#include <immintrin.h>
-#endif
-
 #include <cmath>
 #include <cstddef>
 
 #include "episodic/candidate_kernels.h"
+#include "index/intrinsics.h"
 
 #define ELLA_AVX512 __attribute__((target("avx512f")))
 
 namespace ella::engine::candidate_kernels {
 namespace {
+
+/// Running lane-wise minimum and maximum (no value is NaN).
+struct LaneExtremes {
+  __m512d low, high;
+  ELLA_AVX512 LaneExtremes() : low(_mm512_set1_pd(INFINITY)), high(_mm512_set1_pd(-INFINITY)) {}
+  ELLA_AVX512 void Add(__m512d v) {
+    low = _mm512_min_pd(v, low);
+    high = _mm512_max_pd(v, high);
+  }
+  ELLA_AVX512 criteria::Extremes Reduce() const {
+    criteria::Extremes range;
+    range.min = _mm512_reduce_min_pd(low);
+    range.max = _mm512_reduce_max_pd(high);
+    return range;
+  }
+};
 
 /// The tails shorter than a vector. Before calling them, and so before returning, each function
 /// clears the vector registers' upper halves itself: GCC 12 left that out of some of these
@@ -35,7 +39,7 @@ ELLA_AVX512 criteria::Extremes ProximityAvx512(const LocationColumns& columns, c
                                                double* out) {
   const __m512d ax = _mm512_set1_pd(at.x), ay = _mm512_set1_pd(at.y), az = _mm512_set1_pd(at.z);
   const __m512d epsilon = _mm512_set1_pd(epsilon_m), one = _mm512_set1_pd(1.0);
-  __m512d low = _mm512_set1_pd(INFINITY), high = _mm512_set1_pd(-INFINITY);
+  LaneExtremes range;
   uint32_t j = 0;
   const __m512i location_bit = _mm512_set1_epi64(columns.has_location);
   for (; j + 8 <= n; j += 8) {
@@ -68,15 +72,12 @@ ELLA_AVX512 criteria::Extremes ProximityAvx512(const LocationColumns& columns, c
     const __m512d prox =
         _mm512_maskz_div_pd(located, one, _mm512_add_pd(_mm512_sqrt_pd(squared), epsilon));
     _mm512_storeu_pd(out + j, prox);
-    low = _mm512_min_pd(prox, low);
-    high = _mm512_max_pd(prox, high);
+    range.Add(prox);
   }
-  criteria::Extremes range;
-  range.min = _mm512_reduce_min_pd(low);
-  range.max = _mm512_reduce_max_pd(high);
+  criteria::Extremes extremes = range.Reduce();
   _mm256_zeroupper();
-  range.Merge(Portable().proximity(columns, slot + j, n - j, at, epsilon_m, out + j));
-  return range;
+  extremes.Merge(Portable().proximity(columns, slot + j, n - j, at, epsilon_m, out + j));
+  return extremes;
 }
 
 static_assert(sizeof(CodeParams) == 32 && offsetof(CodeParams, step) == 0 &&
@@ -323,19 +324,13 @@ ELLA_AVX512 uint32_t SelectAvx512(const double* values, uint32_t n, double bound
 }
 
 ELLA_AVX512 criteria::Extremes ExtremesAvx512(const double* values, uint32_t n) {
-  __m512d low = _mm512_set1_pd(INFINITY), high = _mm512_set1_pd(-INFINITY);
+  LaneExtremes range;
   uint32_t j = 0;
-  for (; j + 8 <= n; j += 8) {
-    const __m512d v = _mm512_loadu_pd(values + j);
-    low = _mm512_min_pd(v, low);
-    high = _mm512_max_pd(v, high);
-  }
-  criteria::Extremes range;
-  range.min = _mm512_reduce_min_pd(low);
-  range.max = _mm512_reduce_max_pd(high);
+  for (; j + 8 <= n; j += 8) range.Add(_mm512_loadu_pd(values + j));
+  criteria::Extremes extremes = range.Reduce();
   _mm256_zeroupper();
-  range.Merge(Portable().extremes(values + j, n - j));
-  return range;
+  extremes.Merge(Portable().extremes(values + j, n - j));
+  return extremes;
 }
 
 ELLA_AVX512 uint32_t FindAboveAvx512(const double* values, uint32_t begin, uint32_t n,

@@ -4,20 +4,8 @@
 // (c + 128), so each row's sum is codes . query + 128 * sum(query); that bias is subtracted,
 // and the result is the same exact integer as on every other path (no lane can overflow:
 // 255 * 127 * 4 per group, at most a few thousand groups).
-// GCC 12 flags the intrinsics' own undefined pass-through operands as uninitialised once they
-// are inlined into a target function; the warnings point into the header, so they are silenced
-// for it, included first.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <immintrin.h>
-#pragma GCC diagnostic pop
-#else
-#include <immintrin.h>
-#endif
-
 #include "index/code_kernels.h"
+#include "index/intrinsics.h"
 
 namespace ella::engine::kernels {
 namespace {
