@@ -409,6 +409,7 @@ void Search::FindRecencyExtremes() {
   // all at exactly 0), it is the answer; otherwise it is among the brackets reaching lo.max.
   // Likewise the minimum in [lo.min, hi.min].
   const auto exact = [&](Ref ref) {
+    index_.mutex().AssertReaderHeld();  // by the search's caller
     const Part& part = parts_[ref.part];
     return part.recency_lo[ref.pos] == part.recency_hi[ref.pos] ? part.recency_lo[ref.pos]
                                                                 : ExactRecency(ref);
