@@ -28,6 +28,7 @@ add_executable(ella_engine_tests
   engine/spatial/volume_grid_test.cc
   engine/spatial/voxel_mask_set_test.cc
   engine/core/text_embedder_test.cc
+  engine/index/search_pool_test.cc
   engine/index/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
 target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella_test_support

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <random>
 #include <thread>
 #include <vector>
 
@@ -46,6 +47,45 @@ double MeasureReadBandwidth(size_t threads, size_t bytes, int passes) {
   volatile uint64_t sink = 0;
   for (uint64_t s : sums) sink = sink + s;
   return best;
+}
+
+Stalls MeasureStalls(size_t threads, size_t bytes, double seconds) {
+  using Clock = std::chrono::steady_clock;
+  constexpr double kStallMs = 5.0;
+  threads = std::max<size_t>(1, threads);
+  const size_t n = std::max<size_t>(1, bytes / sizeof(uint64_t));
+  std::vector<uint64_t> buffer(n);
+  for (size_t i = 0; i < n; ++i) buffer[i] = i;
+  std::vector<size_t> stalls(threads, 0);
+  std::vector<double> longest(threads, 0);
+  std::vector<uint64_t> sums(threads, 0);
+  std::vector<std::thread> workers;
+  for (size_t t = 0; t < threads; ++t) {
+    workers.emplace_back([&, t] {
+      std::mt19937_64 rng(t + 1);
+      const Clock::time_point start = Clock::now();
+      Clock::time_point last = start;
+      uint64_t sum = 0;
+      while (std::chrono::duration<double>(last - start).count() < seconds) {
+        for (int k = 0; k < 64; ++k) sum += buffer[rng() % n];
+        const Clock::time_point now = Clock::now();
+        const double gap_ms = std::chrono::duration<double, std::milli>(now - last).count();
+        stalls[t] += gap_ms > kStallMs;
+        longest[t] = std::max(longest[t], gap_ms);
+        last = now;
+      }
+      sums[t] = sum;
+    });
+  }
+  for (std::thread& w : workers) w.join();
+  volatile uint64_t sink = 0;
+  for (uint64_t s : sums) sink = sink + s;
+  Stalls result;
+  for (size_t t = 0; t < threads; ++t) {
+    result.per_second += static_cast<double>(stalls[t]) / seconds;
+    result.max_ms = std::max(result.max_ms, longest[t]);
+  }
+  return result;
 }
 
 }  // namespace ella::tools::bench

@@ -103,6 +103,8 @@ absl::StatusOr<BenchResult> RunBench(const BenchConfig& config) {
   Progress("measuring the read bandwidth");
   machine.read_gb_per_s_1_thread = MeasureReadBandwidth(1, config.bandwidth_bytes);
   machine.read_gb_per_s_all_threads = MeasureReadBandwidth(machine.cores, config.bandwidth_bytes);
+  Progress("measuring how often the machine stalls a busy thread");
+  machine.stalls = MeasureStalls(machine.cores, config.bandwidth_bytes, config.stall_seconds);
   std::string work = config.work_dir;
   if (work.empty()) work = (std::filesystem::temp_directory_path() / "ella-bench-XXXXXX").string();
   if (config.work_dir.empty() && ::mkdtemp(work.data()) == nullptr) {

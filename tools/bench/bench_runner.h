@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "bandwidth.h"
 
 namespace ella::tools::bench {
 
@@ -22,6 +23,7 @@ struct BenchConfig {
   size_t search_threads = 0;  ///< the server's threads per retrieval; 0 = one per core
   /// The buffer MeasureReadBandwidth sums; far beyond the caches.
   size_t bandwidth_bytes = size_t{1} << 30;
+  double stall_seconds = 3.0;  ///< MeasureStalls' duration
   /// Run only the methods whose name contains one of these words (all when empty).
   std::vector<std::string> methods;
   /// FAISS's HNSW graph is built only up to this N: its build at 1M takes far longer than the
@@ -58,6 +60,7 @@ struct BenchMachine {
   size_t cores = 0;
   double read_gb_per_s_1_thread = 0;  ///< MeasureReadBandwidth (bandwidth.h)
   double read_gb_per_s_all_threads = 0;
+  Stalls stalls;              ///< MeasureStalls on every core (bandwidth.h)
   size_t search_threads = 0;  ///< the server's threads per retrieval
   double load_average = 0;    ///< 1-minute, before the run
 };

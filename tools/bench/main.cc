@@ -44,8 +44,10 @@ constexpr char kUsage[] =
     "  --quick        small sizes and few queries: proves the tool works in seconds\n"
     "  --out          folder for results.csv, results.md and latency.png\n"
     "  The machine's read bandwidth (1 thread and all) is measured first; every full scan's\n"
-    "  bytes per query and share of that floor are reported. ELLA_SIMD=avx2 (or portable,\n"
-    "  avx-vnni) runs the engine's int8 kernels on a weaker path, for comparison.\n\n"
+    "  bytes per query and share of that floor are reported, and how often a busy thread\n"
+    "  loses the CPU for over 5 ms (a VM's host taking vCPUs back: the floor of any p99).\n"
+    "  ELLA_SIMD=avx2 (or portable, avx-vnni) runs the engine's int8 kernels on a weaker\n"
+    "  path, for comparison.\n\n"
     "Load mode: ella-bench --load [--agents 1000] [--duration 600] [--client-threads 16]\n"
     "  N simulated agents share one server; each adds one event and retrieves (touching\n"
     "  last-access times) once per second. Writes load.csv, load.md and load.png (p99 and\n"
@@ -225,6 +227,7 @@ int Main(int argc, char** argv) {
     config.queries = 30;
     config.max_seconds_per_method = 5;
     config.bandwidth_bytes = size_t{256} << 20;
+    config.stall_seconds = 0.5;
   }
   const auto fail = [](const absl::Status& s) {
     std::cerr << "ella-bench: " << s.message() << "\n";
@@ -297,8 +300,10 @@ int Main(int argc, char** argv) {
       "ella-bench on ", m.cores, " cores (load average ", absl::StrFormat("%.2f", m.load_average),
       " before the run), read bandwidth ", absl::StrFormat("%.1f", m.read_gb_per_s_1_thread),
       " GB/s on 1 thread and ", absl::StrFormat("%.1f", m.read_gb_per_s_all_threads), " GB/s on ",
-      m.cores, ", ", m.search_threads, " search threads, int8 kernels ",
-      engine::ActiveKernelPathName(), "; ",
+      m.cores, ", ", absl::StrFormat("%.1f", m.stalls.per_second),
+      " stalls over 5 ms per second with every core busy (longest ",
+      absl::StrFormat("%.0f", m.stalls.max_ms), " ms), ", m.search_threads,
+      " search threads, int8 kernels ", engine::ActiveKernelPathName(), "; ",
       config.paper_dims ? "paper dims (1536-d text + 512-d image, 30% without image)"
                         : "built-in embedders (384-d text, no images)",
       ", top_k ", config.top_k, ", read-only queries with time, location and content");

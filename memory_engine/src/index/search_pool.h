@@ -17,7 +17,9 @@ inline constexpr size_t kMinChunksForHelpers = 8;
 
 /// Helper threads that let one large search use every core. The calling thread always works
 /// too; when another search holds the helpers, the caller simply runs all its tasks itself, so
-/// concurrent queries never wait on each other here.
+/// concurrent queries never wait on each other here. Nor does a search wait for a helper that
+/// has not started: it waits only for tasks a helper has claimed. (On a busy 2-vCPU host a
+/// woken helper sometimes ran 10-40 ms late, after the caller had done every task itself.)
 class SearchPool {
  public:
   /// `threads` counts the caller: 1 means no helpers.
@@ -33,7 +35,8 @@ class SearchPool {
 
  private:
   void HelperLoop();
-  void RunTasks(const std::function<void(size_t)>& task);
+  /// Claims and runs the tasks of `generation` until none is left; returns how many it ran.
+  size_t RunTasks(uint64_t generation, size_t count, const std::function<void(size_t)>* task);
 
   std::vector<std::thread> helpers_;
   absl::Mutex busy_;  ///< held by the search that owns the helpers
@@ -41,14 +44,14 @@ class SearchPool {
   absl::Mutex mu_ ABSL_ACQUIRED_AFTER(busy_);
   absl::CondVar wake_, done_;
   const std::function<void(size_t)>* task_ ABSL_GUARDED_BY(mu_) = nullptr;
-  /// Tasks of the current generation; written under mu_ before the helpers wake, read by them
-  /// after (the wake-up orders it).
-  size_t count_ = 0;
+  size_t count_ ABSL_GUARDED_BY(mu_) = 0;
   uint64_t generation_ ABSL_GUARDED_BY(mu_) = 0;
-  /// Helpers still inside the current generation.
-  size_t running_ ABSL_GUARDED_BY(mu_) = 0;
+  /// Tasks of the current generation that helpers have finished.
+  size_t finished_by_helpers_ ABSL_GUARDED_BY(mu_) = 0;
   bool stop_ ABSL_GUARDED_BY(mu_) = false;
-  std::atomic<size_t> next_{0};
+  /// The generation (high 32 bits) and its next unclaimed task (low 32 bits), in one word so
+  /// that a helper waking late can never claim a task of a later call.
+  std::atomic<uint64_t> next_{0};
 };
 
 }  // namespace ella::engine
