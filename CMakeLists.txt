@@ -39,6 +39,7 @@ find_package(Protobuf REQUIRED)  # module mode: Debian's protobuf ships no CMake
 find_package(gRPC CONFIG REQUIRED)
 find_package(RocksDB CONFIG REQUIRED)
 find_package(OpenSSL REQUIRED)  # SHA-256 and random bytes for access tokens
+find_package(ZLIB REQUIRED)  # CRC-32 of agent archives
 find_package(absl CONFIG REQUIRED)
 find_package(spdlog CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)

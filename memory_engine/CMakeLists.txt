@@ -65,8 +65,9 @@ ella_engine_layer(ella_engine_spatial
   PRIVATE_DEPS OpenCVLite::OpenCVLite)
 
 ella_engine_layer(ella_memory_engine
-  SOURCES src/context.cc src/engine.cc
-  PUBLIC_DEPS ella_engine_core ella_engine_episodic ella_engine_semantic ella_engine_spatial)
+  SOURCES src/agent_archive.cc src/context.cc src/engine.cc
+  PUBLIC_DEPS ella_engine_core ella_engine_episodic ella_engine_semantic ella_engine_spatial
+  PRIVATE_DEPS ZLIB::ZLIB)
 add_library(ella::memory_engine ALIAS ella_memory_engine)
 
 # Tests reach the internals (key codec, storage) through this interface target.

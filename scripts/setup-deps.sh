@@ -18,7 +18,7 @@ packages=(
   # vector-search library ella-bench compares against, with an optimised BLAS for its k-means
   libfaiss-dev libopenblas0-openmp
   # common libraries
-  libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl
+  libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl zlib1g-dev
   # the allocator of the memory server, the agents and the simulator
   libjemalloc-dev
   # the agent's foundation-model client (OpenAI-compatible HTTP) and its loopback test server

@@ -10,6 +10,7 @@ target_link_libraries(ella_test_support PUBLIC ella::memory_engine GTest::gtest
 
 add_executable(ella_engine_tests
   base/flat_key_index_test.cc
+  engine/core/agent_archive_test.cc
   engine/core/agent_registry_test.cc
   engine/episodic/episodic_store_test.cc
   engine/episodic/candidate_kernels_test.cc

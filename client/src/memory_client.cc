@@ -179,6 +179,58 @@ absl::StatusOr<v1::CheckpointResponse> MemoryClient::Checkpoint(
   return Unary(*admin_, &v1::Admin::Stub::Checkpoint, request);
 }
 
+absl::Status MemoryClient::ExportAgent(
+    const std::string& agent_id, const std::function<absl::Status(const std::string&)>& on_chunk) {
+  if (!setup_.ok()) return setup_;
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::ExportAgentRequest request;
+  request.set_agent_id(agent_id);
+  std::unique_ptr<grpc::ClientReader<v1::AgentArchiveChunk>> reader =
+      admin_->ExportAgent(&context, request);
+  v1::AgentArchiveChunk chunk;
+  absl::Status failure;
+  while (reader->Read(&chunk)) {
+    failure = on_chunk(chunk.data());
+    if (!failure.ok()) {
+      context.TryCancel();
+      break;
+    }
+  }
+  const grpc::Status status = reader->Finish();
+  return failure.ok() ? FromGrpcStatus(status) : failure;
+}
+
+absl::StatusOr<v1::ImportAgentResponse> MemoryClient::ImportAgent(
+    bool replace, const std::function<absl::StatusOr<bool>(std::string&)>& next_chunk) {
+  if (!setup_.ok()) return setup_;
+  grpc::ClientContext context;
+  PrepareContext(context);
+  v1::ImportAgentResponse response;
+  std::unique_ptr<grpc::ClientWriter<v1::AgentArchiveChunk>> writer =
+      admin_->ImportAgent(&context, &response);
+  v1::AgentArchiveChunk chunk;
+  chunk.set_replace(replace);
+  absl::Status failure;
+  while (true) {
+    absl::StatusOr<bool> more = next_chunk(*chunk.mutable_data());
+    if (!more.ok()) {
+      failure = more.status();
+      context.TryCancel();
+      break;
+    }
+    if (!*more) break;
+    // A failed write means the server has answered already: Finish below says why.
+    if (!writer->Write(chunk)) break;
+    chunk.clear_replace();
+  }
+  writer->WritesDone();
+  const grpc::Status status = writer->Finish();
+  if (!failure.ok()) return failure;
+  RETURN_IF_ERROR(FromGrpcStatus(status));
+  return response;
+}
+
 absl::StatusOr<v1::UpsertNodesResponse> MemoryClient::UpsertNodes(
     const v1::UpsertNodesRequest& request) {
   return Unary(*semantic_, &v1::SemanticMemory::Stub::UpsertNodes, request);

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "agent_archive_impl.h"
 #include "core/agent_state.h"
 #include "core/rocks_storage.h"
 #include "ella/base/status_macros.h"
@@ -94,6 +95,22 @@ absl::StatusOr<uint64_t> Engine::Checkpoint(const std::string& out_dir) {
     if (!size_error) bytes += size;
   }
   return bytes;
+}
+
+absl::StatusOr<std::unique_ptr<AgentExport>> Engine::ExportAgent(absl::string_view agent_id) {
+  ASSIGN_OR_RETURN(std::shared_ptr<AgentState> state, agents_->Find(agent_id));
+  return std::make_unique<AgentExportImpl>(storage_.get(), state->internal_id,
+                                           std::string(agent_id));
+}
+
+std::unique_ptr<AgentImport> Engine::ImportAgent(const ImportOptions& options) {
+  const auto load = [this](AgentState& state) {
+    RETURN_IF_ERROR(episodic_->LoadIndex(state));
+    RETURN_IF_ERROR(semantic_->LoadGraph(state));
+    return spatial_->LoadMap(state);
+  };
+  return std::make_unique<AgentImportImpl>(agents_.get(), storage_.get(), &config_.limits, options,
+                                           load);
 }
 
 }  // namespace ella::engine

@@ -6,7 +6,8 @@
 
 namespace ella::server {
 
-/// ella.memory.v1.Admin: access tokens and checkpoints; every call needs an admin token.
+/// ella.memory.v1.Admin: access tokens, checkpoints and agent archives; every call needs an
+/// admin token.
 class AdminService final : public ella::memory::v1::Admin::CallbackService {
  public:
   AdminService(engine::Engine* engine, const Authorizer* auth) : engine_(engine), auth_(auth) {}
@@ -23,6 +24,12 @@ class AdminService final : public ella::memory::v1::Admin::CallbackService {
   grpc::ServerUnaryReactor* Checkpoint(grpc::CallbackServerContext* context,
                                        const ella::memory::v1::CheckpointRequest* request,
                                        ella::memory::v1::CheckpointResponse* response) override;
+  grpc::ServerWriteReactor<ella::memory::v1::AgentArchiveChunk>* ExportAgent(
+      grpc::CallbackServerContext* context,
+      const ella::memory::v1::ExportAgentRequest* request) override;
+  grpc::ServerReadReactor<ella::memory::v1::AgentArchiveChunk>* ImportAgent(
+      grpc::CallbackServerContext* context,
+      ella::memory::v1::ImportAgentResponse* response) override;
 
  private:
   engine::Engine* engine_;

@@ -314,6 +314,32 @@ std::vector<Probe> AllProbes(const std::string& scratch_dir) {
        [counter, scratch_dir](client::MemoryClient& c, const std::string&) {
          return c.Checkpoint(scratch_dir + "/cp-" + std::to_string((*counter)++)).status();
        }},
+      {"ExportAgent", Probe::kAdmin,
+       [](client::MemoryClient& c, const std::string& agent) {
+         return c.ExportAgent(agent, [](const std::string&) { return absl::OkStatus(); });
+       }},
+      {"ImportAgent", Probe::kAdmin,
+       [](client::MemoryClient& c, const std::string& agent) {
+         // An archive of the agent itself, replacing it: the admin's call succeeds.
+         std::string archive;
+         // A caller that may not export sends a bare header: refused before it is read.
+         if (!c.ExportAgent(agent, [&](const std::string& chunk) {
+                 archive += chunk;
+                 return absl::OkStatus();
+               }).ok()) {
+           archive = "ELLAAGT1";
+         }
+         bool sent = false;
+         return c
+             .ImportAgent(true,
+                          [&](std::string& chunk) -> absl::StatusOr<bool> {
+                            if (sent) return false;
+                            chunk = archive;
+                            sent = true;
+                            return true;
+                          })
+             .status();
+       }},
   };
 }
 

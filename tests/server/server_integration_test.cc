@@ -148,6 +148,70 @@ TEST_F(ServerIntegrationTest, AnAgentReportsTheBytesOfEachMemoryThroughRestarts)
   EXPECT_EQ(client_->GetAgent("alice")->episodic_bytes(), 0u);
 }
 
+TEST_F(ServerIntegrationTest, AnAgentMovesToAnotherServerThroughItsArchive) {
+  CreateAgent("alice");
+  AddEvents("alice", 3000);  // with images below: several 1 MiB messages each way
+  std::vector<v1::Event> pictured;
+  for (int i = 0; i < 4; ++i) {
+    v1::Event e = MakeEvent(5000 + i);
+    e.set_image(MakeSceneImage(320, 240, 30, 60, 200, 40 + 20 * i, 100, ".png", 7 + i));
+    pictured.push_back(e);
+  }
+  ASSERT_TRUE(client_->AddEvents("alice", pictured).ok());
+  std::string archive;
+  size_t messages = 0;
+  ASSERT_TRUE(client_
+                  ->ExportAgent("alice",
+                                [&](const std::string& chunk) {
+                                  archive += chunk;
+                                  ++messages;
+                                  return absl::OkStatus();
+                                })
+                  .ok());
+  EXPECT_GT(messages, 1u);
+
+  ServerConfig other_config;
+  other_config.listen = "127.0.0.1:0";
+  other_config.engine.data_dir = dir_.Sub("other");
+  absl::StatusOr<std::unique_ptr<MemoryServer>> other = MemoryServer::Start(other_config);
+  ASSERT_TRUE(other.ok()) << other.status();
+  client::ClientConfig other_client_config;
+  other_client_config.target = (*other)->address();
+  client::MemoryClient other_client(other_client_config);
+  const auto send = [&](bool replace, size_t piece) {
+    size_t at = 0;
+    return other_client.ImportAgent(replace, [&](std::string& chunk) -> absl::StatusOr<bool> {
+      if (at >= archive.size()) return false;
+      chunk = archive.substr(at, piece);
+      at += piece;
+      return true;
+    });
+  };
+  absl::StatusOr<v1::ImportAgentResponse> imported = send(false, 300000);
+  ASSERT_TRUE(imported.ok()) << imported.status();
+  EXPECT_EQ(imported->agent().event_count(), 3004u);
+  EXPECT_EQ(imported->bytes(), archive.size());
+  EXPECT_EQ(send(false, 1 << 20).status().code(), absl::StatusCode::kAlreadyExists);
+  EXPECT_TRUE(send(true, 1 << 20).ok());
+
+  const absl::StatusOr<v1::RetrieveResponse> here = client_->Retrieve(PartyQuery("alice"));
+  const absl::StatusOr<v1::RetrieveResponse> there = other_client.Retrieve(PartyQuery("alice"));
+  ASSERT_TRUE(here.ok() && there.ok());
+  EXPECT_EQ(Ranking(*there), Ranking(*here));
+  const absl::StatusOr<v1::Event> image = other_client.GetEvent("alice", 3004);
+  ASSERT_TRUE(image.ok()) << image.status();
+  EXPECT_EQ(image->image(), pictured[3].image());
+
+  // A truncated upload creates nothing, and an export of a missing agent is NOT_FOUND.
+  archive.resize(archive.size() / 2);
+  ASSERT_TRUE(other_client.DeleteAgent("alice").ok());
+  EXPECT_EQ(send(false, 1 << 20).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(other_client.GetAgent("alice").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(
+      client_->ExportAgent("ghost", [](const std::string&) { return absl::OkStatus(); }).code(),
+      absl::StatusCode::kNotFound);
+}
+
 TEST_F(ServerIntegrationTest, RetrievalTouchesAreDurableAcrossRestart) {
   CreateAgent("alice");
   AddEvents("alice", 20);

@@ -1,4 +1,8 @@
-// ellactl admin tokens create|list|revoke, ellactl admin checkpoint
+// ellactl admin tokens create|list|revoke, ellactl admin checkpoint, ellactl admin
+// export|import
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -96,6 +100,70 @@ absl::Status Checkpoint(const cli::Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
+/// Bytes read from an archive file per ImportAgent message.
+constexpr size_t kImportChunkBytes = 1u << 20;
+
+absl::Status ExportAgent(const cli::Args& args, CommandContext& ctx) {
+  if (args.positional().size() != 1) return UsageError("expected exactly one AGENT");
+  const std::optional<std::string> out = args.Get("out");
+  if (!out) return UsageError("--out FILE is required");
+  const std::string& agent = args.positional()[0];
+  // Written beside the target and renamed at the end: a failed export leaves no partial file.
+  const std::string partial = *out + ".partial";
+  std::ofstream file(partial, std::ios::binary | std::ios::trunc);
+  if (!file) return absl::InvalidArgumentError(absl::StrCat("--out: cannot write ", partial));
+  uint64_t bytes = 0;
+  absl::Status status = ctx.client->ExportAgent(agent, [&](const std::string& chunk) {
+    file.write(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    bytes += chunk.size();
+    return file ? absl::OkStatus()
+                : absl::InternalError(absl::StrCat("writing ", partial, " failed"));
+  });
+  file.close();
+  if (status.ok() && !file) status = absl::InternalError(absl::StrCat("writing ", partial));
+  std::error_code ec;
+  if (status.ok()) {
+    std::filesystem::rename(partial, *out, ec);
+    if (ec) status = absl::InternalError(absl::StrCat("renaming to ", *out, ": ", ec.message()));
+  }
+  if (!status.ok()) {
+    std::filesystem::remove(partial, ec);
+    return status;
+  }
+  if (ctx.json) {
+    *ctx.out << nlohmann::json{{"agent_id", agent}, {"file", *out}, {"bytes", bytes}}.dump()
+             << '\n';
+  } else {
+    *ctx.out << "exported agent " << agent << " to " << *out << " (" << bytes
+             << " bytes); load it into a server with: ellactl admin import " << *out << '\n';
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ImportAgent(const cli::Args& args, CommandContext& ctx) {
+  if (args.positional().size() != 1) return UsageError("expected exactly one FILE");
+  const std::string& path = args.positional()[0];
+  std::ifstream file(path, std::ios::binary);
+  if (!file) return absl::NotFoundError(absl::StrCat("cannot read ", path));
+  ASSIGN_OR_RETURN(
+      v1::ImportAgentResponse imported,
+      ctx.client->ImportAgent(args.Has("replace"), [&](std::string& chunk) -> absl::StatusOr<bool> {
+        chunk.resize(kImportChunkBytes);
+        file.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+        chunk.resize(static_cast<size_t>(file.gcount()));
+        if (file.bad()) return absl::InternalError(absl::StrCat("reading ", path));
+        return !chunk.empty();
+      }));
+  if (ctx.json) {
+    *ctx.out << ToJsonLine(imported) << '\n';
+  } else {
+    *ctx.out << "imported agent " << imported.agent().agent_id() << " ("
+             << imported.agent().event_count() << " events, " << imported.records() << " records, "
+             << imported.bytes() << " bytes)\n";
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 std::vector<Command> AdminCommands() {
@@ -110,6 +178,14 @@ std::vector<Command> AdminCommands() {
       {"admin checkpoint", "--out DIR",
        "write a consistent copy of the database while serving (DIR on the server's machine)",
        cli::OptionSpec{{"out"}, {}}, Checkpoint},
+      {"admin export", "AGENT --out FILE",
+       "write one agent's whole memory (events with vectors and images, knowledge, spatial map) "
+       "to a portable archive FILE on this machine, from one snapshot",
+       cli::OptionSpec{{"out"}, {}}, ExportAgent},
+      {"admin import", "FILE [--replace]",
+       "create the agent an archive holds, all or nothing (--replace: overwrite an agent of "
+       "the same id)",
+       cli::OptionSpec{{}, {"replace"}}, ImportAgent},
   };
 }
 

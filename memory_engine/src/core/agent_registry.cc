@@ -98,7 +98,8 @@ absl::Status AgentRegistry::Load() {
     }
     agents_.emplace(agent_id, std::move(state));
   }
-  return FromRocks(it->status(), "loading agents");
+  RETURN_IF_ERROR(FromRocks(it->status(), "loading agents"));
+  return DiscardInterruptedImports();
 }
 
 absl::StatusOr<AgentInfo> AgentRegistry::Create(const AgentSpec& spec, TimeMicros now) {
@@ -173,6 +174,12 @@ std::vector<AgentInfo> AgentRegistry::List() const {
   return infos;
 }
 
+void AgentRegistry::DeleteRecords(uint32_t internal_id, rocksdb::WriteBatch& batch) const {
+  const std::string begin = keys::AgentPrefix(internal_id);
+  const std::string end = keys::AgentPrefixEnd(internal_id);
+  for (Family family : kAgentFamilies) batch.DeleteRange(storage_->handle(family), begin, end);
+}
+
 absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
   RETURN_IF_ERROR(ValidateAgentId(agent_id, *limits_));
   absl::MutexLock lock(&mu_);
@@ -184,14 +191,9 @@ absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
   AgentState& state = *keep;
   absl::MutexLock agent_lock(&state.mu);
 
-  const std::string begin = keys::AgentPrefix(state.internal_id);
-  const std::string end = keys::AgentPrefixEnd(state.internal_id);
   rocksdb::WriteBatch batch;
   batch.Delete(storage_->handle(Family::kAgents), std::string(agent_id));
-  for (Family family : {Family::kEvents, Family::kAccess, Family::kVectors, Family::kBlobs,
-                        Family::kSemantic, Family::kSpatial}) {
-    batch.DeleteRange(storage_->handle(family), begin, end);
-  }
+  DeleteRecords(state.internal_id, batch);
   // Waits for running queries. Episodic searches need no mark: their access-time updates check
   // `deleted` under the agent's mutex.
   absl::WriterMutexLock semantic_lock(&state.semantic->mutex());
@@ -201,6 +203,94 @@ absl::Status AgentRegistry::Delete(absl::string_view agent_id) {
   state.spatial->MarkDropped();
   state.deleted = true;
   agents_.erase(it);
+  return absl::OkStatus();
+}
+
+bool AgentRegistry::Contains(absl::string_view agent_id) const {
+  absl::ReaderMutexLock lock(&mu_);
+  return agents_.contains(agent_id);
+}
+
+absl::StatusOr<std::shared_ptr<AgentState>> AgentRegistry::ReserveForImport(
+    ella::memory::storage::AgentRecord record) {
+  RETURN_IF_ERROR(ValidateAgentId(record.agent_id(), *limits_));
+  ASSIGN_OR_RETURN(EmbeddingSpec embedding,
+                   ResolveEmbeddingSpec(ToAgentInfo(record).embedding, *limits_));
+  absl::MutexLock lock(&mu_);
+  if (next_internal_id_ > kMaxInternalId) {
+    return absl::ResourceExhaustedError("agent internal ids exhausted");
+  }
+  std::string counter;
+  keys::AppendBigEndian32(next_internal_id_ + 1, counter);
+  rocksdb::WriteBatch batch;
+  batch.Put(storage_->handle(Family::kMeta), kNextAgentIdKey, counter);
+  batch.Put(storage_->handle(Family::kMeta), keys::ImportMarker(next_internal_id_), "");
+  RETURN_IF_ERROR(storage_->Write(batch));
+  std::shared_ptr<AgentState> state = NewState(next_internal_id_++, embedding);
+  absl::MutexLock agent_lock(&state->mu);
+  record.set_internal_id(state->internal_id);
+  state->record = std::move(record);
+  return state;
+}
+
+absl::Status AgentRegistry::DiscardImport(const AgentState& state) {
+  rocksdb::WriteBatch batch;
+  DeleteRecords(state.internal_id, batch);
+  batch.Delete(storage_->handle(Family::kMeta), keys::ImportMarker(state.internal_id));
+  return storage_->Write(batch);
+}
+
+absl::Status AgentRegistry::DiscardInterruptedImports() {
+  const std::string begin = keys::kImportMarkerPrefix;
+  std::string end = begin;
+  end.back() = static_cast<char>(end.back() + 1);
+  rocksdb::WriteBatch batch;
+  RETURN_IF_ERROR(
+      ForEachInRange(*storage_, Family::kMeta, begin, end, "finding interrupted imports",
+                     [&](std::string_view id, const rocksdb::Slice&) {
+                       if (id.size() != 4) return absl::DataLossError("malformed import marker");
+                       DeleteRecords(keys::ReadBigEndian32(id), batch);
+                       batch.Delete(storage_->handle(Family::kMeta), begin + std::string(id));
+                       return absl::OkStatus();
+                     }));
+  return batch.Count() == 0 ? absl::OkStatus() : storage_->Write(batch);
+}
+
+absl::Status AgentRegistry::Adopt(std::shared_ptr<AgentState> state, bool replace) {
+  absl::MutexLock lock(&mu_);
+  std::string agent_id, record;
+  {
+    absl::MutexLock agent_lock(&state->mu);
+    agent_id = state->record.agent_id();
+    record = state->record.SerializeAsString();
+  }
+  rocksdb::WriteBatch batch;
+  batch.Put(storage_->handle(Family::kAgents), agent_id, record);
+  batch.Delete(storage_->handle(Family::kMeta), keys::ImportMarker(state->internal_id));
+  auto it = agents_.find(agent_id);
+  if (it == agents_.end()) {
+    RETURN_IF_ERROR(storage_->Write(batch));
+    agents_.emplace(agent_id, std::move(state));
+    return absl::OkStatus();
+  }
+  if (!replace) {
+    return absl::AlreadyExistsError(
+        absl::StrCat("agent \"", agent_id,
+                     "\" already exists; import with replace (ellactl admin import "
+                     "--replace) to overwrite it, or delete it first"));
+  }
+  // The old agent's records go in the same batch that makes the new one visible: a reader sees
+  // one or the other, never neither.
+  const std::shared_ptr<AgentState> old = it->second;
+  absl::MutexLock old_lock(&old->mu);
+  DeleteRecords(old->internal_id, batch);
+  absl::WriterMutexLock semantic_lock(&old->semantic->mutex());
+  absl::WriterMutexLock spatial_lock(&old->spatial->mutex());
+  RETURN_IF_ERROR(storage_->Write(batch));
+  old->semantic->MarkDropped();
+  old->spatial->MarkDropped();
+  old->deleted = true;
+  it->second = std::move(state);
   return absl::OkStatus();
 }
 

@@ -28,6 +28,12 @@ std::string AgentPrefix(uint32_t agent) {
   return key;
 }
 
+std::string ImportMarker(uint32_t agent) {
+  std::string key = kImportMarkerPrefix;
+  AppendBigEndian32(agent, key);
+  return key;
+}
+
 std::string AgentPrefixEnd(uint32_t agent) {
   // Internal ids are allocated below UINT32_MAX, so agent + 1 never wraps.
   return AgentPrefix(agent + 1);

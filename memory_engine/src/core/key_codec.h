@@ -25,6 +25,11 @@ uint64_t ReadBigEndian64(std::string_view bytes);  ///< bytes.size() >= 8
 std::string AgentPrefix(uint32_t agent);
 std::string AgentPrefixEnd(uint32_t agent);
 
+/// meta family: marks an import in progress under the agent's internal id, so that records an
+/// interrupted import wrote are deleted when the engine next opens.
+inline constexpr char kImportMarkerPrefix[] = "import_in_progress/";
+std::string ImportMarker(uint32_t agent);
+
 /// events, access and blobs families: agent | event.
 std::string EventKey(uint32_t agent, uint64_t event);
 /// vectors family: agent | event | modality.

@@ -29,6 +29,10 @@ enum class Family : size_t {
   kCount,
 };
 
+/// The families whose keys start with an agent's internal id, in Family order.
+inline constexpr Family kAgentFamilies[] = {Family::kEvents,  Family::kAccess,   Family::kVectors,
+                                            Family::kBlobs,   Family::kSemantic, Family::kSpatial};
+
 /// The RocksDB database of one server: opening with the schema check, the column families, and
 /// writes that honour --sync-writes. RocksDB is the source of truth for everything the engine
 /// holds in memory.

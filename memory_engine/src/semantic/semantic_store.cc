@@ -170,69 +170,74 @@ std::unique_ptr<FamilyState> SemanticStore::NewAgentState(const EmbeddingSpec& e
 
 absl::Status SemanticStore::LoadGraphs() {
   for (const std::shared_ptr<AgentState>& state : registry_->States()) {
-    SemanticGraph& graph = GraphOf(*state);
-    absl::MutexLock agent_lock(&state->mu);
-    absl::WriterMutexLock lock(&graph.mutex());
-    const uint32_t agent = state->internal_id;
-    uint64_t bytes = 0;
-    RETURN_IF_ERROR(ForEachRecord(
-        storage_, agent, semantic_keys::kNode,
-        [&](std::string_view key, const rocksdb::Slice& value) {
-          graph.mutex().AssertHeld();  // this loop runs under the lock taken above
-          NodeRecord r;
-          if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
-            return absl::DataLossError("malformed node record");
-          }
-          graph.SetNodeBytes(graph.AddNode(std::string(key), r.name(), r.type()), value.size());
-          bytes += value.size();
-          return absl::OkStatus();
-        }));
-    RETURN_IF_ERROR(
-        ForEachRecord(storage_, agent, semantic_keys::kPredicate,
-                      [&](std::string_view name, const rocksdb::Slice& value) {
-                        graph.mutex().AssertHeld();
-                        ella::memory::storage::PredicateRecord r;
-                        if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
-                          return absl::DataLossError("malformed predicate record");
-                        }
-                        graph.SetFunctional(std::string(name), r.functional());
-                        return absl::OkStatus();
-                      }));
-    std::vector<int8_t> codes(graph.layout().code_bytes());
-    std::vector<float> embedding;
-    RETURN_IF_ERROR(ForEachRecord(
-        storage_, agent, semantic_keys::kItem,
-        [&](std::string_view id_bytes, const rocksdb::Slice& value) {
-          graph.mutex().AssertHeld();
-          KnowledgeItemRecord r;
-          if (id_bytes.size() != 8 ||
-              !r.ParseFromArray(value.data(), static_cast<int>(value.size())) ||
-              !DecodeVector(r.text_embedding(), embedding) ||
-              embedding.size() != graph.layout().dim) {
-            return absl::DataLossError("malformed knowledge item record");
-          }
-          const uint32_t subject = graph.FindNode(r.subject_key());
-          const uint32_t object =
-              r.object_key().empty() ? SemanticGraph::kNone : graph.FindNode(r.object_key());
-          if (subject == SemanticGraph::kNone ||
-              (!r.object_key().empty() && object == SemanticGraph::kNone)) {
-            return absl::DataLossError("knowledge item names a node that is not stored");
-          }
-          const CodeParams params = EncodeVector(graph.layout(), embedding, codes.data());
-          bytes += value.size();
-          graph.AddItem(ToGraphItem(r, keys::ReadBigEndian64(id_bytes), subject, object,
-                                    graph.InternPredicate(r.predicate())),
-                        params, codes.data());
-          return absl::OkStatus();
-        }));
-    ASSIGN_OR_RETURN(std::optional<std::string> meta,
-                     storage_->Get(Family::kSemantic, semantic_keys::Meta(agent)));
-    ella::memory::storage::SemanticMetaRecord m;
-    if (meta && m.ParseFromString(*meta)) {
-      graph.set_next_item_id(std::max(graph.next_item_id(), m.next_item_id()));
-    }
-    state->semantic_bytes = bytes;
+    RETURN_IF_ERROR(LoadGraph(*state));
   }
+  return absl::OkStatus();
+}
+
+absl::Status SemanticStore::LoadGraph(AgentState& state) {
+  SemanticGraph& graph = GraphOf(state);
+  absl::MutexLock agent_lock(&state.mu);
+  absl::WriterMutexLock lock(&graph.mutex());
+  const uint32_t agent = state.internal_id;
+  uint64_t bytes = 0;
+  RETURN_IF_ERROR(ForEachRecord(
+      storage_, agent, semantic_keys::kNode,
+      [&](std::string_view key, const rocksdb::Slice& value) {
+        graph.mutex().AssertHeld();  // this loop runs under the lock taken above
+        NodeRecord r;
+        if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
+          return absl::DataLossError("malformed node record");
+        }
+        graph.SetNodeBytes(graph.AddNode(std::string(key), r.name(), r.type()), value.size());
+        bytes += value.size();
+        return absl::OkStatus();
+      }));
+  RETURN_IF_ERROR(
+      ForEachRecord(storage_, agent, semantic_keys::kPredicate,
+                    [&](std::string_view name, const rocksdb::Slice& value) {
+                      graph.mutex().AssertHeld();
+                      ella::memory::storage::PredicateRecord r;
+                      if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
+                        return absl::DataLossError("malformed predicate record");
+                      }
+                      graph.SetFunctional(std::string(name), r.functional());
+                      return absl::OkStatus();
+                    }));
+  std::vector<int8_t> codes(graph.layout().code_bytes());
+  std::vector<float> embedding;
+  RETURN_IF_ERROR(ForEachRecord(
+      storage_, agent, semantic_keys::kItem,
+      [&](std::string_view id_bytes, const rocksdb::Slice& value) {
+        graph.mutex().AssertHeld();
+        KnowledgeItemRecord r;
+        if (id_bytes.size() != 8 ||
+            !r.ParseFromArray(value.data(), static_cast<int>(value.size())) ||
+            !DecodeVector(r.text_embedding(), embedding) ||
+            embedding.size() != graph.layout().dim) {
+          return absl::DataLossError("malformed knowledge item record");
+        }
+        const uint32_t subject = graph.FindNode(r.subject_key());
+        const uint32_t object =
+            r.object_key().empty() ? SemanticGraph::kNone : graph.FindNode(r.object_key());
+        if (subject == SemanticGraph::kNone ||
+            (!r.object_key().empty() && object == SemanticGraph::kNone)) {
+          return absl::DataLossError("knowledge item names a node that is not stored");
+        }
+        const CodeParams params = EncodeVector(graph.layout(), embedding, codes.data());
+        bytes += value.size();
+        graph.AddItem(ToGraphItem(r, keys::ReadBigEndian64(id_bytes), subject, object,
+                                  graph.InternPredicate(r.predicate())),
+                      params, codes.data());
+        return absl::OkStatus();
+      }));
+  ASSIGN_OR_RETURN(std::optional<std::string> meta,
+                   storage_->Get(Family::kSemantic, semantic_keys::Meta(agent)));
+  ella::memory::storage::SemanticMetaRecord m;
+  if (meta && m.ParseFromString(*meta)) {
+    graph.set_next_item_id(std::max(graph.next_item_id(), m.next_item_id()));
+  }
+  state.semantic_bytes = bytes;
   return absl::OkStatus();
 }
 

@@ -128,75 +128,79 @@ std::unique_ptr<FamilyState> SpatialStore::NewAgentState(const SpatialConfig& co
 
 absl::Status SpatialStore::Load() {
   for (const std::shared_ptr<AgentState>& state : registry_->States()) {
-    // The writers' lock order: the agent's mutex, then the map's.
-    absl::MutexLock agent_lock(&state->mu);
-    SpatialMap& map = MapOf(*state);
-    absl::WriterMutexLock lock(&map.mutex());
-    const uint32_t agent = state->internal_id;
-    uint64_t bytes = 0;
-    std::map<uint32_t, PlaceMap*> by_id;
-    RETURN_IF_ERROR(ForEachSpatialRecord(
-        storage_, agent, spatial_keys::kPlace,
-        [&](std::string_view name, const rocksdb::Slice& value) {
-          map.mutex().AssertHeld();  // this loop runs under the lock taken above
-          storage_pb::SpatialPlaceRecord r;
-          if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
-            return absl::DataLossError("malformed spatial place record");
-          }
-          auto place =
-              std::make_unique<PlaceMap>(r.place_id(), r.voxel_size_m(), config_->occupancy);
-          by_id[r.place_id()] = place.get();
-          map.AddPlace(std::string(name), std::move(place));
-          bytes += keys::kAgentPrefixBytes + 1 + name.size() + value.size();
-          return absl::OkStatus();
-        }));
-    std::map<uint32_t, std::vector<ColumnIndex>> columns;
-    RETURN_IF_ERROR(ForEachSpatialRecord(
-        storage_, agent, spatial_keys::kVoxels,
-        [&](std::string_view key, const rocksdb::Slice& value) {
-          uint32_t place_id = 0;
-          BlockIndex block;
-          if (!spatial_keys::ParseVoxelBlock(key, place_id, block) || !by_id.contains(place_id)) {
-            return absl::DataLossError("voxel block of an unknown place");
-          }
-          ASSIGN_OR_RETURN(std::vector<VoxelSample> voxels,
-                           DecodeVoxelBlock(std::string_view(value.data(), value.size())));
-          PlaceMap& target = *by_id[place_id];
-          std::vector<ColumnIndex>& pending = columns[place_id];
-          target.volume.Mark(block, voxels, &pending);
-          // In chunks, so that loading a large map needs no column list of all its voxels;
-          // the result is the same, as later chunks re-touch the columns and neighbours.
-          if (pending.size() >= kLoadColumnsPerUpdate) {
-            target.occupancy.Update(target.volume, pending);
-            pending.clear();
-          }
-          bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
-          return absl::OkStatus();
-        }));
-    for (auto& [place_id, place_columns] : columns) {
-      by_id[place_id]->occupancy.Update(by_id[place_id]->volume, place_columns);
-    }
-    RETURN_IF_ERROR(ForEachSpatialRecord(
-        storage_, agent, spatial_keys::kObject,
-        [&](std::string_view key, const rocksdb::Slice& value) {
-          map.mutex().AssertHeld();
-          storage_pb::SpatialObjectRecord r;
-          if (key.size() != 8 || !r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
-            return absl::DataLossError("malformed spatial object record");
-          }
-          map.mutable_objects().Put(FromObjectRecord(r, keys::ReadBigEndian64(key)));
-          bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
-          return absl::OkStatus();
-        }));
-    ASSIGN_OR_RETURN(std::optional<std::string> meta,
-                     storage_->Get(Family::kSpatial, spatial_keys::Meta(agent)));
-    storage_pb::SpatialMetaRecord m;
-    if (meta && m.ParseFromString(*meta)) {
-      map.set_next_place_id(std::max(map.next_place_id(), m.next_place_id()));
-      map.set_next_object_id(std::max(map.next_object_id(), m.next_object_id()));
-    }
-    state->spatial_bytes = bytes;
+    RETURN_IF_ERROR(LoadMap(*state));
   }
+  return absl::OkStatus();
+}
+
+absl::Status SpatialStore::LoadMap(AgentState& state) {
+  // The writers' lock order: the agent's mutex, then the map's.
+  absl::MutexLock agent_lock(&state.mu);
+  SpatialMap& map = MapOf(state);
+  absl::WriterMutexLock lock(&map.mutex());
+  const uint32_t agent = state.internal_id;
+  uint64_t bytes = 0;
+  std::map<uint32_t, PlaceMap*> by_id;
+  RETURN_IF_ERROR(ForEachSpatialRecord(
+      storage_, agent, spatial_keys::kPlace,
+      [&](std::string_view name, const rocksdb::Slice& value) {
+        map.mutex().AssertHeld();  // this loop runs under the lock taken above
+        storage_pb::SpatialPlaceRecord r;
+        if (!r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
+          return absl::DataLossError("malformed spatial place record");
+        }
+        auto place = std::make_unique<PlaceMap>(r.place_id(), r.voxel_size_m(), config_->occupancy);
+        by_id[r.place_id()] = place.get();
+        map.AddPlace(std::string(name), std::move(place));
+        bytes += keys::kAgentPrefixBytes + 1 + name.size() + value.size();
+        return absl::OkStatus();
+      }));
+  std::map<uint32_t, std::vector<ColumnIndex>> columns;
+  RETURN_IF_ERROR(ForEachSpatialRecord(
+      storage_, agent, spatial_keys::kVoxels,
+      [&](std::string_view key, const rocksdb::Slice& value) {
+        uint32_t place_id = 0;
+        BlockIndex block;
+        if (!spatial_keys::ParseVoxelBlock(key, place_id, block) || !by_id.contains(place_id)) {
+          return absl::DataLossError("voxel block of an unknown place");
+        }
+        ASSIGN_OR_RETURN(std::vector<VoxelSample> voxels,
+                         DecodeVoxelBlock(std::string_view(value.data(), value.size())));
+        PlaceMap& target = *by_id[place_id];
+        std::vector<ColumnIndex>& pending = columns[place_id];
+        target.volume.Mark(block, voxels, &pending);
+        // In chunks, so that loading a large map needs no column list of all its voxels;
+        // the result is the same, as later chunks re-touch the columns and neighbours.
+        if (pending.size() >= kLoadColumnsPerUpdate) {
+          target.occupancy.Update(target.volume, pending);
+          pending.clear();
+        }
+        bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
+        return absl::OkStatus();
+      }));
+  for (auto& [place_id, place_columns] : columns) {
+    by_id[place_id]->occupancy.Update(by_id[place_id]->volume, place_columns);
+  }
+  RETURN_IF_ERROR(ForEachSpatialRecord(
+      storage_, agent, spatial_keys::kObject,
+      [&](std::string_view key, const rocksdb::Slice& value) {
+        map.mutex().AssertHeld();
+        storage_pb::SpatialObjectRecord r;
+        if (key.size() != 8 || !r.ParseFromArray(value.data(), static_cast<int>(value.size()))) {
+          return absl::DataLossError("malformed spatial object record");
+        }
+        map.mutable_objects().Put(FromObjectRecord(r, keys::ReadBigEndian64(key)));
+        bytes += keys::kAgentPrefixBytes + 1 + key.size() + value.size();
+        return absl::OkStatus();
+      }));
+  ASSIGN_OR_RETURN(std::optional<std::string> meta,
+                   storage_->Get(Family::kSpatial, spatial_keys::Meta(agent)));
+  storage_pb::SpatialMetaRecord m;
+  if (meta && m.ParseFromString(*meta)) {
+    map.set_next_place_id(std::max(map.next_place_id(), m.next_place_id()));
+    map.set_next_object_id(std::max(map.next_object_id(), m.next_object_id()));
+  }
+  state.spatial_bytes = bytes;
   return absl::OkStatus();
 }
 

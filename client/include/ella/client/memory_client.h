@@ -98,6 +98,14 @@ class MemoryClient {
   absl::StatusOr<v1::ListTokensResponse> ListTokens(const v1::ListTokensRequest& request);
   absl::StatusOr<v1::RevokeTokenResponse> RevokeToken(const v1::RevokeTokenRequest& request);
   absl::StatusOr<v1::CheckpointResponse> Checkpoint(const v1::CheckpointRequest& request);
+  /// Streams the agent's archive into `on_chunk` piece by piece (ExportAgent); an error from
+  /// `on_chunk` cancels the call and is returned. The client's deadline covers the whole stream.
+  absl::Status ExportAgent(const std::string& agent_id,
+                           const std::function<absl::Status(const std::string&)>& on_chunk);
+  /// Streams an archive into ImportAgent: `next_chunk` fills its argument with the next piece
+  /// and returns false at the end (an error cancels the call and is returned).
+  absl::StatusOr<v1::ImportAgentResponse> ImportAgent(
+      bool replace, const std::function<absl::StatusOr<bool>(std::string&)>& next_chunk);
 
   // Shortcuts: the same calls with plain arguments, unwrapped results.
   absl::StatusOr<v1::Agent> GetAgent(const std::string& agent_id);

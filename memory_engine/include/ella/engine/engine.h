@@ -5,6 +5,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "ella/engine/agent_archive.h"
 #include "ella/engine/context.h"
 #include "ella/engine/core/access_tokens.h"
 #include "ella/engine/core/agent_registry.h"
@@ -64,6 +65,13 @@ class Engine {
   /// bytes. INVALID_ARGUMENT for an empty path, ALREADY_EXISTS when out_dir exists,
   /// FAILED_PRECONDITION when its parent does not.
   absl::StatusOr<uint64_t> Checkpoint(const std::string& out_dir);
+
+  /// One agent's whole memory as an archive (agent_archive.h), from a snapshot taken now.
+  /// NOT_FOUND if the agent does not exist.
+  absl::StatusOr<std::unique_ptr<AgentExport>> ExportAgent(absl::string_view agent_id);
+  /// Reads an archive into a new agent of the id it names, or, with `options.replace`, in place
+  /// of an existing one.
+  std::unique_ptr<AgentImport> ImportAgent(const ImportOptions& options);
 
  private:
   explicit Engine(const Config& config);

@@ -14,6 +14,14 @@
 #include "ella/engine/core/limits.h"
 #include "ella/engine/core/types.h"
 
+namespace rocksdb {
+class WriteBatch;
+}
+
+namespace ella::memory::storage {
+class AgentRecord;
+}
+
 namespace ella::engine {
 
 class FamilyState;
@@ -53,8 +61,26 @@ class AgentRegistry {
 
   /// The live state of an agent, for the engine's stores (NOT_FOUND if absent).
   absl::StatusOr<std::shared_ptr<AgentState>> Find(absl::string_view agent_id) const;
+  bool Contains(absl::string_view agent_id) const;
+
+  // Importing an agent (agent_archive.h): its records are written under a reserved internal
+  // id while the agent does not exist yet, its families are loaded, then Adopt makes it visible.
+
+  /// A state under a new internal id (the counter is persisted first, so a crash never reuses
+  /// it) for `record`, whose agent id and embedding spec are checked. Not yet registered.
+  absl::StatusOr<std::shared_ptr<AgentState>> ReserveForImport(
+      ella::memory::storage::AgentRecord record);
+  /// Deletes whatever an abandoned import wrote under the state's internal id.
+  absl::Status DiscardImport(const AgentState& state);
+  /// Registers an imported, loaded agent by writing its record. An agent of the same id is
+  /// ALREADY_EXISTS, or with `replace` deleted in the same batch.
+  absl::Status Adopt(std::shared_ptr<AgentState> state, bool replace);
 
  private:
+  /// Deletes the records of imports a crash interrupted (their markers say which ids).
+  absl::Status DiscardInterruptedImports();
+  /// Adds deletions of every per-agent record under `internal_id` to `batch`.
+  void DeleteRecords(uint32_t internal_id, rocksdb::WriteBatch& batch) const;
   /// A new agent's state with every family's empty state.
   std::shared_ptr<AgentState> NewState(uint32_t internal_id, const EmbeddingSpec& embedding) const;
 

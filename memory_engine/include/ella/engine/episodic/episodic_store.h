@@ -40,6 +40,8 @@ class EpisodicStore {
 
   /// Builds every agent's index from RocksDB (at start-up, before serving).
   absl::Status LoadIndexes();
+  /// Builds one agent's index from RocksDB (LoadIndexes, and an agent being imported).
+  absl::Status LoadIndex(AgentState& agent);
 
   /// Validates the whole batch, embeds what lacks embeddings, then stores it atomically.
   /// Returns the assigned ids in input order.
@@ -74,7 +76,6 @@ class EpisodicStore {
  private:
   absl::Status PrepareEvent(const AgentState& agent, Event& event, absl::string_view field) const;
   absl::Status TouchResults(AgentState& agent, TimeMicros time, RetrievalResult& result);
-  absl::Status LoadIndex(AgentState& agent);
   /// Ranks with the reference scorer (mode kReference) or the index; fills `result` and
   /// loads the full ranked events from `reader`'s snapshot.
   absl::Status RankReference(AgentState& agent, const RetrievalQuery& query,

@@ -34,6 +34,8 @@ class SemanticStore {
 
   /// Builds every agent's graph from RocksDB (at start-up, before serving).
   absl::Status LoadGraphs();
+  /// Builds one agent's graph from RocksDB (LoadGraphs, and an agent being imported).
+  absl::Status LoadGraph(AgentState& state);
 
   /// Creates or updates nodes, all or none. Returns them as stored and how many were new.
   absl::StatusOr<std::pair<std::vector<SemanticNode>, uint32_t>> UpsertNodes(

@@ -45,6 +45,8 @@ class SpatialStore {
 
   /// Builds every agent's grids and objects from RocksDB (at start-up, before serving).
   absl::Status Load();
+  /// Builds one agent's grids and objects from RocksDB (Load, and an agent being imported).
+  absl::Status LoadMap(AgentState& state);
 
   /// Adds a frame's voxel delta to the place's volume grid (created by the first delta, which
   /// fixes its voxel size) and updates the occupancy map; one WriteBatch.
