@@ -19,6 +19,8 @@ packages=(
   libfaiss-dev libopenblas0-openmp
   # common libraries
   libabsl-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libssl-dev openssl zlib1g-dev
+  # the gRPC proxy of the sharding test (tests/deploy)
+  nginx-light
   # the allocator of the memory server, the agents and the simulator
   libjemalloc-dev
   # the agent's foundation-model client (OpenAI-compatible HTTP) and its loopback test server

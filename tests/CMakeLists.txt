@@ -90,6 +90,15 @@ target_link_libraries(ella_server_tests PRIVATE ella_server_internal ella::clien
   ella_test_support GTest::gtest_main)
 gtest_discover_tests(ella_server_tests DISCOVERY_TIMEOUT 60)
 
+# Three shards behind Debian's nginx (scripts/setup-deps.sh installs nginx-light).
+add_executable(ella_deploy_tests deploy/sharding_test.cc)
+target_compile_options(ella_deploy_tests PRIVATE ${ELLA_WARNINGS})
+target_compile_definitions(ella_deploy_tests PRIVATE
+  ELLA_NGINX_TEMPLATE="${PROJECT_SOURCE_DIR}/docker/nginx/ella-shards.conf")
+target_link_libraries(ella_deploy_tests PRIVATE ella_server_internal ella::client
+  ella_test_support absl::strings GTest::gtest_main)
+gtest_discover_tests(ella_deploy_tests DISCOVERY_TIMEOUT 60)
+
 add_executable(ella_tools_tests tools/args_test.cc tools/values_test.cc tools/event_input_test.cc
   tools/knowledge_input_test.cc tools/nearest_word_test.cc
   tools/graph_dot_test.cc

@@ -64,9 +64,23 @@ MemoryClient::MemoryClient(const ClientConfig& config) : config_(config) {
   spatial_ = v1::SpatialMemory::NewStub(channel_);
 }
 
-void MemoryClient::PrepareContext(grpc::ClientContext& context) const {
+std::string AgentHeaderValue(std::string_view agent_id) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string value;
+  for (unsigned char c : agent_id) {
+    if (c >= 0x20 && c < 0x7F && c != '%') {
+      value.push_back(static_cast<char>(c));
+    } else {
+      value += {'%', kHex[c >> 4], kHex[c & 0xF]};
+    }
+  }
+  return value;
+}
+
+void MemoryClient::PrepareContext(grpc::ClientContext& context, std::string_view agent_id) const {
   context.set_deadline(std::chrono::system_clock::now() + config_.deadline);
   if (!config_.token.empty()) context.AddMetadata("authorization", "Bearer " + config_.token);
+  if (!agent_id.empty()) context.AddMetadata(kAgentHeader, AgentHeaderValue(agent_id));
 }
 
 absl::Status MemoryClient::WaitForReady(std::chrono::milliseconds timeout) {
@@ -82,7 +96,11 @@ absl::StatusOr<Response> MemoryClient::Unary(
     const Request& request) const {
   if (!setup_.ok()) return setup_;
   grpc::ClientContext context;
-  PrepareContext(context);
+  if constexpr (requires { request.agent_id(); }) {
+    PrepareContext(context, request.agent_id());
+  } else {
+    PrepareContext(context);
+  }
   Response response;
   RETURN_IF_ERROR(FromGrpcStatus((stub.*method)(&context, request, &response)));
   return response;
@@ -118,7 +136,7 @@ absl::Status MemoryClient::ListEvents(const v1::ListEventsRequest& request,
                                       const std::function<bool(const v1::Event&)>& on_event) {
   if (!setup_.ok()) return setup_;
   grpc::ClientContext context;
-  PrepareContext(context);
+  PrepareContext(context, request.agent_id());
   std::unique_ptr<grpc::ClientReader<v1::Event>> reader = episodic_->ListEvents(&context, request);
   v1::Event event;
   bool stopped = false;
@@ -183,7 +201,7 @@ absl::Status MemoryClient::ExportAgent(
     const std::string& agent_id, const std::function<absl::Status(const std::string&)>& on_chunk) {
   if (!setup_.ok()) return setup_;
   grpc::ClientContext context;
-  PrepareContext(context);
+  PrepareContext(context, agent_id);
   v1::ExportAgentRequest request;
   request.set_agent_id(agent_id);
   std::unique_ptr<grpc::ClientReader<v1::AgentArchiveChunk>> reader =
@@ -201,28 +219,48 @@ absl::Status MemoryClient::ExportAgent(
   return failure.ok() ? FromGrpcStatus(status) : failure;
 }
 
+namespace {
+
+/// The agent an archive's first bytes name (README, "Moving an agent": magic, two versions,
+/// then the agent record's family, key size and value size, and its key, the agent id);
+/// empty when they do not hold it.
+std::string_view ArchiveAgentId(std::string_view bytes) {
+  constexpr size_t kKeyAt = 8 + 4 + 4 + 1 + 4 + 4;
+  if (bytes.size() < kKeyAt || bytes.substr(0, 8) != "ELLAAGT1") return {};
+  uint32_t key_bytes = 0;
+  for (size_t i = 0; i < 4; ++i) {
+    key_bytes |= uint32_t{static_cast<uint8_t>(bytes[8 + 4 + 4 + 1 + i])} << (8 * i);
+  }
+  if (bytes.size() < kKeyAt + key_bytes) return {};
+  return bytes.substr(kKeyAt, key_bytes);
+}
+
+}  // namespace
+
 absl::StatusOr<v1::ImportAgentResponse> MemoryClient::ImportAgent(
     bool replace, const std::function<absl::StatusOr<bool>(std::string&)>& next_chunk) {
   if (!setup_.ok()) return setup_;
+  v1::AgentArchiveChunk chunk;
+  chunk.set_replace(replace);
+  // The first piece is read before the call starts: it names the agent a proxy routes by.
+  ASSIGN_OR_RETURN(bool more, next_chunk(*chunk.mutable_data()));
   grpc::ClientContext context;
-  PrepareContext(context);
+  PrepareContext(context, ArchiveAgentId(chunk.data()));
   v1::ImportAgentResponse response;
   std::unique_ptr<grpc::ClientWriter<v1::AgentArchiveChunk>> writer =
       admin_->ImportAgent(&context, &response);
-  v1::AgentArchiveChunk chunk;
-  chunk.set_replace(replace);
   absl::Status failure;
-  while (true) {
-    absl::StatusOr<bool> more = next_chunk(*chunk.mutable_data());
-    if (!more.ok()) {
-      failure = more.status();
-      context.TryCancel();
-      break;
-    }
-    if (!*more) break;
+  while (more) {
     // A failed write means the server has answered already: Finish below says why.
     if (!writer->Write(chunk)) break;
     chunk.clear_replace();
+    absl::StatusOr<bool> next = next_chunk(*chunk.mutable_data());
+    if (!next.ok()) {
+      failure = next.status();
+      context.TryCancel();
+      break;
+    }
+    more = *next;
   }
   writer->WritesDone();
   const grpc::Status status = writer->Finish();

@@ -4,6 +4,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -17,6 +18,12 @@
 namespace ella::client {
 
 namespace v1 = ::ella::memory::v1;
+
+/// Sent with every call about one agent, so that a proxy in front of several servers can route
+/// by it (README, "Sharding by agent"): the agent id, with every byte outside printable ASCII,
+/// and '%', percent-encoded. Clients in other languages send the same metadata.
+inline constexpr char kAgentHeader[] = "x-ella-agent";
+std::string AgentHeaderValue(std::string_view agent_id);
 
 struct ClientConfig {
   std::string target = "127.0.0.1:50051";     ///< server address, any gRPC target syntax
@@ -123,7 +130,8 @@ class MemoryClient {
   absl::StatusOr<v1::CheckpointResponse> Checkpoint(const std::string& out_dir);
 
  private:
-  void PrepareContext(grpc::ClientContext& context) const;
+  /// The deadline, the token and, for a call about one agent, its routing header.
+  void PrepareContext(grpc::ClientContext& context, std::string_view agent_id = {}) const;
   /// One unary call with this client's deadline, its status converted.
   template <typename Stub, typename Request, typename Response>
   absl::StatusOr<Response> Unary(Stub& stub,
