@@ -6,7 +6,8 @@ set(ELLA_API_PROTOS
   ella/memory/v1/episodic_memory.proto
   ella/memory/v1/admin.proto
   ella/memory/v1/semantic_memory.proto
-  ella/memory/v1/spatial_memory.proto)
+  ella/memory/v1/spatial_memory.proto
+  grpc/health/v1/health.proto)
 
 add_library(ella_proto ${ELLA_API_PROTOS})
 add_library(ella::proto ALIAS ella_proto)

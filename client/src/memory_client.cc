@@ -60,6 +60,7 @@ MemoryClient::MemoryClient(const ClientConfig& config) : config_(config) {
   agents_ = v1::AgentRegistry::NewStub(channel_);
   episodic_ = v1::EpisodicMemory::NewStub(channel_);
   admin_ = v1::Admin::NewStub(channel_);
+  health_ = grpc::health::v1::Health::NewStub(channel_);
   semantic_ = v1::SemanticMemory::NewStub(channel_);
   spatial_ = v1::SpatialMemory::NewStub(channel_);
 }
@@ -88,6 +89,13 @@ absl::Status MemoryClient::WaitForReady(std::chrono::milliseconds timeout) {
     return absl::OkStatus();
   }
   return absl::UnavailableError("cannot connect to " + config_.target);
+}
+
+absl::StatusOr<bool> MemoryClient::CheckHealth() {
+  ASSIGN_OR_RETURN(grpc::health::v1::HealthCheckResponse response,
+                   Unary(*health_, &grpc::health::v1::Health::Stub::Check,
+                         grpc::health::v1::HealthCheckRequest()));
+  return response.status() == grpc::health::v1::HealthCheckResponse::SERVING;
 }
 
 template <typename Stub, typename Request, typename Response>

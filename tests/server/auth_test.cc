@@ -393,6 +393,13 @@ TEST_F(AuthTest, EveryRpcChecksTheCallersToken) {
   }
 }
 
+TEST_F(AuthTest, HealthNeedsNoToken) {
+  // What a container's HEALTHCHECK and a load balancer's probe ask, holding no secret.
+  absl::StatusOr<bool> serving = ClientWith("")->CheckHealth();
+  ASSERT_TRUE(serving.ok()) << serving.status();
+  EXPECT_TRUE(*serving);
+}
+
 TEST_F(AuthTest, ListAgentsShowsOnlyWhatTheTokenReaches) {
   CreateAgentWithEvent("alice");
   CreateAgentWithEvent("bob");

@@ -100,6 +100,18 @@ absl::Status Checkpoint(const cli::Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
+absl::Status Health(const cli::Args& args, CommandContext& ctx) {
+  if (!args.positional().empty()) return UsageError("unexpected argument");
+  ASSIGN_OR_RETURN(bool serving, ctx.client->CheckHealth());
+  if (ctx.json) {
+    *ctx.out << nlohmann::json{{"status", serving ? "SERVING" : "NOT_SERVING"}}.dump() << '\n';
+  } else {
+    *ctx.out << (serving ? "SERVING" : "NOT_SERVING") << '\n';
+  }
+  if (!serving) return absl::UnavailableError("the server is not serving (it is shutting down)");
+  return absl::OkStatus();
+}
+
 /// Bytes read from an archive file per ImportAgent message.
 constexpr size_t kImportChunkBytes = 1u << 20;
 
@@ -178,6 +190,10 @@ std::vector<Command> AdminCommands() {
       {"admin checkpoint", "--out DIR",
        "write a consistent copy of the database while serving (DIR on the server's machine)",
        cli::OptionSpec{{"out"}, {}}, Checkpoint},
+      {"health", "",
+       "the server's grpc.health.v1 status: SERVING (exit 0) or NOT_SERVING / unreachable "
+       "(exit 1); needs no token",
+       cli::OptionSpec{}, Health},
       {"admin export", "AGENT --out FILE",
        "write one agent's whole memory (events with vectors and images, knowledge, spatial map) "
        "to a portable archive FILE on this machine, from one snapshot",

@@ -14,6 +14,7 @@
 #include "ella/memory/v1/episodic_memory.grpc.pb.h"
 #include "ella/memory/v1/semantic_memory.grpc.pb.h"
 #include "ella/memory/v1/spatial_memory.grpc.pb.h"
+#include "grpc/health/v1/health.grpc.pb.h"
 
 namespace ella::client {
 
@@ -44,6 +45,9 @@ class MemoryClient {
 
   /// Waits until the channel is connected, at most `timeout`.
   absl::Status WaitForReady(std::chrono::milliseconds timeout);
+  /// The server's grpc.health.v1 status: true while it serves, false once it is draining.
+  /// Needs no token.
+  absl::StatusOr<bool> CheckHealth();
 
   // Every RPC has one method that takes its request message and returns its response message,
   // as the .proto files declare them (ListEvents streams). The registry, episodic and admin
@@ -144,6 +148,7 @@ class MemoryClient {
   std::unique_ptr<v1::AgentRegistry::Stub> agents_;
   std::unique_ptr<v1::EpisodicMemory::Stub> episodic_;
   std::unique_ptr<v1::Admin::Stub> admin_;
+  std::unique_ptr<grpc::health::v1::Health::Stub> health_;
   std::unique_ptr<v1::SemanticMemory::Stub> semantic_;
   std::unique_ptr<v1::SpatialMemory::Stub> spatial_;
   absl::Status setup_;  ///< why the channel could not be made, if it could not
