@@ -32,7 +32,7 @@ add_executable(ella_engine_tests
   engine/index/search_pool_test.cc
   engine/index/vector_code_test.cc)
 target_compile_options(ella_engine_tests PRIVATE ${ELLA_WARNINGS})
-target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella_test_support
+target_link_libraries(ella_engine_tests PRIVATE ella_memory_engine_internal ella_test_support ZLIB::ZLIB
   OpenCVLite::OpenCVLite GTest::gtest_main)
 gtest_discover_tests(ella_engine_tests DISCOVERY_TIMEOUT 60)
 

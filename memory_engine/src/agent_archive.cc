@@ -291,7 +291,8 @@ absl::StatusOr<AgentInfo> AgentImportImpl::Finish() {
   absl::Status status = Flush();
   if (status.ok()) {
     status = load_(*state_);
-    if (!status.ok()) {
+    // Records the loaders cannot read came from the archive; other failures are the server's.
+    if (status.code() == absl::StatusCode::kDataLoss) {
       status = absl::InvalidArgumentError(absl::StrCat("archive: ", status.message()));
     }
   }

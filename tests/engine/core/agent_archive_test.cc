@@ -2,6 +2,7 @@
 #include "ella/engine/agent_archive.h"
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include "core/key_codec.h"
 #include "core/rocks_storage.h"
@@ -232,6 +233,35 @@ TEST_F(AgentArchiveTest, RecordsOfAnImportCutShortByACrashGoAtTheNextStart) {
   config.path = dir_.Sub("db");
   std::unique_ptr<RocksStorage> storage = *RocksStorage::Open(config);
   EXPECT_FALSE(storage->Get(Family::kMeta, keys::ImportMarker(77))->has_value());
+}
+
+TEST_F(AgentArchiveTest, RecordsTheServerCannotReadAreInvalidEvenWithAGoodChecksum) {
+  const std::string archive = ExportAll(*engine_, "ann");
+  const auto le32 = [&](size_t at) {
+    uint32_t v = 0;
+    for (size_t i = 0; i < 4; ++i) v |= uint32_t{static_cast<uint8_t>(archive[at + i])} << (8 * i);
+    return v;
+  };
+  const auto append = [](std::string& out, uint64_t v, size_t bytes) {
+    for (size_t i = 0; i < bytes; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+  };
+  // The header and the agent record as exported, then one event record that is not a record.
+  std::string crafted = archive.substr(0, 16 + 9 + le32(17) + le32(21));
+  const std::string key = keys::EventKey(0, 1).substr(keys::kAgentPrefixBytes);
+  crafted.push_back(static_cast<char>(Family::kEvents));
+  append(crafted, key.size(), 4);
+  append(crafted, 5, 4);
+  crafted += key + "\xff\xff\xff\xff\xff";
+  const uint32_t crc = static_cast<uint32_t>(
+      crc32(0, reinterpret_cast<const Bytef*>(crafted.data()), static_cast<uInt>(crafted.size())));
+  crafted.push_back(static_cast<char>(0xFF));
+  append(crafted, 2, 8);
+  append(crafted, crc, 4);
+  std::unique_ptr<Engine> other = OpenOther("other");
+  absl::StatusOr<AgentInfo> r = ImportAll(*other, crafted, false);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
+  EXPECT_NE(r.status().message().find("archive: "), std::string::npos) << r.status();
+  EXPECT_TRUE(other->agents().List().empty());
 }
 
 TEST_F(AgentArchiveTest, ExportOfAMissingAgentIsNotFound) {
