@@ -243,10 +243,7 @@ absl::Status AgentImportImpl::BeginAgent(uint8_t family, absl::string_view key,
     return Malformed(records_, "malformed agent record");
   }
   if (!options_.replace && registry_->Contains(record.agent_id())) {
-    return absl::AlreadyExistsError(absl::StrCat(
-        "agent \"", record.agent_id(),
-        "\" already exists; import with replace (ellactl admin import --replace) to overwrite "
-        "it, or delete it first"));
+    return ImportedAgentExists(record.agent_id());
   }
   absl::StatusOr<std::shared_ptr<AgentState>> state =
       registry_->ReserveForImport(std::move(record));

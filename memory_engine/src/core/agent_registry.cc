@@ -22,6 +22,13 @@ absl::Status AgentNotFound(absl::string_view agent_id) {
   return absl::NotFoundError(absl::StrCat("agent \"", agent_id, "\" not found"));
 }
 
+absl::Status ImportedAgentExists(absl::string_view agent_id) {
+  return absl::AlreadyExistsError(absl::StrCat(
+      "agent \"", agent_id,
+      "\" already exists; import with replace (ellactl admin import --replace) to overwrite it, "
+      "or delete it first"));
+}
+
 absl::Status CheckByteQuota(const AgentState& agent, uint64_t max_bytes_per_agent, int64_t delta,
                             absl::string_view field) {
   const uint64_t stored = agent.quota_bytes();
@@ -273,12 +280,7 @@ absl::Status AgentRegistry::Adopt(std::shared_ptr<AgentState> state, bool replac
     agents_.emplace(agent_id, std::move(state));
     return absl::OkStatus();
   }
-  if (!replace) {
-    return absl::AlreadyExistsError(
-        absl::StrCat("agent \"", agent_id,
-                     "\" already exists; import with replace (ellactl admin import "
-                     "--replace) to overwrite it, or delete it first"));
-  }
+  if (!replace) return ImportedAgentExists(agent_id);
   // The old agent's records go in the same batch that makes the new one visible: a reader sees
   // one or the other, never neither.
   const std::shared_ptr<AgentState> old = it->second;

@@ -68,6 +68,8 @@ struct AgentState {
 
 /// NOT_FOUND for an agent that does not exist (or was deleted meanwhile).
 absl::Status AgentNotFound(absl::string_view agent_id);
+/// ALREADY_EXISTS for an import of an agent the server has, naming the way to replace it.
+absl::Status ImportedAgentExists(absl::string_view agent_id);
 
 /// RESOURCE_EXHAUSTED naming `field` when `delta` more bytes would take the agent past
 /// max_bytes_per_agent (0: no quota).
