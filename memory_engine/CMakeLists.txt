@@ -26,7 +26,7 @@ endfunction()
 ella_engine_layer(ella_engine_core
   SOURCES src/core/access_tokens.cc src/core/agent_registry.cc src/core/key_codec.cc
     src/core/record_codec.cc src/core/rocks_storage.cc src/core/text_embedder.cc
-    src/core/validation.cc
+    src/core/token_signing.cc src/core/validation.cc
   PUBLIC_DEPS absl::status absl::statusor absl::strings absl::synchronization ella::perception
   PRIVATE_DEPS OpenSSL::Crypto)
 

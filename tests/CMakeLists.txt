@@ -80,6 +80,7 @@ gtest_discover_tests(ella_perception_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(ella_server_tests
   server/auth_test.cc
+  server/signed_token_test.cc
   server/tls_test.cc
   server/proto_convert_test.cc
   server/semantic_memory_test.cc
@@ -95,7 +96,7 @@ add_executable(ella_deploy_tests deploy/sharding_test.cc)
 target_compile_options(ella_deploy_tests PRIVATE ${ELLA_WARNINGS})
 target_compile_definitions(ella_deploy_tests PRIVATE
   ELLA_NGINX_TEMPLATE="${PROJECT_SOURCE_DIR}/docker/nginx/ella-shards.conf")
-target_link_libraries(ella_deploy_tests PRIVATE ella_server_internal ella::client
+target_link_libraries(ella_deploy_tests PRIVATE ella_server_internal ella::client ella_bench
   ella_test_support absl::strings GTest::gtest_main)
 gtest_discover_tests(ella_deploy_tests DISCOVERY_TIMEOUT 60)
 

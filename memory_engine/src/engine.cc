@@ -10,6 +10,7 @@
 #include "agent_archive_impl.h"
 #include "core/agent_state.h"
 #include "core/rocks_storage.h"
+#include "core/token_signing.h"
 #include "ella/base/status_macros.h"
 #include "index/search_pool.h"
 
@@ -28,6 +29,11 @@ Engine::~Engine() {
 }
 
 absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
+  if (!config.token_signing_key.empty() && config.token_signing_key.size() < kMinSigningKeyBytes) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "token_signing_key: ", config.token_signing_key.size(), " bytes, shorter than the ",
+        kMinSigningKeyBytes, " required; make one with `openssl rand -base64 32`"));
+  }
   std::unique_ptr<Engine> engine(new Engine(config));
   RocksStorage::Config storage_config;
   storage_config.path = config.data_dir;
@@ -44,7 +50,8 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Open(const Config& config) {
   engine->agents_ = std::make_unique<AgentRegistry>(engine->storage_.get(), &engine->config_.limits,
                                                     std::move(families));
   RETURN_IF_ERROR(engine->agents_->Load());
-  engine->tokens_ = std::make_unique<AccessTokens>(engine->storage_.get());
+  engine->tokens_ =
+      std::make_unique<AccessTokens>(engine->storage_.get(), config.token_signing_key);
   RETURN_IF_ERROR(engine->tokens_->Load());
   const size_t threads = config.search_threads != 0
                              ? config.search_threads

@@ -171,18 +171,25 @@ grpc::ServerUnaryReactor* AdminService::ListTokens(grpc::CallbackServerContext* 
   for (const engine::AccessToken& token : engine_->tokens().List()) {
     TokenToProto(token, *response->add_tokens());
   }
+  for (std::string& id : engine_->tokens().RevokedIds()) {
+    response->add_revoked_token_ids(std::move(id));
+  }
   return FinishUnary(context, "ListTokens", absl::OkStatus());
 }
 
 grpc::ServerUnaryReactor* AdminService::RevokeToken(grpc::CallbackServerContext* context,
                                                     const v1::RevokeTokenRequest* request,
-                                                    v1::RevokeTokenResponse* /*response*/) {
+                                                    v1::RevokeTokenResponse* response) {
   if (absl::Status s = auth_->CheckAdmin(*context); !s.ok()) {
     return FinishUnary(context, "RevokeToken", s);
   }
-  absl::Status status = engine_->tokens().Revoke(request->token_id());
-  if (status.ok()) spdlog::info("revoked token {}", request->token_id());
-  return FinishUnary(context, "RevokeToken", status);
+  absl::StatusOr<bool> known =
+      engine_->tokens().Revoke(request->token_id(), request->even_if_unknown(), WallClockNow());
+  if (known.ok()) {
+    response->set_known(*known);
+    spdlog::info("revoked token {}{}", request->token_id(), *known ? "" : " (issued elsewhere)");
+  }
+  return FinishUnary(context, "RevokeToken", known.status());
 }
 
 grpc::ServerUnaryReactor* AdminService::Checkpoint(grpc::CallbackServerContext* context,

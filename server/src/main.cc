@@ -76,6 +76,9 @@ ABSL_FLAG(bool, allow_unauthenticated_remote, false,
           "serve a non-loopback address without --auth (refused otherwise)");
 ABSL_FLAG(std::string, admin_token_file, "",
           "where the first admin token's secret is written (default <data_dir>/admin-token)");
+ABSL_FLAG(std::string, token_signing_key_file, "",
+          "file with a key of at least 32 bytes (openssl rand -base64 32) that signs tokens; "
+          "give every shard the same one so tokens work on all of them");
 ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain: serve TLS (with --tls_key)");
 ABSL_FLAG(std::string, tls_key, "", "PEM private key of --tls_cert");
 ABSL_FLAG(std::string, tls_client_ca, "",
@@ -143,6 +146,7 @@ int main(int argc, char** argv) {
   config.auth = absl::GetFlag(FLAGS_auth);
   config.allow_unauthenticated_remote = absl::GetFlag(FLAGS_allow_unauthenticated_remote);
   config.admin_token_file = absl::GetFlag(FLAGS_admin_token_file);
+  config.token_signing_key_file = absl::GetFlag(FLAGS_token_signing_key_file);
   config.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
   config.tls_key_file = absl::GetFlag(FLAGS_tls_key);
   config.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 
+#include <cctype>
 #include <chrono>
 #include <fstream>
 #include <sstream>
@@ -37,6 +38,18 @@ absl::StatusOr<std::string> ReadFile(const std::string& path, absl::string_view 
   if (!contents.ok())
     return absl::InvalidArgumentError(absl::StrCat(flag, ": ", contents.status().message()));
   return contents;
+}
+
+/// The token signing key from its file, trailing whitespace (a newline) removed.
+absl::StatusOr<std::string> ReadSigningKey(const std::string& path) {
+  ASSIGN_OR_RETURN(std::string key, ReadFile(path, "token_signing_key_file"));
+  while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+  struct stat info {};
+  if (stat(path.c_str(), &info) == 0 && (info.st_mode & (S_IRWXG | S_IRWXO)) != 0) {
+    spdlog::warn("{} is readable by other users; whoever reads it can mint tokens (chmod 600)",
+                 path);
+  }
+  return key;
 }
 
 /// TLS credentials from the configured PEM files, or insecure ones when none are set.
@@ -78,7 +91,7 @@ absl::Status MemoryServer::BootstrapAdminToken() {
   out.close();
   umask(previous);
   if (!out) {
-    (void)engine_->tokens().Revoke(created.first.token_id);
+    (void)engine_->tokens().Revoke(created.first.token_id, false, WallClockNow());
     return absl::FailedPreconditionError(
         absl::StrCat("admin_token_file: cannot write the first admin token to ", path));
   }
@@ -99,7 +112,12 @@ absl::StatusOr<std::unique_ptr<MemoryServer>> MemoryServer::Start(const ServerCo
   std::unique_ptr<MemoryServer> server(new MemoryServer());
   server->config_ = config;
   server->calls_ = std::make_unique<CallsInFlight>();
-  ASSIGN_OR_RETURN(std::unique_ptr<engine::Engine> engine, engine::Engine::Open(config.engine));
+  if (!config.token_signing_key_file.empty()) {
+    ASSIGN_OR_RETURN(server->config_.engine.token_signing_key,
+                     ReadSigningKey(config.token_signing_key_file));
+  }
+  ASSIGN_OR_RETURN(std::unique_ptr<engine::Engine> engine,
+                   engine::Engine::Open(server->config_.engine));
   server->engine_ = std::move(engine);
   RETURN_IF_ERROR(server->BootstrapAdminToken());
   server->auth_ = std::make_unique<Authorizer>(&server->engine_->tokens(), config.auth);

@@ -18,7 +18,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
 #include "ella/client/memory_client.h"
+#include "ella/client/shard_fanout.h"
 #include "ella/server/memory_server.h"
+#include "load_runner.h"
 #include "temp_dir.h"
 
 extern char** environ;
@@ -105,16 +107,27 @@ class ShardingTest : public ::testing::Test {
     ServerConfig config;
     config.listen = listen;
     config.engine.data_dir = dir_.Sub("shard-" + std::to_string(s));
+    if (!signing_key_file_.empty()) {
+      config.auth = true;
+      config.token_signing_key_file = signing_key_file_;
+    }
     absl::StatusOr<std::unique_ptr<MemoryServer>> started = MemoryServer::Start(config);
     ASSERT_TRUE(started.ok()) << started.status();
     shards_[s] = *std::move(started);
+    if (config.auth && admin_token_.empty()) {
+      // The first shard's bootstrap admin token is signed: it administers every shard.
+      std::ifstream in(config.engine.data_dir + "/admin-token");
+      std::getline(in, admin_token_);
+    }
     addresses_[s] = shards_[s]->address();
     clients_[s] = ClientFor(addresses_[s]);
   }
 
-  static std::unique_ptr<client::MemoryClient> ClientFor(const std::string& target) {
+  std::unique_ptr<client::MemoryClient> ClientFor(const std::string& target,
+                                                  const std::string& token = "") {
     client::ClientConfig config;
     config.target = target;
+    config.token = token.empty() ? admin_token_ : token;
     auto c = std::make_unique<client::MemoryClient>(config);
     EXPECT_TRUE(c->WaitForReady(std::chrono::seconds(10)).ok()) << target;
     return c;
@@ -147,6 +160,7 @@ class ShardingTest : public ::testing::Test {
                                const_cast<char*>(config.c_str()),    const_cast<char*>("-e"),
                                const_cast<char*>(error_log.c_str()), nullptr};
     ASSERT_EQ(::posix_spawn(&nginx_, binary.c_str(), nullptr, nullptr, argv.data(), environ), 0);
+    proxy_address_ = listen;
     proxy_ = ClientFor(listen);
   }
 
@@ -162,11 +176,15 @@ class ShardingTest : public ::testing::Test {
     return owner;
   }
 
+  /// Set before SetUp: every shard runs with --auth and this token signing key.
+  std::string signing_key_file_;
+  std::string admin_token_;
   TempDir dir_;
   std::unique_ptr<MemoryServer> shards_[kShards];
   std::string addresses_[kShards];
   std::unique_ptr<client::MemoryClient> clients_[kShards];
   pid_t nginx_ = 0;
+  std::string proxy_address_;
   std::unique_ptr<client::MemoryClient> proxy_;
 };
 
@@ -209,6 +227,143 @@ TEST_F(ShardingTest, EachAgentLivesOnOneShardAndOnlyItsShardsFailureReachesIt) {
   StartShard(down, addresses_[down]);
   for (int i = 0; i < kAgents; ++i) {
     EXPECT_TRUE(proxy_->GetAgent(AgentName(i)).ok()) << AgentName(i);
+  }
+}
+
+/// ella-bench's load mode through the proxy, then straight at one shard holding as many agents.
+/// Prints both p99s; asserts only that every call succeeded and each agent stayed on one shard.
+/// ELLA_LOAD_SECONDS and ELLA_LOAD_AGENTS make it a longer measurement.
+TEST_F(ShardingTest, TheLoadModeRunsThroughTheProxy) {
+  const auto env = [](const char* name, size_t fallback) {
+    const char* value = std::getenv(name);
+    return value != nullptr ? static_cast<size_t>(std::atol(value)) : fallback;
+  };
+  tools::bench::LoadConfig load;
+  load.agents = env("ELLA_LOAD_AGENTS", 60);
+  load.duration_s = static_cast<double>(env("ELLA_LOAD_SECONDS", 3));
+  load.client_threads = 4;
+  load.target = proxy_address_;
+  absl::StatusOr<tools::bench::LoadResult> proxied = tools::bench::RunLoad(load);
+  ASSERT_TRUE(proxied.ok()) << proxied.status();
+  EXPECT_EQ(proxied->errors, 0u);
+  EXPECT_EQ(proxied->calls, 2 * load.agents * static_cast<size_t>(load.duration_s));
+  std::vector<int> per_shard(kShards, 0);
+  for (size_t a = 0; a < load.agents; ++a) {
+    const std::string agent = absl::StrCat("load-agent-", a);
+    const int s = OwnerOf(agent);
+    ASSERT_GE(s, 0) << agent;
+    ++per_shard[s];
+    EXPECT_EQ(clients_[s]->GetAgent(agent)->event_count(), static_cast<uint64_t>(load.duration_s))
+        << agent;
+  }
+
+  // The same load on one shard: what the proxy (and the spread over shards) costs.
+  TempDir direct_dir;
+  ServerConfig config;
+  config.listen = "127.0.0.1:0";
+  config.engine.data_dir = direct_dir.Sub("data");
+  absl::StatusOr<std::unique_ptr<MemoryServer>> single = MemoryServer::Start(config);
+  ASSERT_TRUE(single.ok()) << single.status();
+  load.target = (*single)->address();
+  absl::StatusOr<tools::bench::LoadResult> direct = tools::bench::RunLoad(load);
+  ASSERT_TRUE(direct.ok()) << direct.status();
+  EXPECT_EQ(direct->errors, 0u);
+  std::printf(
+      "load, %zu agents for %.0f s (agents per shard %d/%d/%d): p99 AddEvents %.2f ms through "
+      "nginx to %d shards vs %.2f ms direct to one server (x%.2f); p99 Retrieve %.2f vs %.2f ms "
+      "(x%.2f)\n",
+      load.agents, load.duration_s, per_shard[0], per_shard[1], per_shard[2], proxied->add_p99_ms,
+      kShards, direct->add_p99_ms, proxied->add_p99_ms / std::max(direct->add_p99_ms, 1e-9),
+      proxied->retrieve_p99_ms, direct->retrieve_p99_ms,
+      proxied->retrieve_p99_ms / std::max(direct->retrieve_p99_ms, 1e-9));
+}
+
+/// The same deployment with authentication: every shard holds the same token signing key.
+class SignedShardingTest : public ShardingTest {
+ protected:
+  void SetUp() override {
+    signing_key_file_ = dir_.Sub("shards.key");
+    std::ofstream(signing_key_file_) << "the deployment's token signing key, 32 bytes or more\n";
+    std::filesystem::permissions(signing_key_file_, std::filesystem::perms::owner_read);
+    ShardingTest::SetUp();
+  }
+
+  client::ShardFanout Fanout() {
+    client::ClientConfig base;
+    base.token = admin_token_;
+    return client::ShardFanout({std::begin(addresses_), std::end(addresses_)}, base);
+  }
+
+  /// Whether the shard accepts the token (a call it authenticates may still be NOT_FOUND).
+  bool Accepts(int s, const std::string& token, const std::string& agent) {
+    return ClientFor(addresses_[s], token)->GetAgent(agent).status().code() !=
+           absl::StatusCode::kUnauthenticated;
+  }
+};
+
+TEST_F(SignedShardingTest, TokensWorkOnEveryShardAndRevocationsReachThemAll) {
+  constexpr int kFew = 30;
+  std::set<std::string> created;
+  for (int i = 0; i < kFew; ++i) {
+    v1::CreateAgentRequest create;
+    create.set_agent_id(AgentName(i));
+    ASSERT_TRUE(proxy_->CreateAgent(create).ok()) << AgentName(i);
+    created.insert(AgentName(i));
+  }
+  // Through the proxy ListAgents reaches one shard; the fan-out asks each.
+  client::ShardFanout fanout = Fanout();
+  absl::StatusOr<std::vector<v1::Agent>> listed = fanout.ListAgents();
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  std::set<std::string> seen;
+  for (const v1::Agent& a : *listed) seen.insert(a.agent_id());
+  EXPECT_EQ(seen, created);
+  EXPECT_EQ(listed->size(), created.size()) << "an agent listed twice";
+
+  v1::CreateTokenRequest request;
+  request.set_role(v1::ROLE_AGENT);
+  request.add_agent_ids(AgentName(3));
+  absl::StatusOr<v1::CreateTokenResponse> token = fanout.CreateToken(request);
+  ASSERT_TRUE(token.ok()) << token.status();
+  const std::string secret = token->secret();
+  // Issued by shard 0, accepted by the agent's shard wherever the hash put it.
+  std::unique_ptr<client::MemoryClient> agent = ClientFor(proxy_address_, secret);
+  EXPECT_TRUE(agent->GetAgent(AgentName(3)).ok());
+  EXPECT_EQ(agent->GetAgent(AgentName(4)).status().code(), absl::StatusCode::kPermissionDenied);
+  for (int s = 0; s < kShards; ++s) EXPECT_TRUE(Accepts(s, secret, AgentName(3))) << s;
+
+  // A shard down during the revocation: the fan-out says so, and that shard still accepts
+  // the token when it is back, until the revocations are synced.
+  const int down = 2;
+  shards_[down].reset();
+  const absl::Status partial = fanout.RevokeToken(token->token().token_id());
+  EXPECT_EQ(partial.code(), absl::StatusCode::kUnavailable) << partial;
+  EXPECT_NE(partial.message().find("shard 2"), std::string::npos) << partial;
+  StartShard(down, addresses_[down]);
+  EXPECT_FALSE(Accepts(0, secret, AgentName(3)));
+  EXPECT_FALSE(Accepts(1, secret, AgentName(3)));
+  EXPECT_TRUE(Accepts(down, secret, AgentName(3)));
+  client::ShardFanout again = Fanout();
+  absl::StatusOr<size_t> copied = again.SyncRevocations();
+  ASSERT_TRUE(copied.ok()) << copied.status();
+  EXPECT_EQ(*copied, 1u);
+  for (int s = 0; s < kShards; ++s) EXPECT_FALSE(Accepts(s, secret, AgentName(3))) << s;
+  EXPECT_EQ(agent->GetAgent(AgentName(3)).status().code(), absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(*again.SyncRevocations(), 0u);
+
+  absl::StatusOr<v1::ListTokensResponse> tokens = again.ListTokens();
+  ASSERT_TRUE(tokens.ok()) << tokens.status();
+  EXPECT_EQ(tokens->tokens_size(), kShards) << "each shard's bootstrap admin token";
+  ASSERT_EQ(tokens->revoked_token_ids_size(), 1);
+  EXPECT_EQ(tokens->revoked_token_ids(0), token->token().token_id());
+  EXPECT_EQ(again.RevokeToken("tok_0123456789abcdef").code(), absl::StatusCode::kNotFound);
+
+  std::filesystem::create_directories(dir_.Sub("backup"));
+  absl::StatusOr<std::vector<v1::CheckpointResponse>> backups =
+      again.Checkpoint(dir_.Sub("backup"));
+  ASSERT_TRUE(backups.ok()) << backups.status();
+  ASSERT_EQ(backups->size(), static_cast<size_t>(kShards));
+  for (int s = 0; s < kShards; ++s) {
+    EXPECT_TRUE(std::filesystem::exists(dir_.Sub("backup/shard-" + std::to_string(s))));
   }
 }
 

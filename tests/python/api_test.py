@@ -530,6 +530,51 @@ class ApiTest(unittest.TestCase):
             restored.stop()
             shutil.rmtree(data_dir, ignore_errors=True)
 
+    def test_10_shard_fanout_with_signed_tokens_through_ellactl(self):
+        data_dir = tempfile.mkdtemp(prefix="ella-shards-")
+        key = os.path.join(data_dir, "ella-token.key")
+        with open(key, "w") as f:
+            f.write("a deployment-wide token signing key of 32 bytes or more\n")
+        os.chmod(key, 0o600)
+        shards = [Server(os.path.join(data_dir, name), "--auth", "--token_signing_key_file=" + key)
+                  for name in ("shard-0", "shard-1")]
+        try:
+            with open(os.path.join(data_dir, "shard-0", "admin-token")) as f:
+                admin = f.read().strip()
+            shard_list = ",".join(s.address for s in shards)
+
+            def ellactl(*words, code=0, token=admin):
+                run = subprocess.run([ARGS.ellactl, "--token", token, *words],
+                                     capture_output=True, text=True)
+                self.assertEqual(run.returncode, code, run.stderr)
+                return run.stdout if code == 0 else run.stderr
+
+            # Shard 0's admin token is signed: it works on shard 1 as well.
+            ellactl("--server", shards[0].address, "agents", "create", "alice")
+            ellactl("--server", shards[1].address, "agents", "create", "bob")
+            listed = ellactl("--shards", shard_list, "agents", "list")
+            self.assertIn("alice", listed)
+            self.assertIn("bob", listed)
+            self.assertNotIn("alice", ellactl("--server", shards[1].address, "agents", "list"))
+
+            created = json.loads(ellactl("--shards", shard_list, "--json", "admin", "tokens",
+                                         "create", "--role", "agent", "--agent", "bob"))
+            bob = created["secret"]
+            ellactl("--server", shards[1].address, "agents", "get", "bob", token=bob)
+            ellactl("--shards", shard_list, "admin", "tokens", "revoke",
+                    created["token"]["tokenId"])
+            self.assertIn("UNAUTHENTICATED", ellactl("--server", shards[1].address, "agents",
+                                                     "get", "bob", token=bob, code=1))
+            self.assertIn("revoked signed tokens: " + created["token"]["tokenId"],
+                          ellactl("--shards", shard_list, "admin", "tokens", "list"))
+            self.assertIn("copied 0 revocations",
+                          ellactl("--shards", shard_list, "admin", "tokens", "sync"))
+            self.assertIn("--shards", ellactl("admin", "tokens", "sync", code=2))
+        finally:
+            for s in shards:
+                s.stop()
+            shutil.rmtree(data_dir, ignore_errors=True)
+
 
 def main():
     global ARGS, STUBS

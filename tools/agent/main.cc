@@ -1,5 +1,6 @@
 // ella-agent: one Ella agent (one character) against ella-sim serve and ella-memory-server.
 // See `ella-agent --help` and agent/README.md.
+#include <grpcpp/grpcpp.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include "ella/agent/rules_backbone.h"
 #include "ella/base/lock_order_checks.h"
 #include "ella/base/malloc_tuning.h"
+#include "ella/sim/v1/simulator.grpc.pb.h"
 #include "nlohmann/json.hpp"
 
 namespace ella::agent {
@@ -23,7 +25,8 @@ namespace {
 
 constexpr const char* kUsage =
     "ella-agent: one Ella agent, a client of ella-sim serve and ella-memory-server\n\n"
-    "  ella-agent --name NAME [--sim 127.0.0.1:50061] [--memory 127.0.0.1:50051] [--token T]\n"
+    "  ella-agent --name NAME | --character I [--sim 127.0.0.1:50061] [--memory 127.0.0.1:50051]\n"
+    "             [--token T | --token-file FILE]\n"
     "             [--backbone rules|openai] [--llm-url URL --llm-model M]\n"
     "             [--llm-key-env OPENAI_API_KEY] [--llm-trace FILE.jsonl]\n"
     "             [--memory-mode ella|generative-agents|coela] [--coela-window 20]\n"
@@ -34,7 +37,10 @@ constexpr const char* kUsage =
     "IntegrateVoxels call (sent early before each path plan and on entering a place).\n"
     "Runs the character until the simulation ends, --steps have run, or SIGTERM/Ctrl-C (the\n"
     "step in progress finishes, the agent leaves, exit 0). One log line per decision.\n"
-    "--stats writes the step times (p50/p99), memory calls by RPC and the backbone's counts.\n";
+    "--stats writes the step times (p50/p99), memory calls by RPC and the backbone's counts.\n"
+    "--character I plays the town's character number I (from 0), named by the simulator\n"
+    "(waited for up to 60 s): one command line for every agent of a compose file.\n"
+    "--token-file reads the bearer token from FILE (a server's admin-token file).\n";
 
 std::atomic<bool> g_stop{false};
 void OnSignal(int) { g_stop = true; }
@@ -87,15 +93,59 @@ std::string StatsJson(const Agent& agent, const AgentConfig& config) {
   return out + "}\n";
 }
 
+/// The name of the town's character number `index`, asked of the simulator. Waits up to
+/// `wait` for the simulator to come up, as in a compose file where every service starts at once.
+absl::StatusOr<std::string> CharacterName(const std::string& sim_target, size_t index,
+                                          absl::Duration wait) {
+  auto stub = sim::v1::Simulator::NewStub(
+      grpc::CreateChannel(sim_target, grpc::InsecureChannelCredentials()));
+  grpc::ClientContext context;
+  context.set_wait_for_ready(true);
+  context.set_deadline(absl::ToChronoTime(absl::Now() + wait));
+  sim::v1::GetTownResponse town;
+  if (grpc::Status s = stub->GetTown(&context, sim::v1::GetTownRequest(), &town); !s.ok()) {
+    return absl::UnavailableError(absl::StrCat("--character: asking the simulator at ", sim_target,
+                                               " for its town: ", s.error_message()));
+  }
+  const nlohmann::json parsed = nlohmann::json::parse(town.town_json(), nullptr, false);
+  if (!parsed.is_object() || !parsed.contains("characters") || !parsed["characters"].is_array()) {
+    return absl::InternalError("--character: the simulator's town has no character list");
+  }
+  const nlohmann::json& characters = parsed["characters"];
+  if (index >= characters.size() || !characters[index].contains("name") ||
+      !characters[index]["name"].is_string()) {
+    return absl::InvalidArgumentError(absl::StrCat("--character: ", index, " is not below the ",
+                                                   characters.size(), " characters of the town"));
+  }
+  return characters[index]["name"].get<std::string>();
+}
+
 int Main(int argc, char** argv) {
   ::ella::DisableLockOrderChecks();
   ::ella::KeepFreedMemoryForReuse();
   std::vector<std::string> words(argv + 1, argv + argc);
-  absl::StatusOr<cli::Args> args = cli::Args::Parse(
-      words, {{"name", "sim", "memory", "token", "backbone", "llm-url", "llm-model", "llm-key-env",
-               "llm-trace", "memory-mode", "coela-window", "react-interval-s", "integrate-every",
-               "voxel-batch-frames", "width", "height", "steps", "stats", "log-level"},
-              {"help"}});
+  absl::StatusOr<cli::Args> args = cli::Args::Parse(words, {{"name",
+                                                             "character",
+                                                             "sim",
+                                                             "memory",
+                                                             "token",
+                                                             "token-file",
+                                                             "backbone",
+                                                             "llm-url",
+                                                             "llm-model",
+                                                             "llm-key-env",
+                                                             "llm-trace",
+                                                             "memory-mode",
+                                                             "coela-window",
+                                                             "react-interval-s",
+                                                             "integrate-every",
+                                                             "voxel-batch-frames",
+                                                             "width",
+                                                             "height",
+                                                             "steps",
+                                                             "stats",
+                                                             "log-level"},
+                                                            {"help"}});
   if (!args.ok()) {
     std::cerr << "ella-agent: " << args.status().message() << "\n\n" << kUsage;
     return 2;
@@ -110,10 +160,31 @@ int Main(int argc, char** argv) {
   };
   AgentConfig config;
   config.name = args->GetOr("name", "");
-  if (config.name.empty()) return fail(absl::InvalidArgumentError("--name: required"));
   config.sim_target = args->GetOr("sim", config.sim_target);
+  if (args->Has("character")) {
+    absl::StatusOr<double> index = args->GetNumber("character", 0);
+    if (!index.ok() || *index < 0 || *index != static_cast<size_t>(*index) ||
+        !config.name.empty()) {
+      return fail(
+          absl::InvalidArgumentError("--character: a character number from 0, instead of --name"));
+    }
+    absl::StatusOr<std::string> name =
+        CharacterName(config.sim_target, static_cast<size_t>(*index), absl::Seconds(60));
+    if (!name.ok()) return fail(name.status());
+    config.name = *name;
+  }
+  if (config.name.empty()) {
+    return fail(absl::InvalidArgumentError("--name (or --character): required"));
+  }
   config.memory_target = args->GetOr("memory", config.memory_target);
   config.token = args->GetOr("token", "");
+  if (const std::string path = args->GetOr("token-file", ""); !path.empty()) {
+    std::ifstream in(path);
+    if (!std::getline(in, config.token) || config.token.empty() || args->Has("token")) {
+      return fail(absl::InvalidArgumentError(absl::StrCat("--token-file: cannot read a token from ",
+                                                          path, " (or --token given too)")));
+    }
+  }
   absl::StatusOr<MemoryMode> mode = ParseMemoryMode(args->GetOr("memory-mode", "ella"));
   if (!mode.ok()) return fail(mode.status());
   config.recall.mode = *mode;

@@ -46,6 +46,7 @@ void Drive(const std::string& address, const LoadConfig& config, size_t thread,
            Clock::time_point start, size_t seconds, ThreadRecord& record) {
   client::ClientConfig cc;
   cc.target = address;
+  cc.token = config.token;
   cc.deadline = std::chrono::seconds(10);
   client::MemoryClient client(cc);
   TownConfig town_config;
@@ -85,27 +86,36 @@ absl::StatusOr<LoadResult> RunLoad(const LoadConfig& config) {
   if (config.agents == 0 || config.client_threads == 0 || config.duration_s < 1) {
     return absl::InvalidArgumentError("load: agents, client threads >= 1 and duration >= 1 s");
   }
-  std::string work = config.work_dir;
-  if (work.empty()) work = (std::filesystem::temp_directory_path() / "ella-load-XXXXXX").string();
-  if (config.work_dir.empty() && ::mkdtemp(work.data()) == nullptr) {
-    return absl::InternalError("cannot create a temp dir");
+  std::unique_ptr<server::MemoryServer> server;
+  std::string address = config.target;
+  if (address.empty()) {
+    std::string work = config.work_dir;
+    if (work.empty()) {
+      work = (std::filesystem::temp_directory_path() / "ella-load-XXXXXX").string();
+      if (::mkdtemp(work.data()) == nullptr) {
+        return absl::InternalError("cannot create a temp dir");
+      }
+    }
+    std::filesystem::create_directories(work);
+    std::filesystem::remove_all(work + "/data");
+    server::ServerConfig server_config;
+    server_config.listen = "127.0.0.1:0";
+    server_config.engine.data_dir = work + "/data";
+    server_config.engine.search_threads = config.search_threads;
+    ASSIGN_OR_RETURN(server, server::MemoryServer::Start(server_config));
+    address = server->address();
   }
-  std::filesystem::create_directories(work);
-  std::filesystem::remove_all(work + "/data");
-  server::ServerConfig server_config;
-  server_config.listen = "127.0.0.1:0";
-  server_config.engine.data_dir = work + "/data";
-  server_config.engine.search_threads = config.search_threads;
-  ASSIGN_OR_RETURN(std::unique_ptr<server::MemoryServer> server,
-                   server::MemoryServer::Start(server_config));
   {
     client::ClientConfig cc;
-    cc.target = server->address();
+    cc.target = address;
+    cc.token = config.token;
     client::MemoryClient admin(cc);
     for (size_t a = 0; a < config.agents; ++a) {
       v1::CreateAgentRequest create;
       create.set_agent_id(AgentId(a));
-      RETURN_IF_ERROR(admin.CreateAgent(create).status());
+      absl::Status created = admin.CreateAgent(create).status();
+      // A target keeps the agents of an earlier run: they are loaded again.
+      if (!created.ok() && !absl::IsAlreadyExists(created)) return created;
     }
   }
 
@@ -115,7 +125,7 @@ absl::StatusOr<LoadResult> RunLoad(const LoadConfig& config) {
   const Clock::time_point start = Clock::now() + std::chrono::milliseconds(200);
   std::vector<std::thread> threads;
   for (size_t t = 0; t < config.client_threads; ++t) {
-    threads.emplace_back(Drive, server->address(), std::cref(config), t, start, seconds,
+    threads.emplace_back(Drive, std::cref(address), std::cref(config), t, start, seconds,
                          std::ref(records[t]));
   }
   for (size_t s = 0; s < seconds; ++s) {
@@ -235,13 +245,15 @@ absl::Status WriteLoadReports(const LoadConfig& config, const LoadResult& result
   std::ofstream md(out_dir + "/load.md");
   md << absl::StrFormat(
       "ella-bench load: %d agents, each adding one event and retrieving (top %d, touching) once "
-      "per second, %d client threads, %.0f s\n\n"
+      "per second, %d client threads, %.0f s, %s\n\n"
       "| calls | errors | late | AddEvents p50 / p99 ms | Retrieve p50 / p99 ms | max RSS MiB |\n"
       "|---:|---:|---:|---:|---:|---:|\n"
       "| %d | %d | %d | %.3f / %.3f | %.3f / %.3f | %.0f |\n",
-      config.agents, config.top_k, config.client_threads, config.duration_s, result.calls,
-      result.errors, result.late, result.add_p50_ms, result.add_p99_ms, result.retrieve_p50_ms,
-      result.retrieve_p99_ms, result.max_rss_mb);
+      config.agents, config.top_k, config.client_threads, config.duration_s,
+      config.target.empty() ? std::string("in-process server")
+                            : absl::StrCat("against ", config.target, " (RSS: the clients only)"),
+      result.calls, result.errors, result.late, result.add_p50_ms, result.add_p99_ms,
+      result.retrieve_p50_ms, result.retrieve_p99_ms, result.max_rss_mb);
   if (!csv || !md) return absl::InternalError(absl::StrCat("cannot write into ", out_dir));
   return WritePlot(result, out_dir + "/load.png");
 }

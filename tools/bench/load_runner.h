@@ -18,6 +18,11 @@ struct LoadConfig {
   uint32_t seed = 1;
   std::string work_dir;       ///< data directory parent; a temp dir when empty
   size_t search_threads = 0;  ///< the server's threads per retrieval; 0 = one per core
+  /// A running server or proxy (HOST:PORT) to load instead of an in-process server: its
+  /// agents load-agent-N are created there, or reused when they exist. RSS is then only this
+  /// process's (the clients').
+  std::string target;
+  std::string token;  ///< bearer token for `target` (an admin's: the run creates agents)
 };
 
 /// One wall-clock second of the load.
@@ -36,7 +41,8 @@ struct LoadResult {
   double max_rss_mb = 0;
 };
 
-/// Runs the load against a real in-process server over loopback gRPC. Progress goes to stderr.
+/// Runs the load against a real in-process server over loopback gRPC, or against
+/// `config.target`. Progress goes to stderr.
 absl::StatusOr<LoadResult> RunLoad(const LoadConfig& config);
 
 /// load.csv (per second), load.md (summary) and load.png (p99 and RSS over time).

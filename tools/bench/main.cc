@@ -51,7 +51,8 @@ constexpr char kUsage[] =
     "Load mode: ella-bench --load [--agents 1000] [--duration 600] [--client-threads 16]\n"
     "  N simulated agents share one server; each adds one event and retrieves (touching\n"
     "  last-access times) once per second. Writes load.csv, load.md and load.png (p99 and\n"
-    "  RSS over time) to --out; --quick runs 100 agents for 3 s.\n\n"
+    "  RSS over time) to --out; --quick runs 100 agents for 3 s. --target HOST:PORT loads a\n"
+    "  running server or proxy instead of an in-process server (--token: an admin token).\n\n"
     "Knowledge mode: ella-bench --knowledge [--sizes 10000,100000] [--queries 200]\n"
     "  one agent's semantic memory grows to each size (a synthetic community); QueryKnowledge\n"
     "  (exact vs the brute-force reference) and MultiHop are timed in-process and over gRPC.\n"
@@ -184,6 +185,8 @@ int RunLoadMode(const cli::Args& args) {
     return 2;
   }
   config.work_dir = args.Get("work-dir").value_or("");
+  config.target = args.Get("target").value_or("");
+  config.token = args.Get("token").value_or("");
   const std::string out = args.Get("out").value_or("ella-bench-out");
   spdlog::set_level(spdlog::level::warn);
   absl::StatusOr<LoadResult> result = RunLoad(config);
@@ -202,10 +205,11 @@ int RunLoadMode(const cli::Args& args) {
 
 int Main(int argc, char** argv) {
   const std::vector<std::string> words(argv + 1, argv + argc);
-  const cli::OptionSpec spec{{"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir",
-                              "methods", "search-threads", "agents", "duration", "client-threads",
-                              "hours", "side", "faiss-shortlist", "faiss-hnsw-max-n"},
-                             {"paper-dims", "quick", "help", "load", "knowledge", "spatial"}};
+  const cli::OptionSpec spec{
+      {"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir", "methods",
+       "search-threads", "agents", "duration", "client-threads", "hours", "side", "faiss-shortlist",
+       "faiss-hnsw-max-n", "target", "token"},
+      {"paper-dims", "quick", "help", "load", "knowledge", "spatial"}};
   absl::StatusOr<cli::Args> args = cli::Args::Parse(words, spec);
   if (!args.ok() || !args->positional().empty()) {
     std::cerr << "ella-bench: "

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "commands.h"
 #include "ella/base/status_macros.h"
 #include "output.h"
@@ -44,7 +45,9 @@ absl::Status CreateToken(const cli::Args& args, CommandContext& ctx) {
   }
   request.set_name(args.Get("name").value_or(""));
   for (const std::string& agent : args.GetAll("agent")) request.add_agent_ids(agent);
-  ASSIGN_OR_RETURN(v1::CreateTokenResponse created, ctx.client->CreateToken(request));
+  ASSIGN_OR_RETURN(v1::CreateTokenResponse created, ctx.shards != nullptr
+                                                        ? ctx.shards->CreateToken(request)
+                                                        : ctx.client->CreateToken(request));
   if (ctx.json) {
     *ctx.out << ToJsonLine(created) << '\n';
     return absl::OkStatus();
@@ -58,13 +61,18 @@ absl::Status CreateToken(const cli::Args& args, CommandContext& ctx) {
 
 absl::Status ListTokens(const cli::Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("unexpected argument");
-  ASSIGN_OR_RETURN(std::vector<v1::AccessToken> tokens, ctx.client->ListTokens());
+  ASSIGN_OR_RETURN(v1::ListTokensResponse listed,
+                   ctx.shards != nullptr ? ctx.shards->ListTokens()
+                                         : ctx.client->ListTokens(v1::ListTokensRequest()));
   if (ctx.json) {
-    for (const v1::AccessToken& t : tokens) *ctx.out << ToJsonLine(t) << '\n';
+    for (const v1::AccessToken& t : listed.tokens()) *ctx.out << ToJsonLine(t) << '\n';
+    for (const std::string& id : listed.revoked_token_ids()) {
+      *ctx.out << nlohmann::json{{"revokedTokenId", id}}.dump() << '\n';
+    }
     return absl::OkStatus();
   }
   Table table({"TOKEN_ID", "ROLE", "AGENTS", "NAME", "CREATED"});
-  for (const v1::AccessToken& t : tokens) {
+  for (const v1::AccessToken& t : listed.tokens()) {
     std::string agents;
     for (const std::string& a : t.agent_ids())
       absl::StrAppend(&agents, agents.empty() ? "" : ",", a);
@@ -72,12 +80,16 @@ absl::Status ListTokens(const cli::Args& args, CommandContext& ctx) {
     table.AddRow({t.token_id(), RoleName(t.role()), agents, t.name(), FormatTime(t.created_at())});
   }
   table.Print(*ctx.out);
+  if (listed.revoked_token_ids_size() > 0) {
+    *ctx.out << "revoked signed tokens: " << absl::StrJoin(listed.revoked_token_ids(), " ") << '\n';
+  }
   return absl::OkStatus();
 }
 
 absl::Status RevokeToken(const cli::Args& args, CommandContext& ctx) {
   if (args.positional().size() != 1) return UsageError("expected exactly one TOKEN_ID");
-  RETURN_IF_ERROR(ctx.client->RevokeToken(args.positional()[0]));
+  RETURN_IF_ERROR(ctx.shards != nullptr ? ctx.shards->RevokeToken(args.positional()[0])
+                                        : ctx.client->RevokeToken(args.positional()[0]));
   if (ctx.json) {
     *ctx.out << nlohmann::json{{"revoked", args.positional()[0]}}.dump() << '\n';
   } else {
@@ -86,16 +98,38 @@ absl::Status RevokeToken(const cli::Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
+absl::Status SyncRevocations(const cli::Args& args, CommandContext& ctx) {
+  if (!args.positional().empty()) return UsageError("unexpected argument");
+  if (ctx.shards == nullptr) return UsageError("--shards HOST:PORT,... is required");
+  ASSIGN_OR_RETURN(size_t copied, ctx.shards->SyncRevocations());
+  if (ctx.json) {
+    *ctx.out << nlohmann::json{{"copied", copied}}.dump() << '\n';
+  } else {
+    *ctx.out << "copied " << copied << " revocations; every shard of " << ctx.shards->size()
+             << " now holds all of them\n";
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Checkpoint(const cli::Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("unexpected argument");
   const std::optional<std::string> out = args.Get("out");
   if (!out) return UsageError("--out DIR is required");
-  ASSIGN_OR_RETURN(v1::CheckpointResponse done, ctx.client->Checkpoint(*out));
-  if (ctx.json) {
-    *ctx.out << ToJsonLine(done) << '\n';
+  std::vector<v1::CheckpointResponse> written;
+  if (ctx.shards != nullptr) {
+    ASSIGN_OR_RETURN(written, ctx.shards->Checkpoint(*out));
   } else {
-    *ctx.out << "checkpoint written to " << done.out_dir() << " (" << done.bytes()
-             << " bytes); start a server with --data-dir " << done.out_dir() << " to restore it\n";
+    ASSIGN_OR_RETURN(v1::CheckpointResponse done, ctx.client->Checkpoint(*out));
+    written.push_back(std::move(done));
+  }
+  for (const v1::CheckpointResponse& done : written) {
+    if (ctx.json) {
+      *ctx.out << ToJsonLine(done) << '\n';
+    } else {
+      *ctx.out << "checkpoint written to " << done.out_dir() << " (" << done.bytes()
+               << " bytes); start a server with --data-dir " << done.out_dir()
+               << " to restore it\n";
+    }
   }
   return absl::OkStatus();
 }
@@ -182,13 +216,20 @@ std::vector<Command> AdminCommands() {
   return {
       {"admin tokens create", "--role agent|observer|admin [--agent ID]... [--name TEXT]",
        "create a bearer token (an agent token names its one agent; an observer token with no "
-       "--agent reads every agent)",
+       "--agent reads every agent); with --shards, one that every shard accepts",
        cli::OptionSpec{{"role", "agent", "name"}, {}}, CreateToken},
-      {"admin tokens list", "", "list tokens (never their secrets)", cli::OptionSpec{}, ListTokens},
-      {"admin tokens revoke", "TOKEN_ID", "revoke a token: calls with it fail from now on",
+      {"admin tokens list", "", "list tokens (never their secrets), of every shard with --shards",
+       cli::OptionSpec{}, ListTokens},
+      {"admin tokens revoke", "TOKEN_ID",
+       "revoke a token: calls with it fail from now on (on every shard, with --shards)",
        cli::OptionSpec{}, RevokeToken},
+      {"admin tokens sync", "--shards HOST:PORT,...",
+       "copy every shard's revocations to the shards that lack them (a shard that was down "
+       "during a revocation, or a new one)",
+       cli::OptionSpec{}, SyncRevocations},
       {"admin checkpoint", "--out DIR",
-       "write a consistent copy of the database while serving (DIR on the server's machine)",
+       "write a consistent copy of the database while serving (DIR on the server's machine; "
+       "with --shards, DIR/shard-I on each shard's)",
        cli::OptionSpec{{"out"}, {}}, Checkpoint},
       {"health", "",
        "the server's grpc.health.v1 status: SERVING (exit 0) or NOT_SERVING / unreachable "

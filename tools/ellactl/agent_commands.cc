@@ -67,7 +67,8 @@ absl::Status Create(const cli::Args& args, CommandContext& ctx) {
 
 absl::Status List(const cli::Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("agents list takes no arguments");
-  ASSIGN_OR_RETURN(std::vector<v1::Agent> agents, ctx.client->ListAgents());
+  ASSIGN_OR_RETURN(std::vector<v1::Agent> agents,
+                   ctx.shards != nullptr ? ctx.shards->ListAgents() : ctx.client->ListAgents());
   PrintAgents(agents, ctx);
   return absl::OkStatus();
 }
@@ -105,7 +106,7 @@ std::vector<Command> AgentCommands() {
        "create an agent (built-in embedders unless models are named)",
        {{"display-name", "profile", "text-model", "text-dim", "image-model", "image-dim"}, {}},
        Create},
-      {"agents list", "", "list all agents", {}, List},
+      {"agents list", "", "list all agents (of every shard, with --shards)", {}, List},
       {"agents get", "AGENT_ID", "show one agent", {}, Get},
       {"agents delete", "AGENT_ID", "delete an agent and all of its memory", {}, Delete},
   };

@@ -8,6 +8,7 @@
 #include "absl/status/status.h"
 #include "args.h"
 #include "ella/client/memory_client.h"
+#include "ella/client/shard_fanout.h"
 
 namespace ella::tools {
 
@@ -17,6 +18,9 @@ inline constexpr uint32_t kDefaultTopK = 10;
 /// What every ellactl command gets besides its arguments.
 struct CommandContext {
   client::MemoryClient* client = nullptr;
+  /// --shards: every shard of a sharded deployment, for the commands that span agents;
+  /// nullptr when not given (they then ask --server alone).
+  client::ShardFanout* shards = nullptr;
   bool json = false;     ///< --json: machine-readable output, one JSON object per line
   bool vectors = false;  ///< --vectors: include embeddings and image bytes in event output
   std::ostream* out = nullptr;
@@ -24,10 +28,10 @@ struct CommandContext {
 
 /// One verb of ellactl, e.g. "events add".
 struct Command {
-  std::string name;     ///< "agents create"
-  std::string usage;    ///< positional arguments and options
-  std::string summary;  ///< one line
-  cli::OptionSpec options;   ///< the command's own options (global ones are added)
+  std::string name;         ///< "agents create"
+  std::string usage;        ///< positional arguments and options
+  std::string summary;      ///< one line
+  cli::OptionSpec options;  ///< the command's own options (global ones are added)
   std::function<absl::Status(const cli::Args&, CommandContext&)> run;
 };
 

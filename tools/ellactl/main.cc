@@ -1,6 +1,7 @@
 // ellactl: inspect and edit agent memories in an ella-memory-server from a shell.
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -17,7 +18,7 @@ constexpr char kDefaultServer[] = "127.0.0.1:50051";
 constexpr double kDefaultTimeoutSeconds = 30.0;
 
 const cli::OptionSpec kGlobalOptions{
-    {"server", "timeout", "token", "tls-ca", "tls-client-cert", "tls-client-key"},
+    {"server", "shards", "timeout", "token", "tls-ca", "tls-client-cert", "tls-client-key"},
     {"json", "vectors", "help", "tls"}};
 
 std::vector<Command> AllCommands() {
@@ -46,6 +47,9 @@ void PrintUsage(const std::vector<Command>& commands, std::ostream& out) {
          "  --server HOST:PORT  server address (default $ELLA_SERVER or "
       << kDefaultServer
       << ")\n"
+         "  --shards HOST:PORT,...  every shard of a deployment sharded by agent (default\n"
+         "                      $ELLA_SHARDS): agents list, admin tokens and admin checkpoint\n"
+         "                      ask each shard; other commands go to --server (the proxy)\n"
          "  --timeout SECONDS   deadline per call (default 30)\n"
          "  --json              one JSON object per line (proto3 JSON mapping), for scripts\n"
          "  --vectors           include embeddings and image bytes in JSON event output\n"
@@ -153,7 +157,16 @@ int Main(int argc, char** argv) {
   config.tls_client_key_file = args->Get("tls-client-key").value_or("");
   config.tls = args->Has("tls") || !config.tls_ca_file.empty();
   client::MemoryClient client(config);
-  CommandContext ctx{&client, args->Has("json"), args->Has("vectors"), &std::cout};
+  CommandContext ctx{&client, nullptr, args->Has("json"), args->Has("vectors"), &std::cout};
+  const char* env_shards = std::getenv("ELLA_SHARDS");
+  const std::string shard_list =
+      args->Get("shards").value_or(env_shards != nullptr ? env_shards : "");
+  std::unique_ptr<client::ShardFanout> shards;
+  if (!shard_list.empty()) {
+    const std::vector<std::string> addresses = absl::StrSplit(shard_list, ',', absl::SkipEmpty());
+    shards = std::make_unique<client::ShardFanout>(addresses, config);
+    ctx.shards = shards.get();
+  }
 
   absl::Status status = command->run(*args, ctx);
   if (status.ok()) return 0;
@@ -169,7 +182,8 @@ int Main(int argc, char** argv) {
   }
   if (status.code() == absl::StatusCode::kUnavailable ||
       status.code() == absl::StatusCode::kDeadlineExceeded) {
-    std::cerr << "  is ella-memory-server running at " << config.target << "?\n";
+    std::cerr << "  is ella-memory-server running at " << (shards ? shard_list : config.target)
+              << "?\n";
   }
   return 1;
 }

@@ -9,6 +9,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/rocks_storage.h"
+#include "core/token_signing.h"
 #include "ella/base/status_macros.h"
 #include "ella/memory/storage/records.pb.h"
 
@@ -16,6 +17,7 @@ namespace ella::engine {
 namespace {
 
 constexpr char kTokenKeyPrefix[] = "token/";
+constexpr char kRevokedKeyPrefix[] = "revoked_token/";
 constexpr char kSecretPrefix[] = "ella_";
 constexpr size_t kSecretBytes = 32;
 constexpr size_t kMaxNameBytes = 256;
@@ -35,6 +37,15 @@ absl::StatusOr<std::string> RandomHex(size_t bytes) {
     return absl::InternalError("the system random generator failed");
   }
   return absl::BytesToHexString(buffer);
+}
+
+/// "tok_" and 16 lowercase hex digits, as Create makes them.
+bool IsTokenId(absl::string_view id) {
+  if (id.size() != 20 || !absl::StartsWith(id, "tok_")) return false;
+  for (char c : id.substr(4)) {
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  }
+  return true;
 }
 
 AccessToken FromRecord(const ella::memory::storage::AccessTokenRecord& r) {
@@ -95,11 +106,13 @@ absl::Status CheckAdmin(const AccessToken& token) {
       absl::StrCat(RoleName(token.role), " token ", token.token_id, " is not an admin token"));
 }
 
-AccessTokens::AccessTokens(RocksStorage* storage) : storage_(storage) {}
+AccessTokens::AccessTokens(RocksStorage* storage, std::string signing_key)
+    : storage_(storage), signing_key_(std::move(signing_key)) {}
 
 absl::Status AccessTokens::Load() {
   absl::MutexLock lock(&mu_);
   by_hash_.clear();
+  revoked_.clear();
   std::unique_ptr<rocksdb::Iterator> it =
       storage_->NewIterator(Family::kMeta, rocksdb::ReadOptions());
   for (it->Seek(kTokenKeyPrefix); it->Valid() && it->key().starts_with(kTokenKeyPrefix);
@@ -112,7 +125,16 @@ absl::Status AccessTokens::Load() {
     const std::string key = it->key().ToString();
     by_hash_.emplace(key.substr(sizeof(kTokenKeyPrefix) - 1), FromRecord(record));
   }
-  return FromRocks(it->status(), "reading access tokens");
+  RETURN_IF_ERROR(FromRocks(it->status(), "reading access tokens"));
+  for (it->Seek(kRevokedKeyPrefix); it->Valid() && it->key().starts_with(kRevokedKeyPrefix);
+       it->Next()) {
+    ella::memory::storage::RevokedTokenRecord record;
+    if (!record.ParseFromArray(it->value().data(), static_cast<int>(it->value().size()))) {
+      return absl::DataLossError(absl::StrCat("malformed revocation ", it->key().ToString()));
+    }
+    revoked_.insert(record.token_id());
+  }
+  return FromRocks(it->status(), "reading token revocations");
 }
 
 absl::StatusOr<std::pair<AccessToken, std::string>> AccessTokens::Create(
@@ -138,20 +160,23 @@ absl::StatusOr<std::pair<AccessToken, std::string>> AccessTokens::Create(
           absl::StrCat("agent_ids[", i, "]: must be 1 to ", kMaxAgentIdBytes, " bytes"));
     }
   }
-  absl::StatusOr<std::string> id = RandomHex(8);
-  absl::StatusOr<std::string> secret_hex = RandomHex(kSecretBytes);
-  if (!id.ok()) return id.status();
-  if (!secret_hex.ok()) return secret_hex.status();
-  AccessToken token{absl::StrCat("tok_", *id), std::string(name), role, std::move(agent_ids), now};
-  const std::string secret = absl::StrCat(kSecretPrefix, *secret_hex);
-  const std::string hash = Sha256Hex(secret);
-
+  ASSIGN_OR_RETURN(const std::string id, RandomHex(8));
+  AccessToken token{absl::StrCat("tok_", id), std::string(name), role, std::move(agent_ids), now};
   ella::memory::storage::AccessTokenRecord record;
   record.set_token_id(token.token_id);
   record.set_name(token.name);
   record.set_role(static_cast<int>(role));
   for (const std::string& a : token.agent_ids) record.add_agent_ids(a);
   record.set_created_at_us(now);
+  std::string secret;
+  if (signs()) {
+    ASSIGN_OR_RETURN(secret, SignToken(record, signing_key_));
+  } else {
+    ASSIGN_OR_RETURN(const std::string secret_hex, RandomHex(kSecretBytes));
+    secret = absl::StrCat(kSecretPrefix, secret_hex);
+  }
+  // A signed token is kept here too, so this shard lists it and can revoke it by id.
+  const std::string hash = Sha256Hex(secret);
   absl::MutexLock lock(&mu_);
   rocksdb::WriteBatch batch;
   batch.Put(storage_->handle(Family::kMeta), absl::StrCat(kTokenKeyPrefix, hash),
@@ -162,6 +187,21 @@ absl::StatusOr<std::pair<AccessToken, std::string>> AccessTokens::Create(
 }
 
 absl::StatusOr<AccessToken> AccessTokens::Authenticate(absl::string_view secret) const {
+  if (absl::StartsWith(secret, kSignedSecretPrefix)) {
+    if (!signs()) {
+      return absl::UnauthenticatedError(
+          "the bearer token is signed, but this server has no token signing key "
+          "(ella-memory-server --token_signing_key_file)");
+    }
+    ASSIGN_OR_RETURN(const ella::memory::storage::AccessTokenRecord record,
+                     VerifySignedToken(secret, signing_key_));
+    absl::ReaderMutexLock lock(&mu_);
+    if (revoked_.contains(record.token_id())) {
+      return absl::UnauthenticatedError(
+          absl::StrCat("the bearer token ", record.token_id(), " is revoked"));
+    }
+    return FromRecord(record);
+  }
   if (!absl::StartsWith(secret, kSecretPrefix)) {
     return absl::UnauthenticatedError("the bearer token is not an Ella Memory token");
   }
@@ -184,17 +224,39 @@ std::vector<AccessToken> AccessTokens::List() const {
   return out;
 }
 
-absl::Status AccessTokens::Revoke(absl::string_view token_id) {
+std::vector<std::string> AccessTokens::RevokedIds() const {
+  absl::ReaderMutexLock lock(&mu_);
+  return {revoked_.begin(), revoked_.end()};
+}
+
+absl::StatusOr<bool> AccessTokens::Revoke(absl::string_view token_id, bool even_if_unknown,
+                                          TimeMicros now) {
   absl::MutexLock lock(&mu_);
-  for (auto it = by_hash_.begin(); it != by_hash_.end(); ++it) {
-    if (it->second.token_id != token_id) continue;
-    rocksdb::WriteBatch batch;
-    batch.Delete(storage_->handle(Family::kMeta), absl::StrCat(kTokenKeyPrefix, it->first));
-    RETURN_IF_ERROR(storage_->Write(batch));
-    by_hash_.erase(it);
-    return absl::OkStatus();
+  auto it = by_hash_.begin();
+  while (it != by_hash_.end() && it->second.token_id != token_id) ++it;
+  const bool known = it != by_hash_.end();
+  if (!known && !(even_if_unknown && signs())) {
+    return absl::NotFoundError(absl::StrCat("token \"", token_id, "\" not found"));
   }
-  return absl::NotFoundError(absl::StrCat("token \"", token_id, "\" not found"));
+  if (!known && !IsTokenId(token_id)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "token_id: \"", token_id, "\" is not a token id (\"tok_\" and 16 hex digits)"));
+  }
+  rocksdb::WriteBatch batch;
+  if (known) {
+    batch.Delete(storage_->handle(Family::kMeta), absl::StrCat(kTokenKeyPrefix, it->first));
+  }
+  if (signs()) {
+    ella::memory::storage::RevokedTokenRecord revoked;
+    revoked.set_token_id(std::string(token_id));
+    revoked.set_revoked_at_us(now);
+    batch.Put(storage_->handle(Family::kMeta), absl::StrCat(kRevokedKeyPrefix, token_id),
+              revoked.SerializeAsString());
+  }
+  RETURN_IF_ERROR(storage_->Write(batch));
+  if (known) by_hash_.erase(it);
+  if (signs()) revoked_.emplace(token_id);
+  return known;
 }
 
 bool AccessTokens::HasAdmin() const {

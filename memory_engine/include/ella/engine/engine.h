@@ -34,11 +34,16 @@ class Engine {
     /// Threads (the calling one included) that work on one large retrieval; 0 = one per core.
     size_t search_threads = 0;
     SpatialConfig spatial;  ///< occupancy map, planner, object and region layers
+    /// HMAC-SHA256 key that signs new tokens, so every server given the same key accepts them
+    /// (the shards of one deployment). Empty: plain tokens, valid on this server only. At
+    /// least 32 bytes.
+    std::string token_signing_key;
   };
 
   /// Opens (or creates) the database, loads the agent registry and builds every agent's search
   /// index from RocksDB. FAILED_PRECONDITION when the directory is used by another process or
-  /// has another schema version.
+  /// has another schema version; INVALID_ARGUMENT naming token_signing_key when it is
+  /// shorter than 32 bytes.
   static absl::StatusOr<std::unique_ptr<Engine>> Open(const Config& config);
   ~Engine();
 

@@ -20,6 +20,10 @@ struct ServerConfig {
   /// With auth and no admin token yet: the first admin token's secret is written here (mode
   /// 0600). Empty: <data_dir>/admin-token.
   std::string admin_token_file;
+  /// File holding the key that signs tokens (at least 32 bytes; trailing whitespace ignored).
+  /// Give every shard of a deployment the same file: a token issued by one then works on all,
+  /// and the first admin token of any shard administers every shard. Empty: plain tokens.
+  std::string token_signing_key_file;
   /// PEM files: serve TLS when both are set.
   std::string tls_cert_file, tls_key_file;
   /// PEM file of the CAs client certificates must chain to: set, clients must present one.

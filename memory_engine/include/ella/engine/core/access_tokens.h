@@ -2,6 +2,7 @@
 
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -46,34 +47,52 @@ bool CanSeeAgent(const AccessToken& token, absl::string_view agent_id);
 /// OK for admin tokens, PERMISSION_DENIED otherwise.
 absl::Status CheckAdmin(const AccessToken& token);
 
-/// The server's bearer tokens. A secret is 32 random bytes (OpenSSL's CSPRNG), shown once when
-/// created; RocksDB holds only its SHA-256, so a copy of the data directory does not leak
-/// usable tokens. Thread-safe; authentication is a hash and a map lookup.
+/// The server's bearer tokens. A plain secret is "ella_" + 32 random bytes (OpenSSL's CSPRNG),
+/// shown once when created; RocksDB holds only its SHA-256, so a copy of the data directory
+/// does not leak usable tokens. With a signing key (shared by every shard of a deployment), a
+/// secret is instead the token's record signed with HMAC-SHA256 ("ellas_..."): any server with
+/// the key accepts it, and revocations are kept as a list of token ids that the shard fan-out
+/// copies to every shard. Thread-safe; authentication is a hash and a map lookup.
 class AccessTokens {
  public:
-  explicit AccessTokens(RocksStorage* storage);
+  /// `signing_key` empty: plain tokens only. Otherwise at least kMinSigningKeyBytes
+  /// (token_signing.h) bytes, checked by Engine::Open.
+  AccessTokens(RocksStorage* storage, std::string signing_key);
 
-  /// Reads every token; called once when the engine opens.
+  /// Reads every token and revocation; called once when the engine opens.
   absl::Status Load();
 
+  /// Whether new tokens are signed (a signing key is set).
+  bool signs() const { return !signing_key_.empty(); }
+
   /// A new token and its secret. INVALID_ARGUMENT: an agent token must name exactly one agent,
-  /// an admin token none; names and agent ids are bounded.
+  /// an admin token none; names and agent ids are bounded (a signed token's record to 3 KiB).
   absl::StatusOr<std::pair<AccessToken, std::string>> Create(absl::string_view name, Role role,
                                                              std::vector<std::string> agent_ids,
                                                              TimeMicros now);
-  /// The token a secret belongs to; UNAUTHENTICATED when none does.
+  /// The token a secret belongs to; UNAUTHENTICATED when none does, when it is revoked, or when
+  /// a signed secret's signature does not match.
   absl::StatusOr<AccessToken> Authenticate(absl::string_view secret) const;
-  /// All tokens, ordered by token_id.
+  /// The tokens issued here, ordered by token_id.
   std::vector<AccessToken> List() const;
-  /// NOT_FOUND when no token has the id.
-  absl::Status Revoke(absl::string_view token_id);
+  /// Ids of revoked signed tokens, sorted (empty without a signing key).
+  std::vector<std::string> RevokedIds() const;
+  /// Revokes a token: its record is deleted and, with a signing key, its id is recorded as
+  /// revoked (in the same write). NOT_FOUND when no token here has the id, unless
+  /// `even_if_unknown` and a signing key is set: then only the revocation is recorded, for a
+  /// signed token issued by another shard (INVALID_ARGUMENT if the id is not "tok_" and 16 hex
+  /// digits). Returns whether the token was issued here.
+  absl::StatusOr<bool> Revoke(absl::string_view token_id, bool even_if_unknown, TimeMicros now);
   bool HasAdmin() const;
 
  private:
   RocksStorage* storage_;
+  const std::string signing_key_;
   mutable absl::Mutex mu_;
-  /// Hex SHA-256 -> token.
+  /// Hex SHA-256 of the secret -> token.
   std::map<std::string, AccessToken, std::less<>> by_hash_ ABSL_GUARDED_BY(mu_);
+  /// Revoked signed tokens' ids.
+  std::set<std::string, std::less<>> revoked_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace ella::engine
