@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the image, starts it on a fresh volume, runs the README's ellactl walk-through against
-# it, stops it (SIGTERM), starts a new container on the same volume and checks the data is there.
+# it, stops it (SIGTERM), starts a new container on the same volume and checks the data is there;
+# then, where docker-compose is installed, runs the community of docker/compose.yaml.
 # Too slow for CI (it compiles everything again). Needs a running Docker daemon; where no
 # registry is reachable it builds the debian:12 base first (docker/make-base-image.sh).
 #   docker/test.sh [PORT]   (default 50091; the containers use the host's network)
@@ -77,4 +78,36 @@ ctl "$name" events list dana | grep -q "Dana planted tulips" ||
   { echo "docker/test.sh: dana's event is gone after the restart" >&2; exit 1; }
 docker rm -f "$name_first" > /dev/null
 echo "docker/test.sh: stopped in ${stop_s} s (SIGTERM, exit 0); data kept across containers"
+
+# The community as compose services: every agent lives ELLA_STEPS simulated seconds and exits 0,
+# and the memory server then holds each agent's memory.
+# With the vfs storage driver (machines like this one) every container is a whole copy of the
+# image: the 17 services need that much free space.
+need_kb=$(( 17 * size / 1000 ))
+free_kb=$(df -k --output=avail "$(docker info -f '{{.DockerRootDir}}')" | tail -1)
+if ! command -v docker-compose > /dev/null; then
+  echo "docker/test.sh: compose community skipped: docker-compose is not installed"
+elif [ "$(docker info -f '{{.Driver}}')" = vfs ] && [ "$free_kb" -lt "$need_kb" ]; then
+  echo "docker/test.sh: compose community skipped: vfs needs $(( need_kb / 1000000 )) GB free" \
+    "for 17 containers, $(( free_kb / 1000000 )) GB are"
+else
+  project=ella-test-$$
+  compose=(docker-compose -p "$project" -f "$ROOT/docker/compose.yaml" --profile community)
+  export ELLA_IMAGE=$image ELLA_STEPS=120 ELLA_PORT=$(( port + 1 ))
+  trap 'cleanup; "${compose[@]}" down -v > /dev/null 2>&1 || true' EXIT
+  t=$(date +%s)
+  "${compose[@]}" up -d --no-build > /tmp/$project-up.log 2>&1 ||
+    { cat /tmp/$project-up.log >&2; echo "docker/test.sh: compose up failed" >&2; exit 1; }
+  agents=()
+  for i in $(seq 0 14); do agents+=("$("${compose[@]}" ps -q "agent-$i")"); done
+  codes=$(timeout 600 docker wait "${agents[@]}" | sort -u | tr '\n' ' ')
+  [ "$codes" = "0 " ] ||
+    { "${compose[@]}" logs --tail 20 >&2; echo "docker/test.sh: agents exited $codes" >&2; exit 1; }
+  memory=$("${compose[@]}" ps -q memory)
+  listed=$(docker exec "$memory" sh -c \
+    'ELLA_TOKEN=$(cat /var/lib/ella/admin-token) ellactl --json agents list' | grep -c agentId)
+  [ "$listed" = 15 ] || { echo "docker/test.sh: $listed agents in memory, not 15" >&2; exit 1; }
+  echo "docker/test.sh: compose community: 15 agents lived $ELLA_STEPS s and exited 0 in" \
+    "$(( $(date +%s) - t )) s; the memory server holds all 15"
+fi
 echo "docker/test.sh: PASS"

@@ -29,6 +29,8 @@ packages=(
   libgtest-dev libgmock-dev clang-14 libfuzzer-14-dev
   # cross-language API test: a Python client generated from the unchanged proto
   python3 python3-grpcio python3-protobuf
+  # the check and lint of the deployment files (docker/compose.yaml, docker/k8s)
+  python3-yaml yamllint
 )
 
 missing=()

@@ -91,6 +91,8 @@ target_link_libraries(ella_server_tests PRIVATE ella_server_internal ella::clien
   ella_test_support GTest::gtest_main)
 gtest_discover_tests(ella_server_tests DISCOVERY_TIMEOUT 60)
 
+find_program(ELLA_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+
 # Three shards behind Debian's nginx (scripts/setup-deps.sh installs nginx-light).
 add_executable(ella_deploy_tests deploy/sharding_test.cc)
 target_compile_options(ella_deploy_tests PRIVATE ${ELLA_WARNINGS})
@@ -99,6 +101,10 @@ target_compile_definitions(ella_deploy_tests PRIVATE
 target_link_libraries(ella_deploy_tests PRIVATE ella_server_internal ella::client ella_bench
   ella_test_support absl::strings GTest::gtest_main)
 gtest_discover_tests(ella_deploy_tests DISCOVERY_TIMEOUT 60)
+# The compose file and Kubernetes manifests against each other and the code (no cluster needed).
+add_test(NAME deploy_manifests_test
+  COMMAND ${ELLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/deploy/manifests_test.py
+    --root ${PROJECT_SOURCE_DIR})
 
 add_executable(ella_tools_tests tools/args_test.cc tools/values_test.cc tools/event_input_test.cc
   tools/knowledge_input_test.cc tools/nearest_word_test.cc
@@ -112,7 +118,6 @@ gtest_discover_tests(ella_tools_tests DISCOVERY_TIMEOUT 60)
 # The unchanged proto compiled by another language's protoc plugin (Python grpcio): create an
 # agent, add events, retrieve, check the ranking against the formula computed in Python, health,
 # reflection, SIGTERM durability, and the README's ellactl walk-through.
-find_program(ELLA_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME python_api_test
   COMMAND ${ELLA_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/python/api_test.py
     --server $<TARGET_FILE:ella-memory-server>

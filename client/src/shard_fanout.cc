@@ -1,6 +1,7 @@
 #include "ella/client/shard_fanout.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <set>
 
@@ -126,6 +127,91 @@ absl::StatusOr<size_t> ShardFanout::SyncRevocations() {
     }
   }
   return copied;
+}
+
+namespace {
+
+/// Bytes read from the spooled archive per ImportAgent message.
+constexpr size_t kImportChunkBytes = 1u << 20;
+
+/// Copies one agent's archive from `from` into the server `to` routes it to, through a
+/// temporary file (an archive can be larger than memory). Returns the archive's size.
+absl::StatusOr<uint64_t> CopyAgent(MemoryClient& from, MemoryClient& to,
+                                   const std::string& agent_id) {
+  std::unique_ptr<FILE, int (*)(FILE*)> spool(std::tmpfile(), &std::fclose);
+  if (spool == nullptr) return absl::InternalError("cannot create a temporary file");
+  uint64_t bytes = 0;
+  RETURN_IF_ERROR(from.ExportAgent(agent_id, [&](const std::string& chunk) {
+    bytes += chunk.size();
+    return std::fwrite(chunk.data(), 1, chunk.size(), spool.get()) == chunk.size()
+               ? absl::OkStatus()
+               : absl::InternalError("writing the temporary archive failed");
+  }));
+  std::rewind(spool.get());
+  RETURN_IF_ERROR(to.ImportAgent(false, [&](std::string& chunk) -> absl::StatusOr<bool> {
+                      chunk.resize(kImportChunkBytes);
+                      chunk.resize(std::fread(chunk.data(), 1, chunk.size(), spool.get()));
+                      if (std::ferror(spool.get())) {
+                        return absl::InternalError("reading the temporary archive failed");
+                      }
+                      return !chunk.empty();
+                    }).status());
+  return bytes;
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<ShardFanout::Move>> ShardFanout::Rebalance(MemoryClient& proxy,
+                                                                      bool dry_run) {
+  std::vector<Move> moves;
+  std::map<std::string, size_t> holder;
+  for (size_t i = 0; i < clients_.size(); ++i) {
+    absl::StatusOr<std::vector<v1::Agent>> agents = clients_[i]->ListAgents();
+    if (!agents.ok()) return ShardError(i, agents.status());
+    for (const v1::Agent& agent : *agents) {
+      const auto [it, first] = holder.emplace(agent.agent_id(), i);
+      if (!first) {
+        return absl::FailedPreconditionError(absl::StrCat(
+            "agent \"", agent.agent_id(), "\" is on shard ", it->second, " (", shards_[it->second],
+            ") and shard ", i, " (", shards_[i],
+            "), as an interrupted move leaves it: delete the copy the proxy does not route to, "
+            "then rerun"));
+      }
+      absl::StatusOr<v1::Agent> routed = proxy.GetAgent(agent.agent_id());
+      if (routed.ok()) continue;
+      if (!absl::IsNotFound(routed.status())) {
+        return absl::Status(routed.status().code(),
+                            absl::StrCat("agent \"", agent.agent_id(),
+                                         "\" through the proxy: ", routed.status().message()));
+      }
+      moves.push_back(Move{agent.agent_id(), i, agent.event_count(), 0});
+    }
+  }
+  if (dry_run) return moves;
+  for (Move& move : moves) {
+    const auto failed = [&](const absl::Status& status) {
+      return absl::Status(
+          status.code(),
+          absl::StrCat("moving agent \"", move.agent_id, "\" from shard ", move.from_shard, " (",
+                       shards_[move.from_shard], "): ", status.message()));
+    };
+    absl::StatusOr<uint64_t> bytes = CopyAgent(*clients_[move.from_shard], proxy, move.agent_id);
+    if (!bytes.ok()) return failed(bytes.status());
+    move.archive_bytes = *bytes;
+    // The old copy goes only once the new one answers with every event.
+    absl::StatusOr<v1::Agent> moved = proxy.GetAgent(move.agent_id);
+    if (!moved.ok()) return failed(moved.status());
+    if (moved->event_count() != move.events) {
+      return failed(
+          absl::DataLossError(absl::StrCat("the new copy has ", moved->event_count(),
+                                           " events, not ", move.events, "; the old one is kept")));
+    }
+    if (absl::Status deleted = clients_[move.from_shard]->DeleteAgent(move.agent_id);
+        !deleted.ok()) {
+      return failed(deleted);
+    }
+  }
+  return moves;
 }
 
 absl::StatusOr<std::vector<v1::CheckpointResponse>> ShardFanout::Checkpoint(

@@ -96,10 +96,13 @@ class ShardingTest : public ::testing::Test {
     StartNginx();
   }
 
-  void TearDown() override {
+  void TearDown() override { StopNginx(); }
+
+  void StopNginx() {
     if (nginx_ > 0) {
       ::kill(nginx_, SIGTERM);
       ::waitpid(nginx_, nullptr, 0);
+      nginx_ = 0;
     }
   }
 
@@ -133,14 +136,15 @@ class ShardingTest : public ::testing::Test {
     return c;
   }
 
-  /// The README's configuration with this test's shard addresses, port and paths.
-  void StartNginx() {
+  /// The README's configuration with this test's shard addresses (the first `shards` of them),
+  /// port and paths.
+  void StartNginx(int shards = kShards) {
     std::ifstream in(ELLA_NGINX_TEMPLATE);
     ASSERT_TRUE(in) << ELLA_NGINX_TEMPLATE;
     std::string conf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     std::string servers;
-    for (const std::string& a : addresses_) {
-      absl::StrAppend(&servers, "    server ", a, " max_fails=0;\n");
+    for (int i = 0; i < shards; ++i) {
+      absl::StrAppend(&servers, "    server ", addresses_[i], " max_fails=0;\n");
     }
     const std::string listen = absl::StrCat("127.0.0.1:", FreePort());
     conf = absl::StrReplaceAll(conf, {{"    server shard-0.ella:50051 max_fails=0;\n"
@@ -230,6 +234,63 @@ TEST_F(ShardingTest, EachAgentLivesOnOneShardAndOnlyItsShardsFailureReachesIt) {
   }
 }
 
+/// Adding a shard: consistent hashing sends some agents to the new shard only, and a rebalance
+/// moves exactly those, memory and all, through the proxy.
+TEST_F(ShardingTest, AddingAShardMovesAgentsToItOnlyAndRebalanceCarriesTheirMemory) {
+  StopNginx();
+  StartNginx(kShards - 1);
+  constexpr int kMany = 90;
+  std::map<std::string, std::vector<uint64_t>> before;
+  for (int i = 0; i < kMany; ++i) {
+    v1::CreateAgentRequest create;
+    create.set_agent_id(AgentName(i));
+    ASSERT_TRUE(proxy_->CreateAgent(create).ok()) << AgentName(i);
+    ASSERT_TRUE(proxy_->AddEvents(AgentName(i), {EventOf(i), EventOf(i + 1000)}).ok());
+    before[AgentName(i)] = Ids(proxy_->Retrieve(QueryOf(AgentName(i))));
+  }
+  ASSERT_TRUE(clients_[kShards - 1]->ListAgents()->empty());
+  std::map<std::string, int> old_owner;
+  for (const auto& [agent, ids] : before) old_owner[agent] = OwnerOf(agent);
+
+  StopNginx();
+  StartNginx(kShards);
+  client::ShardFanout fanout({std::begin(addresses_), std::end(addresses_)}, {});
+  absl::StatusOr<std::vector<client::ShardFanout::Move>> planned =
+      fanout.Rebalance(*proxy_, /*dry_run=*/true);
+  ASSERT_TRUE(planned.ok()) << planned.status();
+  ASSERT_FALSE(planned->empty()) << "the new shard took no agent";
+  absl::StatusOr<std::vector<client::ShardFanout::Move>> moved =
+      fanout.Rebalance(*proxy_, /*dry_run=*/false);
+  ASSERT_TRUE(moved.ok()) << moved.status();
+  ASSERT_EQ(moved->size(), planned->size());
+  std::set<std::string> moved_agents;
+  for (const client::ShardFanout::Move& m : *moved) {
+    moved_agents.insert(m.agent_id);
+    EXPECT_EQ(m.events, 2u) << m.agent_id;
+    EXPECT_GT(m.archive_bytes, 0u) << m.agent_id;
+  }
+  for (const auto& [agent, ids] : before) {
+    const int owner = OwnerOf(agent);
+    EXPECT_EQ(owner, moved_agents.contains(agent) ? kShards - 1 : old_owner[agent]) << agent;
+    EXPECT_EQ(Ids(proxy_->Retrieve(QueryOf(agent))), ids) << agent;
+  }
+  std::printf("adding shard %d of %d moved %zu of %d agents (%.0f%%), all to the new shard\n",
+              kShards, kShards, moved->size(), kMany, 100.0 * moved->size() / kMany);
+  absl::StatusOr<std::vector<client::ShardFanout::Move>> again =
+      fanout.Rebalance(*proxy_, /*dry_run=*/false);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_TRUE(again->empty());
+
+  // An agent on two shards (a move cut short before the delete) stops it before any move.
+  v1::CreateAgentRequest twice;
+  twice.set_agent_id("on two shards");
+  ASSERT_TRUE(clients_[0]->CreateAgent(twice).ok());
+  ASSERT_TRUE(clients_[1]->CreateAgent(twice).ok());
+  const absl::Status refused = fanout.Rebalance(*proxy_, /*dry_run=*/false).status();
+  EXPECT_EQ(refused.code(), absl::StatusCode::kFailedPrecondition) << refused;
+  EXPECT_NE(refused.message().find("\"on two shards\""), std::string::npos) << refused;
+}
+
 /// ella-bench's load mode through the proxy, then straight at one shard holding as many agents.
 /// Prints both p99s; asserts only that every call succeeded and each agent stayed on one shard.
 /// ELLA_LOAD_SECONDS and ELLA_LOAD_AGENTS make it a longer measurement.
@@ -257,25 +318,43 @@ TEST_F(ShardingTest, TheLoadModeRunsThroughTheProxy) {
         << agent;
   }
 
-  // The same load on one shard: what the proxy (and the spread over shards) costs.
-  TempDir direct_dir;
-  ServerConfig config;
-  config.listen = "127.0.0.1:0";
-  config.engine.data_dir = direct_dir.Sub("data");
-  absl::StatusOr<std::unique_ptr<MemoryServer>> single = MemoryServer::Start(config);
-  ASSERT_TRUE(single.ok()) << single.status();
-  load.target = (*single)->address();
+  // The same load through nginx to one fresh shard, and straight at another fresh server:
+  // what the proxy hop costs, and what spreading over three processes costs on this machine.
+  const auto fresh_server = [&](const std::string& name) {
+    ServerConfig config;
+    config.listen = "127.0.0.1:0";
+    config.engine.data_dir = dir_.Sub(name);
+    absl::StatusOr<std::unique_ptr<MemoryServer>> started = MemoryServer::Start(config);
+    EXPECT_TRUE(started.ok()) << started.status();
+    return started.ok() ? *std::move(started) : nullptr;
+  };
+  StopNginx();
+  shards_[0] = fresh_server("fresh-shard");
+  ASSERT_NE(shards_[0], nullptr);
+  addresses_[0] = shards_[0]->address();
+  StartNginx(1);
+  load.target = proxy_address_;
+  absl::StatusOr<tools::bench::LoadResult> one_shard = tools::bench::RunLoad(load);
+  ASSERT_TRUE(one_shard.ok()) << one_shard.status();
+  EXPECT_EQ(one_shard->errors, 0u);
+  std::unique_ptr<MemoryServer> single = fresh_server("direct");
+  ASSERT_NE(single, nullptr);
+  load.target = single->address();
   absl::StatusOr<tools::bench::LoadResult> direct = tools::bench::RunLoad(load);
   ASSERT_TRUE(direct.ok()) << direct.status();
   EXPECT_EQ(direct->errors, 0u);
-  std::printf(
-      "load, %zu agents for %.0f s (agents per shard %d/%d/%d): p99 AddEvents %.2f ms through "
-      "nginx to %d shards vs %.2f ms direct to one server (x%.2f); p99 Retrieve %.2f vs %.2f ms "
-      "(x%.2f)\n",
-      load.agents, load.duration_s, per_shard[0], per_shard[1], per_shard[2], proxied->add_p99_ms,
-      kShards, direct->add_p99_ms, proxied->add_p99_ms / std::max(direct->add_p99_ms, 1e-9),
-      proxied->retrieve_p99_ms, direct->retrieve_p99_ms,
-      proxied->retrieve_p99_ms / std::max(direct->retrieve_p99_ms, 1e-9));
+  std::printf("load, %zu agents for %.0f s, 4 client threads (agents per shard %d/%d/%d):\n",
+              load.agents, load.duration_s, per_shard[0], per_shard[1], per_shard[2]);
+  for (const auto& [what, r] : {std::pair{"nginx, 3 shards", &*proxied},
+                                {"nginx, 1 shard ", &*one_shard},
+                                {"direct, 1 server", &*direct}}) {
+    std::printf(
+        "  %s: AddEvents p50 %.2f / p99 %.2f ms (p99 x%.2f of direct), Retrieve p50 "
+        "%.2f / p99 %.2f ms (p99 x%.2f)\n",
+        what, r->add_p50_ms, r->add_p99_ms, r->add_p99_ms / std::max(direct->add_p99_ms, 1e-9),
+        r->retrieve_p50_ms, r->retrieve_p99_ms,
+        r->retrieve_p99_ms / std::max(direct->retrieve_p99_ms, 1e-9));
+  }
 }
 
 /// The same deployment with authentication: every shard holds the same token signing key.

@@ -111,6 +111,38 @@ absl::Status SyncRevocations(const cli::Args& args, CommandContext& ctx) {
   return absl::OkStatus();
 }
 
+absl::Status Rebalance(const cli::Args& args, CommandContext& ctx) {
+  if (!args.positional().empty()) return UsageError("unexpected argument");
+  if (ctx.shards == nullptr || !args.Get("server")) {
+    return UsageError(
+        "--shards (every shard, the new one included) and --server (the proxy) "
+        "are required");
+  }
+  const bool dry_run = args.Has("dry-run");
+  ASSIGN_OR_RETURN(std::vector<client::ShardFanout::Move> moves,
+                   ctx.shards->Rebalance(*ctx.client, dry_run));
+  for (const client::ShardFanout::Move& m : moves) {
+    if (ctx.json) {
+      *ctx.out << nlohmann::json{{"agent_id", m.agent_id},
+                                 {"from_shard", m.from_shard},
+                                 {"events", m.events},
+                                 {"archive_bytes", m.archive_bytes},
+                                 {"moved", !dry_run}}
+                      .dump()
+               << '\n';
+    } else {
+      *ctx.out << (dry_run ? "would move " : "moved ") << m.agent_id << " from shard "
+               << m.from_shard << " (" << m.events << " events"
+               << (dry_run ? "" : absl::StrCat(", ", m.archive_bytes, " bytes")) << ")\n";
+    }
+  }
+  if (!ctx.json) {
+    *ctx.out << moves.size() << (dry_run ? " agents to move" : " agents moved")
+             << "; every other agent is where the proxy routes it\n";
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Checkpoint(const cli::Args& args, CommandContext& ctx) {
   if (!args.positional().empty()) return UsageError("unexpected argument");
   const std::optional<std::string> out = args.Get("out");
@@ -227,6 +259,10 @@ std::vector<Command> AdminCommands() {
        "copy every shard's revocations to the shards that lack them (a shard that was down "
        "during a revocation, or a new one)",
        cli::OptionSpec{}, SyncRevocations},
+      {"admin rebalance", "--shards HOST:PORT,... --server PROXY [--dry-run]",
+       "after adding a shard to the proxy: move each agent the proxy now routes elsewhere "
+       "(export from its shard, import through the proxy, then delete the old copy)",
+       cli::OptionSpec{{}, {"dry-run"}}, Rebalance},
       {"admin checkpoint", "--out DIR",
        "write a consistent copy of the database while serving (DIR on the server's machine; "
        "with --shards, DIR/shard-I on each shard's)",

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,6 +43,23 @@ class ShardFanout {
   /// Copies every revocation any shard holds to the shards that lack it: a shard that was down
   /// during a revocation, or one added since. Returns the number of revocations copied.
   absl::StatusOr<size_t> SyncRevocations();
+
+  /// An agent whose memory a rebalance moved (or would move).
+  struct Move {
+    std::string agent_id;
+    size_t from_shard = 0;  ///< index in the shard list
+    uint64_t events = 0;
+    uint64_t archive_bytes = 0;  ///< 0 on a dry run
+  };
+
+  /// After the proxy's shard list changed (a shard added): moves every agent that the proxy
+  /// now routes to another shard than the one holding it. An agent is moved when `proxy`
+  /// answers NOT_FOUND for it while a shard lists it: its archive is exported from that shard,
+  /// imported through the proxy (which routes it to its new shard), checked there, and only
+  /// then deleted from the old shard. `dry_run` lists the moves and changes nothing. Stops at
+  /// the first failure, naming the agent; agents moved until then stay moved, and a rerun goes
+  /// on from there. FAILED_PRECONDITION, before anything moves, for an agent on two shards.
+  absl::StatusOr<std::vector<Move>> Rebalance(MemoryClient& proxy, bool dry_run);
 
   /// A checkpoint of every shard, shard i written to `out_dir`/shard-i on its own machine (the
   /// directory `out_dir` must exist there).
