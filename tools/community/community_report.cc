@@ -6,8 +6,11 @@
 #include "absl/strings/str_format.h"
 
 namespace ella::community {
+namespace {
 
 using json = nlohmann::json;
+
+}  // namespace
 
 json ReadJsonFile(const std::string& path) {
   std::ifstream in(path);
