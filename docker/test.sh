@@ -81,9 +81,9 @@ echo "docker/test.sh: stopped in ${stop_s} s (SIGTERM, exit 0); data kept across
 
 # The community as compose services: every agent lives ELLA_STEPS simulated seconds and exits 0,
 # and the memory server then holds each agent's memory.
-# With the vfs storage driver (machines like this one) every container is a whole copy of the
-# image: the 17 services need that much free space.
-need_kb=$(( 17 * size / 1000 ))
+# With the vfs storage driver (machines like this one) every container holds two whole copies
+# of the image (its init layer and its own): the 17 services need that much free space.
+need_kb=$(( 17 * 2 * size / 1000 + 2000000 ))
 free_kb=$(df -k --output=avail "$(docker info -f '{{.DockerRootDir}}')" | tail -1)
 if ! command -v docker-compose > /dev/null; then
   echo "docker/test.sh: compose community skipped: docker-compose is not installed"
