@@ -109,8 +109,11 @@ add_test(NAME deploy_manifests_test
 add_executable(ella_tools_tests tools/args_test.cc tools/values_test.cc tools/event_input_test.cc
   tools/knowledge_input_test.cc tools/nearest_word_test.cc
   tools/graph_dot_test.cc
-  tools/synthetic_town_test.cc)
+  tools/synthetic_town_test.cc
+  tools/relevance_runner_test.cc)
 target_compile_options(ella_tools_tests PRIVATE ${ELLA_WARNINGS})
+target_compile_definitions(ella_tools_tests PRIVATE
+  ELLA_RELEVANCE_SET="${CMAKE_CURRENT_SOURCE_DIR}/data/relevance/community_queries.jsonl")
 target_link_libraries(ella_tools_tests PRIVATE ella::tools ella_bench ella_test_support
   GTest::gtest_main)
 gtest_discover_tests(ella_tools_tests DISCOVERY_TIMEOUT 60)

@@ -36,7 +36,8 @@ target_link_libraries(ellactl PRIVATE ella::tools)
 if(NOT ELLA_FUZZ)
   add_library(ella_bench bench/bandwidth.cc bench/bench_runner.cc bench/bench_util.cc
     bench/faiss_shortlist.cc bench/float_scan.cc bench/knowledge_runner.cc bench/load_runner.cc
-    bench/report.cc bench/spatial_runner.cc bench/street_town.cc bench/synthetic_town.cc)
+    bench/relevance_runner.cc bench/report.cc bench/spatial_runner.cc bench/street_town.cc
+    bench/synthetic_town.cc)
   target_include_directories(ella_bench PUBLIC bench)
   target_compile_options(ella_bench PRIVATE ${ELLA_WARNINGS})
   target_link_libraries(ella_bench PUBLIC ella::tools ella::server ella::client ella::proto

@@ -12,9 +12,11 @@
 #include "args.h"
 #include "bench_runner.h"
 #include "ella/base/lock_order_checks.h"
+#include "ella/engine/core/text_embedder.h"
 #include "ella/engine/index/kernel_path.h"
 #include "knowledge_runner.h"
 #include "load_runner.h"
+#include "relevance_runner.h"
 #include "report.h"
 #include "spatial_runner.h"
 #include "values.h"
@@ -61,7 +63,10 @@ constexpr char kUsage[] =
     "  one agent walks a 600 m x 600 m street town at 1 frame/s; each RGB-D frame becomes a\n"
     "  voxel delta (timed against an unordered_map baseline), is stored and updates the\n"
     "  occupancy map; then A* plans corner to corner and the stored bytes are compared with\n"
-    "  the paper's 161 MB per agent. Writes spatial.md and map.png; --quick walks 60 frames.\n";
+    "  the paper's 161 MB per agent. Writes spatial.md and map.png; --quick walks 60 frames.\n\n"
+    "Relevance mode: ella-bench --relevance [--set tests/data/relevance/community_queries.jsonl]\n"
+    "  ranks every sentence of the set for each of its queries with each built-in text\n"
+    "  embedder and prints recall@10 and MRR, overall and by topic.\n";
 
 /// The spatial mode's flags and run.
 int RunSpatialMode(const cli::Args& args) {
@@ -99,6 +104,31 @@ int RunSpatialMode(const cli::Args& args) {
   std::cout << "ella-bench --spatial on " << std::thread::hardware_concurrency()
             << " cores (perception and storage on one thread)\n\n"
             << table.rdbuf() << "\nwrote " << config.out_dir << "/spatial.md, map.png\n";
+  return 0;
+}
+
+/// The relevance mode: recall@10 and MRR of the built-in text embedders on a query set.
+int RunRelevanceMode(const cli::Args& args) {
+  const std::string path = args.Get("set").value_or("tests/data/relevance/community_queries.jsonl");
+  absl::StatusOr<std::vector<RelevanceQuery>> set = LoadRelevanceSet(path);
+  if (!set.ok()) {
+    std::cerr << "ella-bench --relevance: " << set.status().message()
+              << " (run from the repository root, or give --set FILE)\n";
+    return 1;
+  }
+  const engine::HashedTextEmbedder hashed(engine::kDefaultTextDim);
+  const RelevanceResult r =
+      EvaluateEmbedder(*set, [&](absl::string_view text) { return hashed.Embed(text); });
+  std::cout << absl::StrFormat(
+      "ella-bench --relevance: %d queries, %d sentences ranked for each\n\n"
+      "| embedder | topic | queries | recall@10 | MRR |\n|---|---|---:|---:|---:|\n"
+      "| %s (%d-d) | all | %d | %.3f | %.3f |\n",
+      r.all.queries, r.documents, engine::kBuiltinTextModel, engine::kDefaultTextDim, r.all.queries,
+      r.all.recall_at_10, r.all.mrr);
+  for (const auto& [topic, s] : r.by_topic) {
+    std::cout << absl::StrFormat("| | %s | %d | %.3f | %.3f |\n", topic, s.queries, s.recall_at_10,
+                                 s.mrr);
+  }
   return 0;
 }
 
@@ -208,8 +238,8 @@ int Main(int argc, char** argv) {
   const cli::OptionSpec spec{
       {"sizes", "queries", "top-k", "max-seconds", "seed", "out", "work-dir", "methods",
        "search-threads", "agents", "duration", "client-threads", "hours", "side", "faiss-shortlist",
-       "faiss-hnsw-max-n", "target", "token"},
-      {"paper-dims", "quick", "help", "load", "knowledge", "spatial"}};
+       "faiss-hnsw-max-n", "target", "token", "set"},
+      {"paper-dims", "quick", "help", "load", "knowledge", "spatial", "relevance"}};
   absl::StatusOr<cli::Args> args = cli::Args::Parse(words, spec);
   if (!args.ok() || !args->positional().empty()) {
     std::cerr << "ella-bench: "
@@ -224,6 +254,7 @@ int Main(int argc, char** argv) {
   }
   if (args->Has("load")) return RunLoadMode(*args);
   if (args->Has("knowledge")) return RunKnowledgeMode(*args);
+  if (args->Has("relevance")) return RunRelevanceMode(*args);
   if (args->Has("spatial")) return RunSpatialMode(*args);
   BenchConfig config;
   if (args->Has("quick")) {
